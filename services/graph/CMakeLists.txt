@@ -1,0 +1,13 @@
+add_library(graph_core
+  exploration_graph.cc
+  geometry.cc
+  node_store.cc
+  shortest_path.cc
+  sparse_graph.cc
+)
+target_include_directories(graph_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(graph_core PUBLIC helm_common PRIVATE helm_warnings)
+
+helm_add_test(graph_test
+  SOURCES geometry_test.cc exploration_graph_test.cc shortest_path_test.cc sparse_graph_test.cc
+  LIBS graph_core)

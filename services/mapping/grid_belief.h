@@ -1,0 +1,33 @@
+// The `grid` belief backend: the protocol's exact 2D semantics (§4.5). Every cell starts
+// UNKNOWN and changes at most once, to its ground-truth value, when a scan sees it.
+#ifndef HELM_SERVICES_MAPPING_GRID_BELIEF_H_
+#define HELM_SERVICES_MAPPING_GRID_BELIEF_H_
+
+#include "common/grid.h"
+#include "services/simulation/lidar.h"
+
+namespace helm {
+
+class GridBelief {
+ public:
+  // An all-UNKNOWN belief with the size and world frame of `frame`.
+  explicit GridBelief(const Grid& frame)
+      : grid_(frame.width(), frame.height(), kUnknown, frame.origin_x(), frame.origin_y()) {}
+
+  // Writes the scan's observations into UNKNOWN cells; known cells never change.
+  // Returns the number of cells that changed.
+  int Integrate(const Scan& scan);
+
+  const Grid& grid() const { return grid_; }
+  int free_cells() const { return free_; }
+  int occupied_cells() const { return occupied_; }
+
+ private:
+  Grid grid_;
+  int free_ = 0;
+  int occupied_ = 0;
+};
+
+}  // namespace helm
+
+#endif  // HELM_SERVICES_MAPPING_GRID_BELIEF_H_

@@ -1,0 +1,11 @@
+add_library(simulation_core
+  dungeon_generator.cc
+  lidar.cc
+  world.cc
+)
+target_include_directories(simulation_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(simulation_core PUBLIC helm_common PRIVATE helm_warnings)
+
+helm_add_test(simulation_test
+  SOURCES dungeon_generator_test.cc lidar_test.cc world_test.cc
+  LIBS simulation_core)

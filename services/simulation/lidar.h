@@ -1,0 +1,30 @@
+// The 2D LiDAR of the benchmark protocol (§4): 720 rays at 0.5° steps, 50 cells (20 m) long,
+// 4-connected error walk, each ray records every cell from its start up to and including the first
+// occupied cell, never its end cell. No noise.
+#ifndef HELM_SERVICES_SIMULATION_LIDAR_H_
+#define HELM_SERVICES_SIMULATION_LIDAR_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "common/grid.h"
+
+namespace helm {
+
+inline constexpr double kSensorRangeMetres = 20.0;
+inline constexpr int kSensorRangeCells = 50;  // rint(20 / 0.4)
+
+// Cells seen by one scan with their ground-truth values; each cell appears once.
+struct Scan {
+  Cell origin;
+  std::vector<Cell> cells;
+  std::vector<uint8_t> values;
+};
+
+// Casts the 720 rays of §4 from `origin` (a cell of `ground_truth`) against the ground truth.
+// Thread-compatible (no shared state); cost O(rays × range).
+Scan CastScan(const Grid& ground_truth, Cell origin, int range_cells = kSensorRangeCells);
+
+}  // namespace helm
+
+#endif  // HELM_SERVICES_SIMULATION_LIDAR_H_

@@ -1,0 +1,5 @@
+# Cross-module and end-to-end tests. Unit tests sit beside their code.
+if(HELM_BUILD_TESTS)
+  add_test(NAME helm_bench_cli
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/helm_bench_cli_test.sh ${CMAKE_BINARY_DIR}/bin)
+endif()

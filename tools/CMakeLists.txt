@@ -1,0 +1,10 @@
+add_library(helm_bench_lib helm_bench/bench.cc)
+target_include_directories(helm_bench_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(helm_bench_lib PUBLIC mission_core Threads::Threads PRIVATE helm_warnings)
+
+add_executable(helm-bench helm_bench/main.cc)
+target_link_libraries(helm-bench PRIVATE helm_bench_lib helm_warnings)
+
+helm_add_test(helm_bench_test
+  SOURCES helm_bench/bench_test.cc
+  LIBS helm_bench_lib)

@@ -1,0 +1,498 @@
+#include "tools/helm_bench/bench.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "services/mission/episode_render.h"
+
+namespace helm::bench {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Published {
+  const char* column;
+  double mean;
+  double std;
+};
+// HELM paper, Table 1 ("identical 100 scenarios", dungeon maps), metres.
+constexpr Published kPublished[] = {
+    {"Nearest", 578.49, 65.01}, {"NBVP", 673.46, 119.79},   {"TARE Local", 552.44, 60.43},
+    {"ARiADNE", 557.35, 76.38}, {"DARE", 572.08, 63.19},    {"HELM", 557.66, 65.01},
+    {"Optimal", 483.04, 63.33},
+};
+
+std::optional<double> PublishedFor(const std::string& planner) {
+  if (planner == "nearest") return 578.49;
+  if (planner == "tare_local") return 552.44;
+  if (planner == "optimal") return 483.04;
+  if (planner == "llm") return 557.66;
+  return std::nullopt;
+}
+
+std::string JsonEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          out += absl::StrFormat("\\u%04x", c);
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out;
+}
+
+std::string JsonNumber(double v) { return std::isfinite(v) ? PyRepr(RoundDecimals(v, 4)) : "null"; }
+
+// A CSV field in double quotes, inner quotes doubled (RFC 4180).
+std::string CsvQuote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+// Left-aligns s in a field of `width` characters, counting UTF-8 code points (for "±").
+std::string Pad(const std::string& s, int width) {
+  int chars = 0;
+  for (unsigned char c : s) chars += (c & 0xC0) != 0x80;
+  return s + std::string(std::max(1, width - chars), ' ');
+}
+
+std::string FileStem(const std::string& name) { return fs::path(name).stem().string(); }
+
+}  // namespace
+
+absl::StatusOr<std::vector<std::string>> ListMaps(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    return absl::NotFoundError(absl::StrCat("map folder '", dir, "' does not exist or is not a folder"));
+  }
+  std::vector<std::string> names;
+  fs::directory_iterator it(dir, ec), end;
+  if (ec) return absl::NotFoundError(absl::StrCat("cannot read map folder '", dir, "': ", ec.message()));
+  for (; it != end; it.increment(ec)) {
+    if (ec) break;
+    if (it->path().extension() == ".png") names.push_back(it->path().filename().string());
+  }
+  if (names.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat("map folder '", dir, "' holds no .png files"));
+  }
+  std::sort(names.begin(), names.end());  // string order, as the original lists them
+  return names;
+}
+
+bool IsRandomised(const std::string& planner) {
+  return planner == "tare_local" || planner == "optimal";
+}
+
+std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptions& options) {
+  std::vector<EpisodeRow> rows;
+  for (const std::string& planner : options.planners) {
+    const int seeds = IsRandomised(planner) ? std::max(1, options.seeds) : 1;
+    for (const MapEntry& m : maps) {
+      if (!m.world) continue;
+      for (int s = 1; s <= seeds; ++s) {
+        EpisodeRow row;
+        row.map_index = m.index;
+        row.map = m.name;
+        row.planner = planner;
+        row.seed = static_cast<uint64_t>(s);
+        rows.push_back(std::move(row));
+      }
+    }
+  }
+  std::map<std::string, const MapEntry*> by_name;
+  for (const MapEntry& m : maps) by_name[m.name] = &m;
+
+  std::atomic<size_t> next{0};
+  std::atomic<size_t> finished{0};
+  std::mutex progress_mu;
+  const auto start = std::chrono::steady_clock::now();
+  auto worker = [&]() {
+    for (size_t i = next++; i < rows.size(); i = next++) {
+      EpisodeRow& row = rows[i];
+      const World& world = *by_name[row.map]->world;
+      const auto t0 = std::chrono::steady_clock::now();
+      absl::StatusOr<std::unique_ptr<PlannerInterface>> planner =
+          CreatePlanner(row.planner, {.seed = row.seed});
+      if (!planner.ok()) {
+        row.error = std::string(planner.status().message());
+      } else {
+        EpisodeOptions eo = options.episode;
+        eo.keep_final_snapshot = !options.render_dir.empty();
+        absl::StatusOr<EpisodeResult> r = RunEpisode(world, **planner, eo, row.seed);
+        if (r.ok()) {
+          row.result = std::move(*r);
+        } else {
+          row.error = std::string(r.status().message());
+        }
+      }
+      row.wall_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (row.result && !options.render_dir.empty()) {
+        const EpisodeResult& r = *row.result;
+        EpisodeRenderInput in;
+        in.belief = &*r.final_belief;
+        in.trajectory = r.trajectory;
+        in.nodes = r.final_nodes;
+        in.title = absl::StrFormat("%s  %s  seed %d  %.1f m  %d moves", r.map, r.planner, r.seed,
+                                   r.distance, r.moves);
+        const std::string file = (fs::path(options.render_dir) /
+                                  absl::StrCat(FileStem(r.map), "_", r.planner, "_s", r.seed, ".png"))
+                                     .string();
+        if (absl::Status s = WriteRgbPng(file, RenderEpisode(in)); !s.ok()) {
+          std::lock_guard<std::mutex> lock(progress_mu);
+          std::cerr << "\nwarning: " << s.message() << "\n";
+        }
+        row.result->final_belief.reset();  // free the memory once drawn
+        row.result->final_nodes.clear();
+      }
+      const size_t done = ++finished;
+      if (options.progress) {
+        std::lock_guard<std::mutex> lock(progress_mu);
+        const double el =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::cerr << absl::StrFormat("\r[%zu/%zu] %-10s %-18s %8s  %.0f s elapsed   ", done,
+                                     rows.size(), row.planner, row.map,
+                                     row.result ? absl::StrFormat("%.1f m", row.result->distance)
+                                                : std::string("error"),
+                                     el)
+                  << std::flush;
+      }
+    }
+  };
+  const int jobs = std::max(1, options.jobs);
+  std::vector<std::thread> threads;
+  for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
+  if (options.progress && !rows.empty()) std::cerr << "\n";
+  return rows;
+}
+
+Stats Summarise(std::vector<double> v) {
+  Stats s;
+  s.n = static_cast<int>(v.size());
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  double sum = 0;
+  for (double x : v) sum += x;
+  s.mean = sum / s.n;
+  double ss = 0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  s.std_pop = std::sqrt(ss / s.n);
+  s.std_sample = s.n > 1 ? std::sqrt(ss / (s.n - 1)) : 0.0;
+  s.min = v.front();
+  s.max = v.back();
+  s.median = s.n % 2 ? v[s.n / 2] : (v[s.n / 2 - 1] + v[s.n / 2]) / 2;
+  return s;
+}
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t rank = static_cast<size_t>(std::ceil(p / 100.0 * v.size()));
+  return v[std::clamp<size_t>(rank, 1, v.size()) - 1];
+}
+
+std::vector<PlannerSummary> SummariseAll(const std::vector<EpisodeRow>& rows,
+                                         const std::vector<std::string>& planners, int max_moves) {
+  std::vector<PlannerSummary> out;
+  for (const std::string& name : planners) {
+    PlannerSummary s;
+    s.name = name;
+    s.published = PublishedFor(name);
+    std::vector<double> dist, succ, util, capped, moves, decisions, step_ms, walls;
+    for (const EpisodeRow& row : rows) {
+      if (row.planner != name) continue;
+      if (!row.result) {
+        ++s.errors;
+        continue;
+      }
+      const EpisodeResult& r = *row.result;
+      ++s.episodes;
+      s.wall_s += row.wall_s;
+      walls.push_back(row.wall_s);
+      const bool ok = r.coverage_success(max_moves);
+      if (ok) {
+        ++s.successes;
+        succ.push_back(r.coverage_done->distance);
+        dist.push_back(r.coverage_done->distance);
+        moves.push_back(r.coverage_done->moves);
+      } else {
+        dist.push_back(r.distance);
+        moves.push_back(r.moves);
+      }
+      if (r.utility_success(max_moves)) ++s.utility_successes;
+      util.push_back(r.utility_done ? r.utility_done->distance : r.distance);
+      if (r.coverage_success(kDareMoveCap)) {
+        ++s.capped128_successes;
+        capped.push_back(r.coverage_done->distance);
+      } else {
+        capped.push_back(r.at_dare_cap.distance);
+      }
+      for (size_t i = 1; i < r.steps.size(); ++i) {
+        decisions.push_back(r.steps[i].decision_ms);
+        step_ms.push_back(r.steps[i].step_ms);
+      }
+    }
+    s.success_rate = s.episodes ? static_cast<double>(s.successes) / s.episodes : 0.0;
+    s.distance = Summarise(dist);
+    s.success_distance = Summarise(succ);
+    s.utility_distance = Summarise(util);
+    s.capped128 = Summarise(capped);
+    s.moves = Summarise(moves);
+    s.decision_ms_p50 = Percentile(decisions, 50);
+    s.decision_ms_p99 = Percentile(decisions, 99);
+    s.step_ms_p50 = Percentile(step_ms, 50);
+    s.step_ms_p99 = Percentile(step_ms, 99);
+    s.episode_wall_s_median = Summarise(walls).median;
+    out.push_back(std::move(s));
+  }
+  const auto opt = std::find_if(out.begin(), out.end(),
+                                [](const PlannerSummary& s) { return s.name == "optimal"; });
+  if (opt != out.end() && opt->distance.n > 0 && opt->distance.mean > 0) {
+    for (PlannerSummary& s : out) {
+      if (s.distance.n > 0) s.gap_to_optimal = s.distance.mean / opt->distance.mean - 1.0;
+    }
+  }
+  return out;
+}
+
+std::vector<Failure> CollectFailures(const std::vector<MapEntry>& maps,
+                                     const std::vector<EpisodeRow>& rows, int max_moves) {
+  std::vector<Failure> out;
+  for (const MapEntry& m : maps) {
+    if (!m.world) out.push_back({m.name, m.error});
+  }
+  for (const EpisodeRow& row : rows) {
+    if (!row.result) {
+      out.push_back({row.map, absl::StrCat(row.planner, " seed ", row.seed, ": ", row.error)});
+    } else if (!row.result->coverage_success(max_moves)) {
+      out.push_back({row.map, absl::StrFormat("%s seed %d: coverage test not reached within %d "
+                                              "moves (%d free cells still unknown)",
+                                              row.planner, row.seed, max_moves,
+                                              row.result->final_remaining)});
+    }
+  }
+  return out;
+}
+
+void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int map_count,
+                const RunOptions& o) {
+  const int w = 18;
+  auto row = [&](const std::string& label, auto cell) {
+    out << Pad(label, 30);
+    for (const PlannerSummary& s : ss) out << Pad(cell(s), w);
+    out << "\n";
+  };
+  auto ms = [](const Stats& st) { return absl::StrFormat("%.2f (%.2f)", st.mean, st.std_pop); };
+  out << absl::StrFormat(
+      "Travel distance to complete exploration, %d maps, seeds 1..%d for randomised planners.\n"
+      "Headline: coverage test (<= %d free cells unknown), move cap %d; mean (population std), "
+      "metres.\n\n",
+      map_count, std::max(1, o.seeds), kCoverageDoneRemaining, o.episode.max_moves);
+  row("", [](const PlannerSummary& s) { return s.name; });
+  row("distance, m (± std)", [&](const PlannerSummary& s) { return ms(s.distance); });
+  row("gap to optimal", [](const PlannerSummary& s) {
+    return s.gap_to_optimal ? absl::StrFormat("%.1f %%", *s.gap_to_optimal * 100) : std::string("-");
+  });
+  row("success", [](const PlannerSummary& s) {
+    return absl::StrFormat("%d/%d (%.0f%%)", s.successes, s.episodes, s.success_rate * 100);
+  });
+  row("sample std (N-1)", [](const PlannerSummary& s) { return absl::StrFormat("%.2f", s.distance.std_sample); });
+  row("min / median / max", [](const PlannerSummary& s) {
+    return absl::StrFormat("%.0f/%.0f/%.0f", s.distance.min, s.distance.median, s.distance.max);
+  });
+  row("mean over successes", [&](const PlannerSummary& s) { return ms(s.success_distance); });
+  row("moves (mean)", [](const PlannerSummary& s) { return absl::StrFormat("%.1f", s.moves.mean); });
+  row("paper's figure", [](const PlannerSummary& s) {
+    return s.published ? absl::StrFormat("%.2f", *s.published) : std::string("-");
+  });
+  out << "\nWithin DARE's 128-move cap (distance at coverage-done or after move 128):\n";
+  row("capped distance, m (± std)", [&](const PlannerSummary& s) { return ms(s.capped128); });
+  row("success within 128", [](const PlannerSummary& s) {
+    return absl::StrFormat("%d/%d", s.capped128_successes, s.episodes);
+  });
+  out << "\nUtility test (sum of utilities = 0), same runs:\n";
+  row("distance, m (± std)", [&](const PlannerSummary& s) { return ms(s.utility_distance); });
+  row("success", [](const PlannerSummary& s) { return absl::StrFormat("%d/%d", s.utility_successes, s.episodes); });
+  out << "\nSpeed (this machine):\n";
+  row("decision ms p50 / p99", [](const PlannerSummary& s) {
+    return absl::StrFormat("%.2f / %.2f", s.decision_ms_p50, s.decision_ms_p99);
+  });
+  row("whole step ms p50 / p99", [](const PlannerSummary& s) {
+    return absl::StrFormat("%.2f / %.2f", s.step_ms_p50, s.step_ms_p99);
+  });
+  row("episode s (median)", [](const PlannerSummary& s) { return absl::StrFormat("%.3f", s.episode_wall_s_median); });
+  row("total episode s", [](const PlannerSummary& s) { return absl::StrFormat("%.1f", s.wall_s); });
+
+  out << "\nPublished (HELM paper, Table 1, its 100 dungeon maps; NOT measured here):\n";
+  out << Pad("", 30);
+  for (const Published& p : kPublished) out << Pad(p.column, 16);
+  out << "\n" << Pad("distance, m (± std)", 30);
+  for (const Published& p : kPublished) out << Pad(absl::StrFormat("%.2f (%.2f)", p.mean, p.std), 16);
+  out << "\n";
+}
+
+void WriteJson(std::ostream& out, const std::vector<PlannerSummary>& ss,
+               const std::vector<Failure>& failures, const RunOptions& o) {
+  auto stats = [](const Stats& s) {
+    return absl::StrCat("{\"n\":", s.n, ",\"mean\":", JsonNumber(s.mean),
+                        ",\"std\":", JsonNumber(s.std_pop), ",\"std_sample\":", JsonNumber(s.std_sample),
+                        ",\"min\":", JsonNumber(s.min), ",\"median\":", JsonNumber(s.median),
+                        ",\"max\":", JsonNumber(s.max), "}");
+  };
+  auto opt = [](const std::optional<double>& v) { return v ? JsonNumber(*v) : std::string("null"); };
+  out << "{\"criterion\":\"coverage\",\"max_moves\":" << o.episode.max_moves
+      << ",\"seeds\":" << std::max(1, o.seeds) << ",\"planners\":[";
+  for (size_t i = 0; i < ss.size(); ++i) {
+    const PlannerSummary& s = ss[i];
+    out << (i ? "," : "") << "{\"name\":\"" << JsonEscape(s.name) << "\""
+        << ",\"episodes\":" << s.episodes << ",\"errors\":" << s.errors
+        << ",\"successes\":" << s.successes << ",\"success_rate\":" << JsonNumber(s.success_rate)
+        << ",\"distance_mean\":" << JsonNumber(s.distance.mean)
+        << ",\"distance_std\":" << JsonNumber(s.distance.std_pop)
+        << ",\"distance_std_sample\":" << JsonNumber(s.distance.std_sample)
+        << ",\"distance\":" << stats(s.distance)
+        << ",\"success_distance\":" << stats(s.success_distance)
+        << ",\"moves_mean\":" << JsonNumber(s.moves.mean)
+        << ",\"decision_ms_p50\":" << JsonNumber(s.decision_ms_p50)
+        << ",\"decision_ms_p99\":" << JsonNumber(s.decision_ms_p99)
+        << ",\"step_ms_p50\":" << JsonNumber(s.step_ms_p50)
+        << ",\"step_ms_p99\":" << JsonNumber(s.step_ms_p99)
+        << ",\"wall_s\":" << JsonNumber(s.wall_s)
+        << ",\"episode_wall_s_median\":" << JsonNumber(s.episode_wall_s_median)
+        << ",\"capped128\":{\"distance\":" << stats(s.capped128)
+        << ",\"successes\":" << s.capped128_successes << "}"
+        << ",\"utility_test\":{\"distance\":" << stats(s.utility_distance)
+        << ",\"successes\":" << s.utility_successes << "}"
+        << ",\"gap_to_optimal\":" << opt(s.gap_to_optimal)
+        << ",\"published_distance\":" << opt(s.published) << "}";
+  }
+  out << "],\"failures\":[";
+  for (size_t i = 0; i < failures.size(); ++i) {
+    out << (i ? "," : "") << "{\"map\":\"" << JsonEscape(failures[i].map) << "\",\"error\":\""
+        << JsonEscape(failures[i].error) << "\"}";
+  }
+  out << "]}\n";
+}
+
+void WriteCsv(std::ostream& out, const std::vector<EpisodeRow>& rows, int max_moves) {
+  out << "episode_index,map_file,planner,seed,moves,dist_at_coverage_done_m,"
+         "moves_at_coverage_done,dist_at_utility_done_m,moves_at_utility_done,explored_rate,"
+         "remaining_free,success_coverage_cap" << max_moves << ",success_utility_cap" << max_moves
+      << ",success_coverage_cap128,success_utility_cap128,dist_after_128_moves_m,"
+         "remaining_free_after_128_moves,decision_ms_p50,error\n";
+  for (const EpisodeRow& row : rows) {
+    out << row.map_index << "," << row.map << "," << row.planner << "," << row.seed << ",";
+    if (!row.result) {
+      out << std::string(14, ',') << CsvQuote(row.error) << "\n";
+      continue;
+    }
+    const EpisodeResult& r = *row.result;
+    auto mark = [](const std::optional<DoneMark>& m) {
+      return m ? absl::StrFormat("%.3f,%d", m->distance, m->moves) : std::string(",");
+    };
+    std::vector<double> d;
+    for (size_t i = 1; i < r.steps.size(); ++i) d.push_back(r.steps[i].decision_ms);
+    const bool past128 = r.moves >= kDareMoveCap;
+    out << r.moves << "," << mark(r.coverage_done) << "," << mark(r.utility_done) << ","
+        << absl::StrFormat("%.5f", r.final_explored_ratio) << "," << r.final_remaining << ","
+        << r.coverage_success(max_moves) << "," << r.utility_success(max_moves) << ","
+        << r.coverage_success(kDareMoveCap) << "," << r.utility_success(kDareMoveCap) << ","
+        << (past128 ? absl::StrFormat("%.3f", r.at_dare_cap.distance) : "") << ","
+        << (past128 ? absl::StrCat(r.remaining_at_dare_cap) : "") << ","
+        << absl::StrFormat("%.3f", Percentile(d, 50)) << ",\n";
+  }
+}
+
+const char kTraceHeader[] =
+    "step,x,y,travel_dist,belief_free,belief_occupied,remaining_free,window_x0,window_y0,"
+    "window_w,window_h,window_frontiers,global_frontiers,n_nodes,n_edges,utility_sum,"
+    "n_utility_nodes,max_utility";
+
+std::string TraceRow(const StepState& s) {
+  return absl::StrCat(s.step, ",", PyRepr(s.pose.x), ",", PyRepr(s.pose.y), ",",
+                      PyRepr(RoundDecimals(s.travel_distance, 6)), ",", s.belief_free, ",",
+                      s.belief_occupied, ",", s.remaining_free, ",", PyRepr(s.window_x0), ",",
+                      PyRepr(s.window_y0), ",", s.window_w, ",", s.window_h, ",",
+                      s.window_frontiers, ",", s.global_frontiers, ",", s.totals.nodes, ",",
+                      s.totals.edges, ",", s.totals.utility_sum, ",", s.totals.utility_nodes, ",",
+                      s.totals.max_utility);
+}
+
+absl::Status ReplayTrace(const World& world, const std::string& trace_path, std::ostream& out) {
+  std::ifstream in(trace_path);
+  if (!in) return absl::NotFoundError(absl::StrCat("cannot open trace '", trace_path, "'"));
+  std::string line;
+  if (!std::getline(in, line)) {
+    return absl::InvalidArgumentError(absl::StrCat("trace '", trace_path, "' is empty"));
+  }
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  const std::vector<std::string> header = absl::StrSplit(line, ',');
+  const auto col = [&](const std::string& name) {
+    return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const int cx = col("x");
+  const int cy = col("y");
+  if (cx >= static_cast<int>(header.size()) || cy >= static_cast<int>(header.size())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("trace '", trace_path, "' has no 'x' and 'y' columns in its header"));
+  }
+  ExplorationEnv env(world);
+  out << kTraceHeader << "\n";
+  int line_no = 1;
+  bool first = true;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const std::vector<std::string> f = absl::StrSplit(line, ',');
+    Point2 p;
+    try {
+      size_t used = 0;
+      if (std::max(cx, cy) >= static_cast<int>(f.size())) throw std::invalid_argument("short");
+      p.x = std::stod(f[cx], &used);
+      if (used != f[cx].size()) throw std::invalid_argument("x");
+      p.y = std::stod(f[cy], &used);
+      if (used != f[cy].size()) throw std::invalid_argument("y");
+    } catch (const std::exception&) {
+      return absl::InvalidArgumentError(absl::StrCat("trace '", trace_path, "' line ", line_no,
+                                                     ": cannot read x and y from '", line, "'"));
+    }
+    if (first) {
+      if (!(p == env.robot())) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "trace '", trace_path, "' line ", line_no, ": starts at (", p.x, ", ", p.y,
+            ") but the robot starts at (0, 0) on '", world.name, "'"));
+      }
+      first = false;
+    } else if (absl::Status s = env.MoveTo(p); !s.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("trace '", trace_path, "' line ", line_no, ": ", s.message()));
+    }
+    out << TraceRow(env.State()) << "\n";
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace helm::bench

@@ -1,0 +1,114 @@
+// The benchmark runner behind helm-bench: episodes over maps × planners × seeds on a worker pool,
+// per-planner summaries (protocol §12), the Table 1 layout, JSON and CSV writers, and trace replay.
+#ifndef HELM_TOOLS_HELM_BENCH_BENCH_H_
+#define HELM_TOOLS_HELM_BENCH_BENCH_H_
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "services/mission/episode.h"
+#include "services/simulation/world.h"
+
+namespace helm::bench {
+
+// One map of the run: its episode index (position in the string-sorted listing, §2), name, and
+// either the decoded world or the error that stopped it from loading.
+struct MapEntry {
+  int index = 0;
+  std::string name;
+  std::string path;  // empty for generated worlds
+  std::optional<World> world;
+  std::string error;
+};
+
+// Lists DIR's *.png files sorted as strings (the original's order). NOT_FOUND / INVALID_ARGUMENT
+// naming the folder if it cannot be read or holds no PNG.
+absl::StatusOr<std::vector<std::string>> ListMaps(const std::string& dir);
+
+struct RunOptions {
+  std::vector<std::string> planners;
+  int seeds = 1;  // seeds 1..K for randomised planners; deterministic ones run once
+  int jobs = 1;
+  EpisodeOptions episode;
+  std::string render_dir;  // empty: no pictures
+  bool progress = true;    // progress line on stderr
+};
+
+struct EpisodeRow {
+  int map_index = 0;
+  std::string map;
+  std::string planner;
+  uint64_t seed = 0;
+  std::optional<EpisodeResult> result;
+  std::string error;  // planner failure
+  double wall_s = 0.0;
+};
+
+// Runs every (map, planner, seed) episode. Maps that failed to load are skipped (they are in the
+// failures of the report). Rows come back in (planner, map, seed) order.
+std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptions& options);
+
+// Whether a planner draws random numbers (then it runs once per seed).
+bool IsRandomised(const std::string& planner);
+
+struct Stats {
+  int n = 0;
+  double mean = 0, std_pop = 0, std_sample = 0, min = 0, median = 0, max = 0;
+};
+Stats Summarise(std::vector<double> values);
+double Percentile(std::vector<double> values, double p);  // nearest-rank on sorted values
+
+struct PlannerSummary {
+  std::string name;
+  int episodes = 0;  // that ran (planner errors excluded)
+  int errors = 0;
+  int successes = 0;  // coverage test within the move cap
+  double success_rate = 0.0;
+  Stats distance;          // coverage-done distance, or where the loop stopped for failures
+  Stats success_distance;  // over successes only
+  Stats utility_distance;  // utility-done distance, or where the loop stopped
+  int utility_successes = 0;
+  Stats capped128;  // distance at coverage-done or after 128 moves, whichever first
+  int capped128_successes = 0;
+  Stats moves;      // moves until coverage-done (or stop)
+  double decision_ms_p50 = 0, decision_ms_p99 = 0;
+  double step_ms_p50 = 0, step_ms_p99 = 0;  // decision + move + scan + graph update
+  double wall_s = 0.0;                 // sum of episode wall times
+  double episode_wall_s_median = 0.0;  // one episode, one core
+  std::optional<double> gap_to_optimal;  // mean / optimal mean − 1, when optimal ran
+  std::optional<double> published;       // the paper's Table 1 figure for this planner
+};
+
+std::vector<PlannerSummary> SummariseAll(const std::vector<EpisodeRow>& rows,
+                                         const std::vector<std::string>& planners, int max_moves);
+
+struct Failure {
+  std::string map;
+  std::string error;
+};
+// Map load errors, planner errors and episodes that hit the move cap without the coverage test.
+std::vector<Failure> CollectFailures(const std::vector<MapEntry>& maps,
+                                     const std::vector<EpisodeRow>& rows, int max_moves);
+
+void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& summaries, int map_count,
+                const RunOptions& options);
+void WriteJson(std::ostream& out, const std::vector<PlannerSummary>& summaries,
+               const std::vector<Failure>& failures, const RunOptions& options);
+void WriteCsv(std::ostream& out, const std::vector<EpisodeRow>& rows, int max_moves);
+
+// The reference traces' header and one row in their exact format (§13).
+extern const char kTraceHeader[];
+std::string TraceRow(const StepState& s);
+
+// Replays a trace's recorded positions as the moves on `world` and writes the per-step CSV.
+// INVALID_ARGUMENT naming the trace and line for malformed input or an impossible move.
+absl::Status ReplayTrace(const World& world, const std::string& trace_path, std::ostream& out);
+
+}  // namespace helm::bench
+
+#endif  // HELM_TOOLS_HELM_BENCH_BENCH_H_

@@ -1,0 +1,751 @@
+#include "tools/helm_bench/bench.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "common/grid.h"
+#include "common/pyfloat.h"
+#include "gtest/gtest.h"
+#include "services/mission/environment.h"
+#include "services/mission/episode.h"
+#include "services/mission/planner/planner.h"
+#include "services/simulation/world.h"
+
+namespace helm::bench {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ----- helpers -----
+
+std::optional<fs::path> SharedDir() {
+  const char* dir = std::getenv("HELM_SHARED_DIR");
+  if (dir == nullptr || *dir == '\0') return std::nullopt;
+  const fs::path p(dir);
+  std::error_code ec;
+  if (!fs::is_directory(p / "spec" / "reference", ec) ||
+      !fs::is_directory(p / "maps" / "dare_train", ec)) {
+    return std::nullopt;
+  }
+  return p;
+}
+
+#define HELM_REQUIRE_SHARED(var)                                                \
+  const std::optional<fs::path> var = SharedDir();                              \
+  if (!var) {                                                                   \
+    GTEST_SKIP() << "HELM_SHARED_DIR unset or without spec/reference and maps"; \
+  }
+
+// A fresh, empty folder for the current test.
+fs::path ScratchDir() {
+  const auto* info = testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path dir =
+      fs::path(testing::TempDir()) / absl::StrCat("helm_bench_test_", getpid(), "_", info->name());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+void WriteFile(const fs::path& path, const std::string& content) {
+  std::ofstream out(path, std::ios::binary);
+  out << content;
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    out.push_back(line);
+  }
+  while (!out.empty() && out.back().empty()) out.pop_back();
+  return out;
+}
+
+std::vector<std::string> FileLines(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return Lines(ss.str());
+}
+
+// CSV fields of one line, honouring double quotes.
+std::vector<std::string> CsvFields(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        out.back() += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        out.back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+  return out;
+}
+
+int Count(const std::string& text, const std::string& needle) {
+  int n = 0;
+  for (size_t pos = text.find(needle); pos != std::string::npos;
+       pos = text.find(needle, pos + needle.size())) {
+    ++n;
+  }
+  return n;
+}
+
+// Whether {} and [] nest properly outside JSON strings (and strings are closed).
+bool JsonBracketsBalance(const std::string& json) {
+  std::string stack;
+  bool in_string = false;
+  for (size_t i = 0; i < json.size(); ++i) {
+    const char c = json[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      } else if (static_cast<unsigned char>(c) < 0x20) {
+        return false;  // raw control character inside a string
+      }
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '{' || c == '[') {
+      stack.push_back(c);
+    } else if (c == '}' || c == ']') {
+      if (stack.empty() || stack.back() != (c == '}' ? '{' : '[')) return false;
+      stack.pop_back();
+    }
+  }
+  return stack.empty() && !in_string;
+}
+
+const World& Generated(uint64_t seed) {
+  static auto* cache = new std::map<uint64_t, World>();
+  auto it = cache->find(seed);
+  if (it == cache->end()) {
+    absl::StatusOr<World> w = GenerateWorld(seed);
+    EXPECT_TRUE(w.ok()) << w.status();
+    it = cache->emplace(seed, w.ok() ? *std::move(w) : World{}).first;
+  }
+  return it->second;
+}
+
+// Two generated dungeons and one map that failed to load.
+std::vector<MapEntry> TinyMaps() {
+  std::vector<MapEntry> maps(3);
+  maps[0].index = 0;
+  maps[0].name = Generated(1).name;
+  maps[0].world = Generated(1);
+  maps[1].index = 1;
+  maps[1].name = "broken.png";
+  maps[1].path = "/nowhere/broken.png";
+  maps[1].error = "cannot decode \"broken.png\"\nsecond line";
+  maps[2].index = 2;
+  maps[2].name = Generated(2).name;
+  maps[2].world = Generated(2);
+  return maps;
+}
+
+RunOptions TinyOptions() {
+  RunOptions o;
+  o.planners = {"nearest", "tare_local"};
+  o.seeds = 2;
+  o.jobs = 2;
+  o.progress = false;
+  return o;
+}
+
+// The rows of the tiny run, computed once.
+const std::vector<EpisodeRow>& TinyRows() {
+  static const auto* rows = new std::vector<EpisodeRow>(RunAll(TinyMaps(), TinyOptions()));
+  return *rows;
+}
+
+// ----- Summarise and Percentile -----
+
+TEST(BenchTest, SummariseEvenCount) {
+  const Stats s = Summarise({9, 2, 4, 4, 5, 4, 7, 5});
+  EXPECT_EQ(s.n, 8);
+  EXPECT_DOUBLE_EQ(s.mean, 5.0);
+  EXPECT_DOUBLE_EQ(s.std_pop, 2.0);                     // sqrt(32 / 8)
+  EXPECT_DOUBLE_EQ(s.std_sample, std::sqrt(32.0 / 7));  // sqrt(32 / 7)
+  EXPECT_DOUBLE_EQ(s.median, 4.5);                      // (4 + 5) / 2
+  EXPECT_DOUBLE_EQ(s.min, 2.0);
+  EXPECT_DOUBLE_EQ(s.max, 9.0);
+}
+
+TEST(BenchTest, SummariseOddCount) {
+  const Stats s = Summarise({3.0, 10.0, 1.0, 2.0, 4.0});
+  EXPECT_EQ(s.n, 5);
+  EXPECT_DOUBLE_EQ(s.mean, 4.0);
+  // deviations −3, −2, −1, 0, 6: Σd² = 50
+  EXPECT_DOUBLE_EQ(s.std_pop, std::sqrt(10.0));
+  EXPECT_DOUBLE_EQ(s.std_sample, std::sqrt(12.5));
+  EXPECT_DOUBLE_EQ(s.median, 3.0);
+  EXPECT_DOUBLE_EQ(s.min, 1.0);
+  EXPECT_DOUBLE_EQ(s.max, 10.0);
+}
+
+TEST(BenchTest, SummariseSingleAndEmpty) {
+  const Stats one = Summarise({42.5});
+  EXPECT_EQ(one.n, 1);
+  EXPECT_DOUBLE_EQ(one.mean, 42.5);
+  EXPECT_DOUBLE_EQ(one.std_pop, 0.0);
+  EXPECT_DOUBLE_EQ(one.std_sample, 0.0);
+  EXPECT_DOUBLE_EQ(one.median, 42.5);
+  EXPECT_DOUBLE_EQ(one.min, 42.5);
+  EXPECT_DOUBLE_EQ(one.max, 42.5);
+  const Stats none = Summarise({});
+  EXPECT_EQ(none.n, 0);
+  EXPECT_DOUBLE_EQ(none.mean, 0.0);
+  EXPECT_DOUBLE_EQ(none.std_pop, 0.0);
+}
+
+TEST(BenchTest, PercentileIsNearestRank) {
+  // The classic nearest-rank example: rank = ceil(p/100 · N) on the sorted values.
+  const std::vector<double> v = {35, 20, 50, 15, 40};
+  EXPECT_DOUBLE_EQ(Percentile(v, 5), 15);
+  EXPECT_DOUBLE_EQ(Percentile(v, 30), 20);
+  EXPECT_DOUBLE_EQ(Percentile(v, 40), 20);
+  EXPECT_DOUBLE_EQ(Percentile(v, 50), 35);
+  EXPECT_DOUBLE_EQ(Percentile(v, 100), 50);
+  EXPECT_DOUBLE_EQ(Percentile(v, 0), 15);  // rank clamped to 1
+  std::vector<double> hundred;
+  for (int i = 100; i >= 1; --i) hundred.push_back(i);
+  EXPECT_DOUBLE_EQ(Percentile(hundred, 50), 50);
+  EXPECT_DOUBLE_EQ(Percentile(hundred, 99), 99);
+  EXPECT_DOUBLE_EQ(Percentile(hundred, 99.5), 100);
+  EXPECT_DOUBLE_EQ(Percentile({7.0}, 99), 7.0);
+  EXPECT_DOUBLE_EQ(Percentile({}, 50), 0.0);
+}
+
+// ----- ListMaps -----
+
+TEST(BenchTest, ListMapsSortsPngNamesAsStrings) {
+  const fs::path dir = ScratchDir();
+  for (const char* name : {"2.png", "100.png", "1.png", "10.png", "notes.txt", "3.png.bak"}) {
+    WriteFile(dir / name, "x");
+  }
+  fs::create_directories(dir / "sub");
+  WriteFile(dir / "sub" / "0.png", "x");
+  absl::StatusOr<std::vector<std::string>> maps = ListMaps(dir.string());
+  ASSERT_TRUE(maps.ok()) << maps.status();
+  EXPECT_EQ(*maps, (std::vector<std::string>{"1.png", "10.png", "100.png", "2.png"}));
+  fs::remove_all(dir);
+}
+
+TEST(BenchTest, ListMapsEmptyFolderIsAnErrorNamingIt) {
+  const fs::path dir = ScratchDir();
+  WriteFile(dir / "readme.md", "no maps here");
+  absl::StatusOr<std::vector<std::string>> maps = ListMaps(dir.string());
+  ASSERT_FALSE(maps.ok());
+  EXPECT_NE(std::string(maps.status().message()).find(dir.string()), std::string::npos)
+      << maps.status();
+  fs::remove_all(dir);
+}
+
+TEST(BenchTest, ListMapsMissingFolderIsNotFound) {
+  const std::string dir = (ScratchDir() / "does_not_exist").string();
+  absl::StatusOr<std::vector<std::string>> maps = ListMaps(dir);
+  ASSERT_FALSE(maps.ok());
+  EXPECT_EQ(maps.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_NE(std::string(maps.status().message()).find(dir), std::string::npos) << maps.status();
+}
+
+TEST(BenchTest, ListMapsOrderMatchesReferenceEpisodeIndices) {
+  HELM_REQUIRE_SHARED(shared);
+  absl::StatusOr<std::vector<std::string>> maps =
+      ListMaps((*shared / "maps" / "dare_train").string());
+  ASSERT_TRUE(maps.ok()) << maps.status();
+  ASSERT_EQ(maps->size(), 200u);
+  const std::vector<std::string> lines =
+      FileLines(*shared / "spec" / "reference" / "initial_state_reference.csv");
+  ASSERT_EQ(lines.size(), 201u);
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const std::vector<std::string> f = absl::StrSplit(lines[i], ',');
+    ASSERT_GE(f.size(), 2u);
+    const int index = std::stoi(f[0]);
+    ASSERT_GE(index, 0);
+    ASSERT_LT(index, 200);
+    EXPECT_EQ((*maps)[index], f[1]) << "episode " << index;
+  }
+  EXPECT_EQ((*maps)[0], "1.png");
+  EXPECT_EQ((*maps)[1], "10.png");
+  EXPECT_EQ((*maps)[2], "100.png");
+  EXPECT_EQ((*maps)[199], "99.png");
+}
+
+// ----- RunAll, SummariseAll, CollectFailures -----
+
+TEST(BenchTest, IsRandomisedOnlyForSamplingPlanners) {
+  EXPECT_FALSE(IsRandomised("nearest"));
+  EXPECT_FALSE(IsRandomised("greedy"));
+  EXPECT_TRUE(IsRandomised("tare_local"));
+  EXPECT_TRUE(IsRandomised("optimal"));
+}
+
+TEST(BenchTest, RunAllRowsInPlannerMapSeedOrder) {
+  const std::vector<EpisodeRow>& rows = TinyRows();
+  // nearest: one row per loaded map; tare_local: seeds 1 and 2 per loaded map.
+  ASSERT_EQ(rows.size(), 6u);
+  const std::string m1 = Generated(1).name;
+  const std::string m2 = Generated(2).name;
+  const std::vector<std::tuple<std::string, std::string, uint64_t, int>> expected = {
+      {"nearest", m1, 1, 0},    {"nearest", m2, 1, 2},    {"tare_local", m1, 1, 0},
+      {"tare_local", m1, 2, 0}, {"tare_local", m2, 1, 2}, {"tare_local", m2, 2, 2},
+  };
+  for (size_t i = 0; i < rows.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(rows[i].planner, std::get<0>(expected[i]));
+    EXPECT_EQ(rows[i].map, std::get<1>(expected[i]));
+    EXPECT_EQ(rows[i].seed, std::get<2>(expected[i]));
+    EXPECT_EQ(rows[i].map_index, std::get<3>(expected[i]));
+    ASSERT_TRUE(rows[i].result.has_value()) << rows[i].error;
+    EXPECT_TRUE(rows[i].error.empty());
+    EXPECT_EQ(rows[i].result->planner, rows[i].planner);
+    EXPECT_EQ(rows[i].result->map, rows[i].map);
+    EXPECT_EQ(rows[i].result->seed, rows[i].seed);
+    EXPECT_TRUE(rows[i].result->coverage_success(kDefaultMoveCap));
+  }
+}
+
+TEST(BenchTest, RunAllMatchesASingleEpisode) {
+  // A row of the parallel run is the same episode as a direct RunEpisode call.
+  const std::vector<EpisodeRow>& rows = TinyRows();
+  ASSERT_EQ(rows.size(), 6u);
+  absl::StatusOr<std::unique_ptr<PlannerInterface>> p = CreatePlanner("tare_local", {.seed = 2});
+  ASSERT_TRUE(p.ok());
+  absl::StatusOr<EpisodeResult> direct = RunEpisode(Generated(2), **p, EpisodeOptions{}, 2);
+  ASSERT_TRUE(direct.ok()) << direct.status();
+  ASSERT_TRUE(rows[5].result.has_value());
+  EXPECT_EQ(rows[5].result->trajectory, direct->trajectory);
+  EXPECT_EQ(rows[5].result->distance, direct->distance);
+}
+
+TEST(BenchTest, SummariseAllAggregatesTheRows) {
+  const std::vector<EpisodeRow>& rows = TinyRows();
+  const std::vector<PlannerSummary> ss = SummariseAll(rows, {"nearest", "tare_local"}, 512);
+  ASSERT_EQ(ss.size(), 2u);
+  for (const PlannerSummary& s : ss) {
+    SCOPED_TRACE(s.name);
+    std::vector<double> dist, util, moves, capped;
+    int capped_ok = 0;
+    for (const EpisodeRow& r : rows) {
+      if (r.planner != s.name) continue;
+      dist.push_back(r.result->coverage_done->distance);
+      moves.push_back(r.result->coverage_done->moves);
+      util.push_back(r.result->utility_done->distance);
+      if (r.result->coverage_success(kDareMoveCap)) {
+        ++capped_ok;
+        capped.push_back(r.result->coverage_done->distance);
+      } else {
+        capped.push_back(r.result->at_dare_cap.distance);
+      }
+    }
+    EXPECT_EQ(s.episodes, static_cast<int>(dist.size()));
+    EXPECT_EQ(s.errors, 0);
+    EXPECT_EQ(s.successes, s.episodes);
+    EXPECT_DOUBLE_EQ(s.success_rate, 1.0);
+    EXPECT_EQ(s.utility_successes, s.episodes);
+    const Stats d = Summarise(dist);
+    EXPECT_EQ(s.distance.n, d.n);
+    EXPECT_DOUBLE_EQ(s.distance.mean, d.mean);
+    EXPECT_DOUBLE_EQ(s.distance.std_pop, d.std_pop);
+    EXPECT_DOUBLE_EQ(s.distance.min, d.min);
+    EXPECT_DOUBLE_EQ(s.distance.max, d.max);
+    EXPECT_DOUBLE_EQ(s.success_distance.mean, d.mean);
+    EXPECT_DOUBLE_EQ(s.utility_distance.mean, Summarise(util).mean);
+    EXPECT_DOUBLE_EQ(s.moves.mean, Summarise(moves).mean);
+    EXPECT_DOUBLE_EQ(s.capped128.mean, Summarise(capped).mean);
+    EXPECT_EQ(s.capped128_successes, capped_ok);
+    EXPECT_FALSE(s.gap_to_optimal.has_value()) << "optimal did not run";
+  }
+  EXPECT_EQ(ss[0].episodes, 2);
+  EXPECT_EQ(ss[1].episodes, 4);
+  ASSERT_TRUE(ss[0].published.has_value());
+  EXPECT_DOUBLE_EQ(*ss[0].published, 578.49);
+  ASSERT_TRUE(ss[1].published.has_value());
+  EXPECT_DOUBLE_EQ(*ss[1].published, 552.44);
+}
+
+TEST(BenchTest, SummariseAllGapToOptimal) {
+  // Fake rows: only coverage marks matter for the headline distance.
+  auto row = [](const std::string& planner, double dist) {
+    EpisodeRow r;
+    r.planner = planner;
+    r.map = "m";
+    EpisodeResult res;
+    res.coverage_done = DoneMark{10, dist};
+    res.utility_done = DoneMark{12, dist + 5};
+    res.moves = 12;
+    res.distance = dist + 5;
+    res.at_dare_cap = {12, dist + 5};
+    res.steps.resize(13);
+    r.result = res;
+    return r;
+  };
+  const std::vector<EpisodeRow> rows = {row("greedy", 110), row("greedy", 130), row("optimal", 100),
+                                        row("optimal", 100)};
+  const std::vector<PlannerSummary> ss = SummariseAll(rows, {"greedy", "optimal"}, 512);
+  ASSERT_EQ(ss.size(), 2u);
+  ASSERT_TRUE(ss[0].gap_to_optimal.has_value());
+  EXPECT_NEAR(*ss[0].gap_to_optimal, 0.2, 1e-12);
+  ASSERT_TRUE(ss[1].gap_to_optimal.has_value());
+  EXPECT_NEAR(*ss[1].gap_to_optimal, 0.0, 1e-12);
+  EXPECT_FALSE(ss[0].published.has_value());
+  EXPECT_DOUBLE_EQ(ss[0].distance.mean, 120.0);
+  EXPECT_DOUBLE_EQ(ss[0].utility_distance.mean, 125.0);
+  EXPECT_DOUBLE_EQ(ss[0].moves.mean, 10.0);
+}
+
+TEST(BenchTest, CollectFailuresListsLoadErrorsOnlyWhenAllSucceed) {
+  const std::vector<MapEntry> maps = TinyMaps();
+  const std::vector<Failure> failures = CollectFailures(maps, TinyRows(), 512);
+  ASSERT_EQ(failures.size(), 1u);
+  EXPECT_EQ(failures[0].map, "broken.png");
+  EXPECT_EQ(failures[0].error, maps[1].error);
+}
+
+TEST(BenchTest, CappedEpisodesAreFailures) {
+  std::vector<MapEntry> maps = TinyMaps();
+  RunOptions o = TinyOptions();
+  o.planners = {"nearest"};
+  o.episode.max_moves = 3;
+  const std::vector<EpisodeRow> rows = RunAll(maps, o);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const EpisodeRow& r : rows) {
+    ASSERT_TRUE(r.result.has_value()) << r.error;
+    EXPECT_TRUE(r.result->hit_move_cap);
+    EXPECT_EQ(r.result->moves, 3);
+  }
+  const std::vector<Failure> failures = CollectFailures(maps, rows, 3);
+  ASSERT_EQ(failures.size(), 3u);
+  EXPECT_EQ(failures[0].map, "broken.png");
+  std::vector<std::string> capped;
+  for (size_t i = 1; i < failures.size(); ++i) {
+    capped.push_back(failures[i].map);
+    EXPECT_NE(failures[i].error.find("nearest"), std::string::npos) << failures[i].error;
+    EXPECT_NE(failures[i].error.find("3 moves"), std::string::npos) << failures[i].error;
+  }
+  std::sort(capped.begin(), capped.end());
+  std::vector<std::string> expected = {Generated(1).name, Generated(2).name};
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(capped, expected);
+
+  const std::vector<PlannerSummary> ss = SummariseAll(rows, {"nearest"}, 3);
+  ASSERT_EQ(ss.size(), 1u);
+  EXPECT_EQ(ss[0].episodes, 2);
+  EXPECT_EQ(ss[0].successes, 0);
+  EXPECT_DOUBLE_EQ(ss[0].success_rate, 0.0);
+  EXPECT_EQ(ss[0].success_distance.n, 0);
+  // Failures count with the distance where the loop stopped.
+  EXPECT_DOUBLE_EQ(ss[0].distance.mean, (rows[0].result->distance + rows[1].result->distance) / 2);
+  EXPECT_DOUBLE_EQ(ss[0].moves.mean, 3.0);
+}
+
+TEST(BenchTest, UnknownPlannerRowsAreErrors) {
+  std::vector<MapEntry> maps = TinyMaps();
+  RunOptions o = TinyOptions();
+  o.planners = {"bogus"};
+  const std::vector<EpisodeRow> rows = RunAll(maps, o);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const EpisodeRow& r : rows) {
+    EXPECT_FALSE(r.result.has_value());
+    EXPECT_NE(r.error.find("bogus"), std::string::npos) << r.error;
+  }
+  const std::vector<PlannerSummary> ss = SummariseAll(rows, {"bogus"}, 512);
+  ASSERT_EQ(ss.size(), 1u);
+  EXPECT_EQ(ss[0].episodes, 0);
+  EXPECT_EQ(ss[0].errors, 2);
+  EXPECT_DOUBLE_EQ(ss[0].success_rate, 0.0);
+  const std::vector<Failure> failures = CollectFailures(maps, rows, 512);
+  EXPECT_EQ(failures.size(), 3u);
+}
+
+// ----- WriteJson, WriteCsv -----
+
+TEST(BenchTest, WriteJsonHasPlannersAndFailures) {
+  const std::vector<MapEntry> maps = TinyMaps();
+  const RunOptions o = TinyOptions();
+  const std::vector<PlannerSummary> ss = SummariseAll(TinyRows(), o.planners, 512);
+  const std::vector<Failure> failures = CollectFailures(maps, TinyRows(), 512);
+  std::ostringstream out;
+  WriteJson(out, ss, failures, o);
+  const std::string json = out.str();
+  EXPECT_TRUE(JsonBracketsBalance(json)) << json;
+  EXPECT_EQ(Count(json, "\"planners\":["), 1) << json;
+  EXPECT_EQ(Count(json, "\"failures\":["), 1) << json;
+  for (const char* key : {"\"name\":", "\"episodes\":", "\"success_rate\":", "\"distance_mean\":",
+                          "\"distance_std\":", "\"moves_mean\":", "\"decision_ms_p50\":",
+                          "\"decision_ms_p99\":", "\"wall_s\":"}) {
+    EXPECT_EQ(Count(json, key), 2) << key << " in " << json;
+  }
+  EXPECT_NE(json.find("\"name\":\"nearest\""), std::string::npos);
+  EXPECT_NE(json.find("\"name\":\"tare_local\""), std::string::npos);
+  EXPECT_NE(json.find("\"episodes\":2,"), std::string::npos);
+  EXPECT_NE(json.find("\"episodes\":4,"), std::string::npos);
+  EXPECT_NE(json.find("\"success_rate\":1.0"), std::string::npos);
+  EXPECT_NE(
+      json.find(absl::StrCat("\"distance_mean\":", PyRepr(RoundDecimals(ss[0].distance.mean, 4)))),
+      std::string::npos)
+      << json;
+  // The failure, with its quotes and newline escaped.
+  EXPECT_NE(json.find("\"map\":\"broken.png\""), std::string::npos) << json;
+  EXPECT_NE(json.find("cannot decode \\\"broken.png\\\"\\nsecond line"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"max_moves\":512"), std::string::npos);
+}
+
+TEST(BenchTest, WriteJsonEmptyFailures) {
+  std::ostringstream out;
+  WriteJson(out, {}, {}, TinyOptions());
+  const std::string json = out.str();
+  EXPECT_TRUE(JsonBracketsBalance(json)) << json;
+  EXPECT_NE(json.find("\"planners\":[]"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"failures\":[]"), std::string::npos) << json;
+}
+
+TEST(BenchTest, WriteCsvHeaderAndOneRowPerEpisode) {
+  const std::vector<EpisodeRow>& rows = TinyRows();
+  std::ostringstream out;
+  WriteCsv(out, rows, 512);
+  const std::vector<std::string> lines = Lines(out.str());
+  ASSERT_EQ(lines.size(), rows.size() + 1);
+  const std::vector<std::string> header = CsvFields(lines[0]);
+  EXPECT_EQ(lines[0].rfind("episode_index,map_file,planner,seed,moves,", 0), 0u) << lines[0];
+  EXPECT_NE(lines[0].find("success_coverage_cap512"), std::string::npos);
+  EXPECT_NE(lines[0].find("success_coverage_cap128"), std::string::npos);
+  auto col = [&](const std::string& name) {
+    return static_cast<int>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const int c_dist = col("dist_at_coverage_done_m");
+  const int c_moves_cov = col("moves_at_coverage_done");
+  const int c_succ = col("success_coverage_cap512");
+  const int c_after = col("dist_after_128_moves_m");
+  ASSERT_LT(c_after, static_cast<int>(header.size()));
+  for (size_t i = 0; i < rows.size(); ++i) {
+    SCOPED_TRACE(lines[i + 1]);
+    const std::vector<std::string> f = CsvFields(lines[i + 1]);
+    ASSERT_EQ(f.size(), header.size());
+    const EpisodeResult& r = *rows[i].result;
+    EXPECT_EQ(f[0], absl::StrCat(rows[i].map_index));
+    EXPECT_EQ(f[1], rows[i].map);
+    EXPECT_EQ(f[2], rows[i].planner);
+    EXPECT_EQ(f[3], absl::StrCat(rows[i].seed));
+    EXPECT_EQ(f[4], absl::StrCat(r.moves));
+    EXPECT_EQ(f[c_dist], absl::StrFormat("%.3f", r.coverage_done->distance));
+    EXPECT_EQ(f[c_moves_cov], absl::StrCat(r.coverage_done->moves));
+    EXPECT_EQ(f[c_succ], "1");
+    if (r.moves >= kDareMoveCap) {
+      EXPECT_EQ(f[c_after], absl::StrFormat("%.3f", r.at_dare_cap.distance));
+    } else {
+      EXPECT_EQ(f[c_after], "");
+    }
+    EXPECT_EQ(f.back(), "") << "no error";
+  }
+}
+
+TEST(BenchTest, WriteCsvErrorRowHasTheHeaderColumnCount) {
+  std::vector<EpisodeRow> rows(1);
+  rows[0].map_index = 4;
+  rows[0].map = "x.png";
+  rows[0].planner = "bogus";
+  rows[0].seed = 1;
+  rows[0].error = "unknown planner 'bogus'; known planners: nearest, greedy";
+  std::ostringstream out;
+  WriteCsv(out, rows, 512);
+  const std::vector<std::string> lines = Lines(out.str());
+  ASSERT_EQ(lines.size(), 2u);
+  const std::vector<std::string> header = CsvFields(lines[0]);
+  const std::vector<std::string> f = CsvFields(lines[1]);
+  EXPECT_EQ(f.size(), header.size()) << lines[1];
+  ASSERT_FALSE(f.empty());
+  EXPECT_EQ(header.back(), "error");
+  EXPECT_EQ(f.back(), rows[0].error) << "the error must sit in the 'error' column";
+  EXPECT_EQ(f[0], "4");
+  EXPECT_EQ(f[1], "x.png");
+}
+
+TEST(BenchTest, WriteCsvErrorFieldEscapesQuotes) {
+  // RFC 4180: a quoted field doubles its embedded quotes, so the error reads back unchanged.
+  std::vector<EpisodeRow> rows(1);
+  rows[0].map = "y.png";
+  rows[0].planner = "nearest";
+  rows[0].error = "planner said \"no\", twice";
+  std::ostringstream out;
+  WriteCsv(out, rows, 512);
+  const std::vector<std::string> lines = Lines(out.str());
+  ASSERT_EQ(lines.size(), 2u);
+  const std::vector<std::string> f = CsvFields(lines[1]);
+  ASSERT_FALSE(f.empty());
+  EXPECT_EQ(f.back(), rows[0].error) << lines[1];
+}
+
+// ----- Traces -----
+
+TEST(BenchTest, TraceHeaderAndInitialRowMatchReference) {
+  HELM_REQUIRE_SHARED(shared);
+  absl::StatusOr<World> world = LoadDareMap((*shared / "maps" / "dare_train" / "1.png").string());
+  ASSERT_TRUE(world.ok()) << world.status();
+  const std::vector<std::string> ref = FileLines(*shared / "spec" / "reference" / "trace_1.csv");
+  ASSERT_GE(ref.size(), 2u);
+  EXPECT_EQ(std::string(kTraceHeader), ref[0]);
+  const ExplorationEnv env(*world);
+  EXPECT_EQ(TraceRow(env.State()), ref[1]);
+}
+
+void CheckReplay(const fs::path& shared, const std::string& map, const std::string& trace) {
+  absl::StatusOr<World> world = LoadDareMap((shared / "maps" / "dare_train" / map).string());
+  ASSERT_TRUE(world.ok()) << world.status();
+  const fs::path path = shared / "spec" / "reference" / trace;
+  std::ostringstream out;
+  const absl::Status s = ReplayTrace(*world, path.string(), out);
+  ASSERT_TRUE(s.ok()) << s;
+  const std::vector<std::string> got = Lines(out.str());
+  const std::vector<std::string> want = FileLines(path);
+  EXPECT_EQ(got.size(), want.size());
+  int shown = 0;
+  for (size_t i = 0; i < std::min(got.size(), want.size()) && shown < 10; ++i) {
+    if (got[i] != want[i]) {
+      ++shown;
+      ADD_FAILURE() << trace << " line " << i + 1 << "\n  expected: " << want[i]
+                    << "\n  actual:   " << got[i];
+    }
+  }
+}
+
+TEST(BenchTest, ReplayTrace1MatchesReference) {
+  HELM_REQUIRE_SHARED(shared);
+  CheckReplay(*shared, "1.png", "trace_1.csv");
+}
+
+TEST(BenchTest, ReplayTrace10MatchesReference) {
+  HELM_REQUIRE_SHARED(shared);
+  CheckReplay(*shared, "10.png", "trace_10.csv");
+}
+
+TEST(BenchTest, ReplayTrace100MatchesReference) {
+  HELM_REQUIRE_SHARED(shared);
+  CheckReplay(*shared, "100.png", "trace_100.csv");
+}
+
+TEST(BenchTest, ReplayOfAnEpisodeReproducesItsRows) {
+  // Write an episode's steps as a trace (CRLF, like the reference files), replay it, and get
+  // the same rows back.
+  const World& world = Generated(3);
+  absl::StatusOr<std::unique_ptr<PlannerInterface>> p = CreatePlanner("greedy", {});
+  ASSERT_TRUE(p.ok());
+  EpisodeOptions eo;
+  eo.max_moves = 40;
+  absl::StatusOr<EpisodeResult> r = RunEpisode(world, **p, eo);
+  ASSERT_TRUE(r.ok()) << r.status();
+  std::string trace = std::string(kTraceHeader) + "\r\n";
+  std::string expected = std::string(kTraceHeader) + "\n";
+  for (const StepRecord& s : r->steps) {
+    trace += TraceRow(s.state) + "\r\n";
+    expected += TraceRow(s.state) + "\n";
+  }
+  const fs::path path = ScratchDir() / "episode.csv";
+  WriteFile(path, trace);
+  std::ostringstream out;
+  const absl::Status s = ReplayTrace(world, path.string(), out);
+  ASSERT_TRUE(s.ok()) << s;
+  EXPECT_EQ(out.str(), expected);
+  // TraceRow's travel column is the distance rounded to 6 decimals.
+  const std::vector<std::string> f = absl::StrSplit(TraceRow(r->steps.back().state), ',');
+  ASSERT_GE(f.size(), 4u);
+  EXPECT_NEAR(std::stod(f[3]), r->distance, 5e-7);
+  fs::remove_all(path.parent_path());
+}
+
+// Replays `content` as a trace on a generated dungeon.
+absl::Status ReplayText(const std::string& content) {
+  const fs::path dir = ScratchDir();
+  const fs::path path = dir / "trace.csv";
+  WriteFile(path, content);
+  std::ostringstream out;
+  const absl::Status s = ReplayTrace(Generated(1), path.string(), out);
+  fs::remove_all(dir);
+  return s;
+}
+
+TEST(BenchTest, ReplayMissingTraceIsNotFound) {
+  std::ostringstream out;
+  const std::string path = (ScratchDir() / "nope.csv").string();
+  const absl::Status s = ReplayTrace(Generated(1), path, out);
+  EXPECT_EQ(s.code(), absl::StatusCode::kNotFound) << s;
+  EXPECT_NE(std::string(s.message()).find(path), std::string::npos) << s;
+}
+
+TEST(BenchTest, ReplayWrongStartNamesTheLine) {
+  const absl::Status s = ReplayText("step,x,y\n0,4.0,0.0\n1,4.0,4.0\n");
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+  EXPECT_NE(std::string(s.message()).find("line 2"), std::string::npos) << s;
+}
+
+TEST(BenchTest, ReplayNonNumericCoordinateNamesTheLine) {
+  for (const char* bad : {"1,abc,0.0", "1,4.0abc,0.0", "1,4.0,", "1"}) {
+    SCOPED_TRACE(bad);
+    const absl::Status s = ReplayText(absl::StrCat("step,x,y\n0,0.0,0.0\n", bad, "\n"));
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+    EXPECT_NE(std::string(s.message()).find("line 3"), std::string::npos) << s;
+  }
+}
+
+TEST(BenchTest, ReplayMoveToOccupiedCellIsInvalid) {
+  const World& world = Generated(1);
+  ASSERT_EQ(world.ground_truth.at(0, 0), kOccupied);
+  const Point2 wall = world.ground_truth.WorldOf(0, 0);
+  const absl::Status s = ReplayText(
+      absl::StrCat("step,x,y\n0,0.0,0.0\n1,", PyRepr(wall.x), ",", PyRepr(wall.y), "\n"));
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+  EXPECT_NE(std::string(s.message()).find("line 3"), std::string::npos) << s;
+}
+
+TEST(BenchTest, ReplayEmptyOrHeaderlessTraceIsInvalid) {
+  EXPECT_EQ(ReplayText("").code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(ReplayText("step,a,b\n0,0.0,0.0\n").code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(BenchTest, ReplayStartOnlyTraceGivesOneRow) {
+  std::ostringstream out;
+  const fs::path dir = ScratchDir();
+  const fs::path path = dir / "start.csv";
+  WriteFile(path, "y,x\r\n0.0,0.0\r\n");
+  ASSERT_TRUE(ReplayTrace(Generated(1), path.string(), out).ok());
+  const ExplorationEnv env(Generated(1));
+  EXPECT_EQ(out.str(), absl::StrCat(kTraceHeader, "\n", TraceRow(env.State()), "\n"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace helm::bench

@@ -1,0 +1,200 @@
+// helm-bench: the benchmark CLI. See `helm-bench --help`.
+#include <charconv>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/str_split.h"
+#include "tools/helm_bench/bench.h"
+
+namespace {
+
+constexpr char kUsage[] = R"(helm-bench — exploration benchmark (DARE/ARiADNE protocol, HELM Table 1 layout)
+
+Usage:
+  helm-bench (--maps DIR [--limit N] | --generate N [--seed S]) [--planner a,b,c]
+             [--jobs J] [--seeds K] [--max-moves M] [--csv FILE] [--json FILE] [--render DIR]
+  helm-bench --map FILE.png --replay TRACE.csv
+
+  --maps DIR       DARE-format maps (*.png), taken in string-sorted order (episode i = entry i)
+  --limit N        only the first N maps of DIR
+  --generate N     N procedural dungeons, seeds S, S+1, ... (default S = 1)
+  --planner LIST   comma-separated: nearest, greedy, tare_local, optimal (default nearest)
+  --jobs J         worker threads (default: number of cores)
+  --seeds K        seeds 1..K for the randomised planners (tare_local, optimal); default 1
+  --max-moves M    move cap (default 512; the original's cap of 128 is reported beside it)
+  --csv FILE       per-episode rows (protocol §12)
+  --json FILE      per-planner summary and failures
+  --render DIR     one PNG per episode: belief, trajectory, nodes by utility (+y up)
+  --replay TRACE   replay a trace's recorded positions on --map FILE and print the per-step
+                   columns of the reference traces as CSV on stdout
+  --quiet          no progress line on stderr
+
+Exit status: 0 when at least one episode ran; 2 for bad arguments; 1 when nothing could run.
+)";
+
+int Fail(const std::string& msg, int code = 2) {
+  std::cerr << "helm-bench: " << msg << "\n";
+  return code;
+}
+
+bool ParseInt(const std::string& s, long long lo, long long hi, long long* out) {
+  long long v = 0;
+  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size() || v < lo || v > hi) return false;
+  *out = v;
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace helm;
+  using namespace helm::bench;
+  std::string maps_dir, map_file, replay, csv, json, render;
+  long long limit = -1, generate = -1, seed = 1, jobs = std::max(1u, std::thread::hardware_concurrency());
+  RunOptions options;
+  options.planners = {"nearest"};
+  std::vector<std::string> args(argv + 1, argv + argc);
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << kUsage;
+      return 0;
+    }
+    if (a == "--quiet") {
+      options.progress = false;
+      continue;
+    }
+    if (i + 1 >= args.size()) return Fail("option " + a + " needs a value (see --help)");
+    const std::string& v = args[++i];
+    long long n = 0;
+    if (a == "--maps") {
+      maps_dir = v;
+    } else if (a == "--map") {
+      map_file = v;
+    } else if (a == "--replay") {
+      replay = v;
+    } else if (a == "--csv") {
+      csv = v;
+    } else if (a == "--json") {
+      json = v;
+    } else if (a == "--render") {
+      render = v;
+    } else if (a == "--planner") {
+      options.planners = absl::StrSplit(v, ',', absl::SkipEmpty());
+      if (options.planners.empty()) return Fail("--planner needs at least one name");
+    } else if (a == "--limit" || a == "--generate" || a == "--seed" || a == "--jobs" ||
+               a == "--seeds" || a == "--max-moves") {
+      const long long lo = (a == "--seed") ? 0 : 1;
+      const long long hi = (a == "--seed") ? (1LL << 62) : (a == "--max-moves" ? 100000 : 1000000);
+      if (!ParseInt(v, lo, hi, &n)) {
+        return Fail("option " + a + " expects an integer in [" + std::to_string(lo) + ", " +
+                    std::to_string(hi) + "], got '" + v + "'");
+      }
+      if (a == "--limit") limit = n;
+      if (a == "--generate") generate = n;
+      if (a == "--seed") seed = n;
+      if (a == "--jobs") jobs = n;
+      if (a == "--seeds") options.seeds = static_cast<int>(n);
+      if (a == "--max-moves") options.episode.max_moves = static_cast<int>(n);
+    } else {
+      return Fail("unknown option '" + a + "' (see --help)");
+    }
+  }
+  options.jobs = static_cast<int>(jobs);
+  options.render_dir = render;
+
+  if (!replay.empty() || !map_file.empty()) {
+    if (replay.empty() || map_file.empty()) return Fail("--replay and --map go together");
+    absl::StatusOr<World> world = LoadDareMap(map_file);
+    if (!world.ok()) return Fail(std::string(world.status().message()), 1);
+    if (absl::Status s = ReplayTrace(*world, replay, std::cout); !s.ok()) {
+      return Fail(std::string(s.message()), 1);
+    }
+    return 0;
+  }
+  if (maps_dir.empty() == (generate < 0)) return Fail("give exactly one of --maps DIR or --generate N");
+  for (const std::string& p : options.planners) {
+    if (absl::StatusOr<std::unique_ptr<PlannerInterface>> pl = CreatePlanner(p, {}); !pl.ok()) {
+      return Fail(std::string(pl.status().message()));
+    }
+  }
+  if (!render.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(render, ec);
+    if (ec) return Fail("cannot create render folder '" + render + "': " + ec.message());
+  }
+
+  std::vector<MapEntry> maps;
+  if (!maps_dir.empty()) {
+    absl::StatusOr<std::vector<std::string>> names = ListMaps(maps_dir);
+    if (!names.ok()) return Fail(std::string(names.status().message()), 1);
+    const size_t n = limit > 0 ? std::min<size_t>(limit, names->size()) : names->size();
+    maps.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      maps[i].index = static_cast<int>(i);
+      maps[i].name = (*names)[i];
+      maps[i].path = (std::filesystem::path(maps_dir) / (*names)[i]).string();
+    }
+  } else {
+    maps.resize(generate);
+    for (long long i = 0; i < generate; ++i) {
+      maps[i].index = static_cast<int>(i);
+      maps[i].name = GeneratedWorldName(seed + i);
+    }
+  }
+  // Decode maps on the worker threads too.
+  {
+    std::atomic<size_t> next{0};
+    auto load = [&]() {
+      for (size_t i = next++; i < maps.size(); i = next++) {
+        absl::StatusOr<World> w = maps[i].path.empty() ? GenerateWorld(seed + i)
+                                                       : LoadDareMap(maps[i].path);
+        if (w.ok()) {
+          maps[i].world = std::move(*w);
+        } else {
+          maps[i].error = std::string(w.status().message());
+        }
+      }
+    };
+    std::vector<std::thread> threads;
+    for (int j = 0; j < options.jobs; ++j) threads.emplace_back(load);
+    for (std::thread& t : threads) t.join();
+  }
+  int loaded = 0;
+  for (const MapEntry& m : maps) {
+    if (m.world) {
+      ++loaded;
+    } else {
+      std::cerr << "helm-bench: skipping " << m.name << ": " << m.error << "\n";
+    }
+  }
+
+  const std::vector<EpisodeRow> rows = RunAll(maps, options);
+  const std::vector<PlannerSummary> summaries =
+      SummariseAll(rows, options.planners, options.episode.max_moves);
+  const std::vector<Failure> failures = CollectFailures(maps, rows, options.episode.max_moves);
+  PrintTable(std::cout, summaries, loaded, options);
+  if (!failures.empty()) {
+    std::cout << "\nFailures (" << failures.size() << "):\n";
+    for (const Failure& f : failures) std::cout << "  " << f.map << ": " << f.error << "\n";
+  }
+  if (!json.empty()) {
+    std::ofstream out(json);
+    if (!out) return Fail("cannot write --json file '" + json + "'", 1);
+    WriteJson(out, summaries, failures, options);
+  }
+  if (!csv.empty()) {
+    std::ofstream out(csv);
+    if (!out) return Fail("cannot write --csv file '" + csv + "'", 1);
+    WriteCsv(out, rows, options.episode.max_moves);
+  }
+  int ran = 0;
+  for (const EpisodeRow& r : rows) ran += r.result ? 1 : 0;
+  if (ran == 0) return Fail("no episode ran", 1);
+  return 0;
+}

@@ -10,7 +10,7 @@ cd "$(dirname "$0")"
 
 BUILD_DIR=${HELM_BUILD_DIR:-build}
 JOBS=${HELM_JOBS:-2}
-PACKAGES=(g++ cmake ninja-build pkg-config libpng-dev zlib1g-dev libabsl-dev libgtest-dev libgmock-dev)
+PACKAGES=(g++ cmake ninja-build pkg-config python3 libpng-dev zlib1g-dev libabsl-dev libgtest-dev libgmock-dev)
 
 log() { printf '==> %s\n' "$*" >&2; }
 
@@ -55,10 +55,8 @@ bench() {
 demo() {
   mkdir -p out/demo
   log "one tare_local episode on a generated dungeon (seed 7), in-process"
-  "$BUILD_DIR/bin/helm-bench" --generate 1 --seed 7 --planner tare_local --jobs 1 \
-    --render out/demo --json out/demo/summary.json --csv out/demo/episode.csv
-  log "picture: $(ls out/demo/*.png)"
-  log "figures: out/demo/summary.json, out/demo/episode.csv"
+  "$BUILD_DIR/bin/helm-episode" --generate 7 --planner tare_local --every 10 \
+    --render out/demo/episode.png
 }
 
 cmd=${1:-}

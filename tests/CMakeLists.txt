@@ -1,4 +1,8 @@
 # Cross-module and end-to-end tests. Unit tests sit beside their code.
+helm_add_test(nearest_reference_test
+  SOURCES nearest_reference_test.cc
+  LIBS mission_core)
+
 if(HELM_BUILD_TESTS)
   add_test(NAME helm_bench_cli
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/helm_bench_cli_test.sh ${CMAKE_BINARY_DIR}/bin)

@@ -71,5 +71,17 @@ check "replay on a bad map exits non-zero" test $? -ne 0
 check "capped run exits 0" test $? -eq 0
 check "capped episode listed" contains "$T/c.txt" "coverage test not reached within 3 moves"
 
+# 6. helm-episode: one episode with its figures and picture; bad input gives a clear error.
+EP=$(dirname "$BIN")/helm-episode
+"$EP" --generate 4 --planner nearest --every 50 --render "$T/ep.png" >"$T/ep.txt" 2>&1
+check "helm-episode exits 0" test $? -eq 0
+check "helm-episode prints the coverage figure" contains "$T/ep.txt" "coverage test (≤ 250 free cells unknown): .* m after"
+check "helm-episode writes the picture" test -s "$T/ep.png"
+"$EP" --map "$T/maps/text.png" >/dev/null 2>"$T/ep.err"
+check "helm-episode bad map exits 1" test $? -eq 1
+check "helm-episode bad map named" contains "$T/ep.err" "text.png.*not a PNG"
+"$EP" --planner nope >/dev/null 2>"$T/ep2.err"
+check "helm-episode bad planner exits 2" test $? -eq 2
+
 echo "$pass passed, $fails failed"
 [ "$fails" -eq 0 ]

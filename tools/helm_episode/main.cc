@@ -1,0 +1,129 @@
+// helm-episode: runs one exploration episode in-process and shows it as it goes — one line per
+// decision (or every Nth), the final figures, and a picture. See `helm-episode --help`.
+#include <charconv>
+#include <iostream>
+#include <string>
+
+#include "absl/strings/str_format.h"
+#include "services/mission/episode.h"
+#include "services/mission/episode_render.h"
+#include "services/simulation/world.h"
+
+namespace {
+
+constexpr char kUsage[] = R"(helm-episode — one exploration episode, step by step
+
+Usage: helm-episode (--map FILE.png | --generate SEED) [--planner NAME] [--seed S]
+                    [--max-moves M] [--every N] [--render FILE.png]
+
+  --map FILE.png   a DARE-format map
+  --generate SEED  a procedural dungeon with this seed (default: --generate 1)
+  --planner NAME   nearest, greedy, tare_local or optimal (default tare_local)
+  --seed S         planner seed for the randomised planners (default 1)
+  --max-moves M    move cap (default 512)
+  --every N        print every Nth step (default 10; 1 = every decision)
+  --render FILE    write the episode picture (belief, trajectory, nodes; +y up)
+)";
+
+int Fail(const std::string& msg, int code = 2) {
+  std::cerr << "helm-episode: " << msg << "\n";
+  return code;
+}
+
+bool ParseInt(const std::string& s, long long lo, long long hi, long long* out) {
+  long long v = 0;
+  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || p != s.data() + s.size() || v < lo || v > hi) return false;
+  *out = v;
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace helm;
+  std::string map_file, planner_name = "tare_local", render;
+  long long generate = 1, seed = 1, max_moves = kDefaultMoveCap, every = 10;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << kUsage;
+      return 0;
+    }
+    if (i + 1 >= argc) return Fail("option " + a + " needs a value (see --help)");
+    const std::string v = argv[++i];
+    if (a == "--map") {
+      map_file = v;
+    } else if (a == "--planner") {
+      planner_name = v;
+    } else if (a == "--render") {
+      render = v;
+    } else if (a == "--generate" || a == "--seed") {
+      if (!ParseInt(v, 0, 1LL << 62, a == "--seed" ? &seed : &generate)) {
+        return Fail("option " + a + " expects a non-negative integer, got '" + v + "'");
+      }
+    } else if (a == "--max-moves" || a == "--every") {
+      if (!ParseInt(v, 1, 100000, a == "--every" ? &every : &max_moves)) {
+        return Fail("option " + a + " expects an integer in [1, 100000], got '" + v + "'");
+      }
+    } else {
+      return Fail("unknown option '" + a + "' (see --help)");
+    }
+  }
+  absl::StatusOr<World> world = map_file.empty() ? GenerateWorld(generate) : LoadDareMap(map_file);
+  if (!world.ok()) return Fail(std::string(world.status().message()), 1);
+  absl::StatusOr<std::unique_ptr<PlannerInterface>> planner =
+      CreatePlanner(planner_name, {.seed = static_cast<uint64_t>(seed)});
+  if (!planner.ok()) return Fail(std::string(planner.status().message()));
+
+  std::cout << absl::StrFormat("world %s: %d free cells (%.0f m²), start at (0, 0); planner %s\n",
+                               world->name, world->free_cells,
+                               world->free_cells * kCellSize * kCellSize, planner_name);
+  EpisodeOptions options;
+  options.max_moves = static_cast<int>(max_moves);
+  options.keep_final_snapshot = !render.empty();
+  absl::StatusOr<EpisodeResult> result = RunEpisode(*world, **planner, options, seed);
+  if (!result.ok()) return Fail(std::string(result.status().message()), 1);
+
+  std::cout << " step        pose      travel  explored  nodes  Σutility  decision  reason\n";
+  for (const StepRecord& r : result->steps) {
+    const StepState& s = r.state;
+    const bool last = &r == &result->steps.back();
+    if (s.step % every != 0 && !last) continue;
+    std::cout << absl::StrFormat("%5d  (%5.1f,%6.1f)  %8.1f m  %6.1f %%  %5d  %8d  %6.2f ms  %s\n",
+                                 s.step, s.pose.x, s.pose.y, s.travel_distance,
+                                 100 * s.explored_ratio, s.totals.nodes, s.totals.utility_sum,
+                                 r.decision_ms, r.reason);
+  }
+  const EpisodeResult& e = *result;
+  std::cout << "\n";
+  if (e.coverage_done) {
+    std::cout << absl::StrFormat("coverage test (≤ %d free cells unknown): %.2f m after %d moves\n",
+                                 kCoverageDoneRemaining, e.coverage_done->distance,
+                                 e.coverage_done->moves);
+  } else {
+    std::cout << "coverage test: not reached\n";
+  }
+  if (e.utility_done) {
+    std::cout << absl::StrFormat("utility test (Σu = 0): %.2f m after %d moves\n",
+                                 e.utility_done->distance, e.utility_done->moves);
+  } else {
+    std::cout << "utility test: not reached\n";
+  }
+  std::cout << absl::StrFormat("stopped after %d moves, %.2f m, %.2f %% explored, %d free cells "
+                               "unknown%s\n",
+                               e.moves, e.distance, 100 * e.final_explored_ratio,
+                               e.final_remaining, e.hit_move_cap ? " (move cap)" : "");
+  if (!render.empty()) {
+    EpisodeRenderInput in;
+    in.belief = &*e.final_belief;
+    in.trajectory = e.trajectory;
+    in.nodes = e.final_nodes;
+    in.title = absl::StrFormat("%s  %s  %.1f m  %d moves", e.map, planner_name, e.distance, e.moves);
+    if (absl::Status s = WriteRgbPng(render, RenderEpisode(in)); !s.ok()) {
+      return Fail(std::string(s.message()), 1);
+    }
+    std::cout << "picture: " << render << "\n";
+  }
+  return e.coverage_done ? 0 : 3;
+}

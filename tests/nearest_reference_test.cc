@@ -2,14 +2,11 @@
 // (shared/spec/reference/nearest_reference.csv, protocol §13): on all 200 dare_train maps the mean
 // travel distance at both done tests must be within 2 % of the reference mean. Step-for-step
 // equality is not required (shortest-path ties follow Python set order in the original).
-#include <cstdlib>
+#include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <map>
-#include <sstream>
 #include <string>
-#include <vector>
 
+#include "common/testing/shared_data.h"
 #include "gtest/gtest.h"
 #include "services/mission/episode.h"
 #include "services/mission/planner/planner.h"
@@ -20,42 +17,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct ReferenceRow {
-  double coverage_distance = 0;
-  double utility_distance = 0;
-};
-
-std::map<std::string, ReferenceRow> ReadReference(const fs::path& path) {
-  std::map<std::string, ReferenceRow> rows;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
-    if (f.size() < 6) continue;
-    // episode_index,map_file,moves_until_utility_zero,dist_at_utility_zero_m,
-    // moves_until_remaining_le_250,dist_at_remaining_le_250_m,...
-    rows[f[1]] = {std::stod(f[5]), std::stod(f[3])};
-  }
-  return rows;
-}
-
 TEST(NearestReferenceTest, MeanDistanceWithinTwoPercentOfTheOriginal) {
-  const char* env = std::getenv("HELM_SHARED_DIR");
-  if (env == nullptr) GTEST_SKIP() << "HELM_SHARED_DIR unset";
-  const fs::path shared(env);
-  const fs::path csv = shared / "spec/reference/nearest_reference.csv";
-  const fs::path maps = shared / "maps/dare_train";
-  if (!fs::exists(csv) || !fs::is_directory(maps)) GTEST_SKIP() << "shared reference data absent";
-
-  const std::map<std::string, ReferenceRow> reference = ReadReference(csv);
-  ASSERT_EQ(reference.size(), 200u);
+  HELM_REQUIRE_SHARED(shared);
+  const fs::path maps = *shared / "maps" / "dare_train";
+  // episode_index,map_file,moves_until_utility_zero,dist_at_utility_zero_m,
+  // moves_until_remaining_le_250,dist_at_remaining_le_250_m,...
+  const auto rows = shared_data::ReadCsv(*shared / "spec" / "reference" / "nearest_reference.csv");
+  ASSERT_EQ(rows.size(), 201u);
   double ref_cov = 0, ref_util = 0, our_cov = 0, our_util = 0;
   int identical = 0;
-  for (const auto& [name, ref] : reference) {
+  for (size_t i = 1; i < rows.size(); ++i) {
+    const std::string& name = rows[i][1];
+    const double ref_utility = std::stod(rows[i][3]);
+    const double ref_coverage = std::stod(rows[i][5]);
     absl::StatusOr<World> world = LoadDareMap((maps / name).string());
     ASSERT_TRUE(world.ok()) << world.status();
     auto planner = CreatePlanner("nearest", {});
@@ -64,13 +38,13 @@ TEST(NearestReferenceTest, MeanDistanceWithinTwoPercentOfTheOriginal) {
     ASSERT_TRUE(r.ok()) << r.status();
     ASSERT_TRUE(r->coverage_done.has_value()) << name;
     ASSERT_TRUE(r->utility_done.has_value()) << name;
-    ref_cov += ref.coverage_distance;
-    ref_util += ref.utility_distance;
+    ref_cov += ref_coverage;
+    ref_util += ref_utility;
     our_cov += r->coverage_done->distance;
     our_util += r->utility_done->distance;
-    identical += std::abs(r->utility_done->distance - ref.utility_distance) < 0.01;
+    identical += std::abs(r->utility_done->distance - ref_utility) < 0.01;
   }
-  const double n = static_cast<double>(reference.size());
+  const double n = static_cast<double>(rows.size() - 1);
   RecordProperty("identical_maps", identical);
   EXPECT_NEAR(our_cov / n, ref_cov / n, 0.02 * ref_cov / n)
       << "coverage-done mean: ours " << our_cov / n << " m, reference " << ref_cov / n << " m";

@@ -42,7 +42,8 @@ void ExplorationGraph::Update(const Grid& belief, const Point2& p) {
 
   // Step 5: edges of candidates within 24 m that still need them.
   for (int idx : candidates) {
-    if (store_.node(idx).needs_edges && Distance(store_.node(idx).position, p) < kEdgeRefreshRadius) {
+    if (store_.node(idx).needs_edges &&
+        Distance(store_.node(idx).position, p) < kEdgeRefreshRadius) {
       LinkEdges(idx);
     }
   }

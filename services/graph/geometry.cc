@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <unordered_map>
 
+#include "common/grid_walk.h"
+
 namespace helm {
 
 Window CutWindow(const Grid& belief, const Point2& p, double size) {
@@ -104,28 +106,15 @@ bool IsFrontier(const Grid& g, const Point2& q) {
 }
 
 bool Blocked(const Point2& a, const Point2& b, const Grid& g) {
-  const Cell s = g.CellOf(a);
-  const Cell e = g.CellOf(b);
-  int x = s.c;
-  int y = s.r;
-  const int dx = std::abs(e.c - x);
-  const int dy = std::abs(e.r - y);
-  int err = dx - dy;
-  const int sx = e.c > x ? 1 : -1;
-  const int sy = e.r > y ? 1 : -1;
-  while (g.Contains(x, y)) {
-    if (x == e.c && y == e.r) return false;
+  const Cell end = g.CellOf(b);
+  bool blocked = false;
+  WalkCells(g.CellOf(a), end, [&](int x, int y) {
+    if (!g.Contains(x, y) || (x == end.c && y == end.r)) return false;  // clear
     const uint8_t v = g.at(x, y);
-    if (v == kOccupied || v == kUnknown) return true;
-    if (err > 0) {
-      x += sx;
-      err -= 2 * dy;
-    } else {
-      y += sy;
-      err += 2 * dx;
-    }
-  }
-  return false;
+    blocked = v == kOccupied || v == kUnknown;
+    return !blocked;
+  });
+  return blocked;
 }
 
 namespace {

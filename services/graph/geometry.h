@@ -9,13 +9,13 @@
 
 namespace helm {
 
-inline constexpr double kNodeResolution = 4.0;             // lattice spacing, m
-inline constexpr double kFrontierVoxel = 4 * kCellSize;    // 1.6 m (computed as 4·0.4)
-inline constexpr double kUpdatingMapSize = 96.0;           // window side before clipping, m
-inline constexpr double kUtilityRange = 16.0;              // 0.8 · sensor range, strict <
-inline constexpr double kUtilityRefreshRadius = 40.0;      // ≤
-inline constexpr double kEdgeRefreshRadius = 24.0;         // strict <
-inline constexpr int kMinUtility = 1;                      // u ≤ 1 is set to 0
+inline constexpr double kNodeResolution = 4.0;           // lattice spacing, m
+inline constexpr double kFrontierVoxel = 4 * kCellSize;  // 1.6 m (computed as 4·0.4)
+inline constexpr double kUpdatingMapSize = 96.0;         // window side before clipping, m
+inline constexpr double kUtilityRange = 16.0;            // 0.8 · sensor range, strict <
+inline constexpr double kUtilityRefreshRadius = 40.0;    // ≤
+inline constexpr double kEdgeRefreshRadius = 24.0;       // strict <
+inline constexpr int kMinUtility = 1;                    // u ≤ 1 is set to 0
 
 // The local window of §5: a copy of the belief around `p` with its own world origin, plus where
 // it sits in the global grid.

@@ -57,8 +57,9 @@ SparseGraph BuildSparseGraph(const NodeStore& store, int robot_node) {
       }
     }
   }
-  std::sort(g.edges.begin(), g.edges.end(),
-            [](const SparseEdge& x, const SparseEdge& y) { return std::tie(x.a, x.b) < std::tie(y.a, y.b); });
+  std::sort(g.edges.begin(), g.edges.end(), [](const SparseEdge& x, const SparseEdge& y) {
+    return std::tie(x.a, x.b) < std::tie(y.a, y.b);
+  });
   return g;
 }
 

@@ -16,6 +16,7 @@
 #include "absl/strings/str_split.h"
 #include "common/grid.h"
 #include "common/pyfloat.h"
+#include "common/testing/shared_data.h"
 #include "gtest/gtest.h"
 #include "services/graph/node_store.h"
 #include "services/simulation/world.h"
@@ -24,38 +25,7 @@ namespace helm {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The shared folder (HELM_SHARED_DIR) if it is set and holds the reference files and maps.
-std::optional<fs::path> SharedDir() {
-  const char* dir = std::getenv("HELM_SHARED_DIR");
-  if (dir == nullptr || *dir == '\0') return std::nullopt;
-  const fs::path p(dir);
-  std::error_code ec;
-  if (!fs::is_directory(p / "spec" / "reference", ec) ||
-      !fs::is_directory(p / "maps" / "dare_train", ec)) {
-    return std::nullopt;
-  }
-  return p;
-}
-
-#define HELM_REQUIRE_SHARED(var)                                                \
-  const std::optional<fs::path> var = SharedDir();                              \
-  if (!var) {                                                                   \
-    GTEST_SKIP() << "HELM_SHARED_DIR unset or without spec/reference and maps"; \
-  }
-
-// A CSV file as rows of fields; '\r' (the reference files use CRLF) is stripped.
-std::vector<std::vector<std::string>> ReadCsv(const fs::path& path) {
-  std::vector<std::vector<std::string>> rows;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    rows.push_back(absl::StrSplit(line, ','));
-  }
-  return rows;
-}
+using ::helm::shared_data::ReadCsv;
 
 int ColumnIndex(const std::vector<std::string>& header, const std::string& name) {
   const auto it = std::find(header.begin(), header.end(), name);

@@ -50,8 +50,8 @@ absl::StatusOr<EpisodeResult> RunEpisode(const World& world, PlannerInterface& p
                                        world.name, "': ", decision.status().message()));
     }
     if (absl::Status s = env.MoveTo(decision->target); !s.ok()) {
-      return absl::Status(s.code(), absl::StrCat(planner.name(), " at step ", env.step(), ": ",
-                                                 s.message()));
+      return absl::Status(s.code(),
+                          absl::StrCat(planner.name(), " at step ", env.step(), ": ", s.message()));
     }
     const double step_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

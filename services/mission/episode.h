@@ -15,7 +15,7 @@
 
 namespace helm {
 
-inline constexpr int kDareMoveCap = 128;   // MAX_EPISODE_STEP of the original
+inline constexpr int kDareMoveCap = 128;     // MAX_EPISODE_STEP of the original
 inline constexpr int kDefaultMoveCap = 512;  // the headline cap (in effect uncapped)
 
 struct EpisodeOptions {
@@ -28,7 +28,7 @@ struct EpisodeOptions {
 };
 
 struct StepRecord {
-  StepState state;        // after the move's scan and graph update (step 0: the start)
+  StepState state;           // after the move's scan and graph update (step 0: the start)
   double decision_ms = 0.0;  // wall time of the planner's decision that led here (0 at step 0)
   double step_ms = 0.0;      // the whole step: decision, move, scan and graph update
   std::string reason;        // the planner's one-line reason
@@ -49,13 +49,13 @@ struct EpisodeResult {
   DoneMark at_dare_cap;                   // state after 128 moves (or at the end if earlier)
   int remaining_at_dare_cap = 0;
   int moves = 0;
-  double distance = 0.0;        // where the loop stopped
+  double distance = 0.0;  // where the loop stopped
   int final_remaining = 0;
   double final_explored_ratio = 0.0;
   bool hit_move_cap = false;
-  std::vector<Point2> trajectory;         // visited positions, start first
-  std::optional<Grid> final_belief;       // with keep_final_snapshot
-  std::vector<RenderNode> final_nodes;    // with keep_final_snapshot
+  std::vector<Point2> trajectory;       // visited positions, start first
+  std::optional<Grid> final_belief;     // with keep_final_snapshot
+  std::vector<RenderNode> final_nodes;  // with keep_final_snapshot
 
   bool coverage_success(int cap) const { return coverage_done && coverage_done->moves <= cap; }
   bool utility_success(int cap) const { return utility_done && utility_done->moves <= cap; }

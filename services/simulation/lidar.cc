@@ -1,7 +1,8 @@
 #include "services/simulation/lidar.h"
 
 #include <cmath>
-#include <cstdlib>
+
+#include "common/grid_walk.h"
 
 namespace helm {
 
@@ -16,18 +17,12 @@ Scan CastScan(const Grid& gt, Cell origin, int range_cells) {
   for (double theta = 0.0; theta < 2.0 * M_PI; theta += step) {
     const int x1 = static_cast<int>(std::nearbyint(x0 + std::cos(theta) * range_cells));
     const int y1 = static_cast<int>(std::nearbyint(y0 + std::sin(theta) * range_cells));
-    int x = origin.c;
-    int y = origin.r;
-    const int dx = std::abs(x1 - x);
-    const int dy = std::abs(y1 - y);
-    int err = dx - dy;
-    const int sx = x1 > x ? 1 : -1;
-    const int sy = y1 > y ? 1 : -1;
+    const Cell end{x1, y1};
     bool hit = false;
-    for (;;) {
-      if (!gt.Contains(x, y)) break;
-      if (hit) break;
-      if (x == x1 && y == y1) break;  // the end cell is never written
+    WalkCells(origin, end, [&](int x, int y) {
+      // §4 step 4: stop outside the map, after the first occupied cell, or at the end cell
+      // (which is never written).
+      if (!gt.Contains(x, y) || hit || (x == end.c && y == end.r)) return false;
       const uint8_t v = gt.at(x, y);
       const size_t idx = static_cast<size_t>(y) * gt.width() + x;
       if (!seen[idx]) {
@@ -35,15 +30,9 @@ Scan CastScan(const Grid& gt, Cell origin, int range_cells) {
         scan.cells.push_back({x, y});
         scan.values.push_back(v);
       }
-      if (v == kOccupied) hit = true;
-      if (err > 0) {
-        x += sx;
-        err -= 2 * dy;
-      } else {
-        y += sy;
-        err += 2 * dx;
-      }
-    }
+      hit = v == kOccupied;
+      return true;
+    });
   }
   return scan;
 }

@@ -41,8 +41,8 @@ bool IsFreeValue(uint8_t v) { return v > 150 || (v >= 50 && v <= 80); }
 std::string GeneratedWorldName(uint64_t seed) { return absl::StrCat("dungeon-seed-", seed); }
 
 absl::StatusOr<World> WorldFromDareImage(const GrayImage& image, const std::string& name) {
-  if (image.width < kMinMapPixels || image.height < kMinMapPixels ||
-      image.width > kMaxMapPixels || image.height > kMaxMapPixels) {
+  if (image.width < kMinMapPixels || image.height < kMinMapPixels || image.width > kMaxMapPixels ||
+      image.height > kMaxMapPixels) {
     return absl::InvalidArgumentError(absl::StrCat(
         "map '", name, "' is ", image.width, "x", image.height, " px; a DARE map must be between ",
         kMinMapPixels, " and ", kMaxMapPixels, " px per side (the benchmark maps are 500x500)"));
@@ -89,8 +89,8 @@ absl::StatusOr<World> WorldFromDareImage(const GrayImage& image, const std::stri
     }
   }
   if (world.ground_truth.at(start.c, start.r) != kFree) {
-    return absl::InvalidArgumentError(absl::StrCat("map '", name, "': start cell (", start.c, ", ",
-                                                   start.r, ") is not free"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("map '", name, "': start cell (", start.c, ", ", start.r, ") is not free"));
   }
   return world;
 }

@@ -25,9 +25,9 @@ inline constexpr int kMinMapPixels = 40;
 inline constexpr int kMaxMapPixels = 4096;
 
 struct World {
-  std::string name;   // file name (e.g. "1.png") or "dungeon-seed-<S>"
-  Grid ground_truth;  // kFree / kOccupied cells; origin = world frame of §3
-  Cell start_cell;    // start cell; it is world (0, 0)
+  std::string name;    // file name (e.g. "1.png") or "dungeon-seed-<S>"
+  Grid ground_truth;   // kFree / kOccupied cells; origin = world frame of §3
+  Cell start_cell;     // start cell; it is world (0, 0)
   int free_cells = 0;  // number of kFree cells in the ground truth
 
   Point2 start() const { return ground_truth.WorldOf(start_cell.c, start_cell.r); }

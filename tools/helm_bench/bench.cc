@@ -29,8 +29,8 @@ struct Published {
 };
 // HELM paper, Table 1 ("identical 100 scenarios", dungeon maps), metres.
 constexpr Published kPublished[] = {
-    {"Nearest", 578.49, 65.01}, {"NBVP", 673.46, 119.79},   {"TARE Local", 552.44, 60.43},
-    {"ARiADNE", 557.35, 76.38}, {"DARE", 572.08, 63.19},    {"HELM", 557.66, 65.01},
+    {"Nearest", 578.49, 65.01}, {"NBVP", 673.46, 119.79}, {"TARE Local", 552.44, 60.43},
+    {"ARiADNE", 557.35, 76.38}, {"DARE", 572.08, 63.19},  {"HELM", 557.66, 65.01},
     {"Optimal", 483.04, 63.33},
 };
 
@@ -46,10 +46,18 @@ std::string JsonEscape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           out += absl::StrFormat("\\u%04x", c);
@@ -84,11 +92,13 @@ std::string FileStem(const std::string& name) { return fs::path(name).stem().str
 absl::StatusOr<std::vector<std::string>> ListMaps(const std::string& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
-    return absl::NotFoundError(absl::StrCat("map folder '", dir, "' does not exist or is not a folder"));
+    return absl::NotFoundError(
+        absl::StrCat("map folder '", dir, "' does not exist or is not a folder"));
   }
   std::vector<std::string> names;
   fs::directory_iterator it(dir, ec), end;
-  if (ec) return absl::NotFoundError(absl::StrCat("cannot read map folder '", dir, "': ", ec.message()));
+  if (ec)
+    return absl::NotFoundError(absl::StrCat("cannot read map folder '", dir, "': ", ec.message()));
   for (; it != end; it.increment(ec)) {
     if (ec) break;
     if (it->path().extension() == ".png") names.push_back(it->path().filename().string());
@@ -146,8 +156,7 @@ std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptio
           row.error = std::string(r.status().message());
         }
       }
-      row.wall_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      row.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (row.result && !options.render_dir.empty()) {
         const EpisodeResult& r = *row.result;
         EpisodeRenderInput in;
@@ -156,9 +165,10 @@ std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptio
         in.nodes = r.final_nodes;
         in.title = absl::StrFormat("%s  %s  seed %d  %.1f m  %d moves", r.map, r.planner, r.seed,
                                    r.distance, r.moves);
-        const std::string file = (fs::path(options.render_dir) /
-                                  absl::StrCat(FileStem(r.map), "_", r.planner, "_s", r.seed, ".png"))
-                                     .string();
+        const std::string file =
+            (fs::path(options.render_dir) /
+             absl::StrCat(FileStem(r.map), "_", r.planner, "_s", r.seed, ".png"))
+                .string();
         if (absl::Status s = WriteRgbPng(file, RenderEpisode(in)); !s.ok()) {
           std::lock_guard<std::mutex> lock(progress_mu);
           std::cerr << "\nwarning: " << s.message() << "\n";
@@ -313,17 +323,20 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int ma
   row("", [](const PlannerSummary& s) { return s.name; });
   row("distance, m (± std)", [&](const PlannerSummary& s) { return ms(s.distance); });
   row("gap to optimal", [](const PlannerSummary& s) {
-    return s.gap_to_optimal ? absl::StrFormat("%.1f %%", *s.gap_to_optimal * 100) : std::string("-");
+    return s.gap_to_optimal ? absl::StrFormat("%.1f %%", *s.gap_to_optimal * 100)
+                            : std::string("-");
   });
   row("success", [](const PlannerSummary& s) {
     return absl::StrFormat("%d/%d (%.0f%%)", s.successes, s.episodes, s.success_rate * 100);
   });
-  row("sample std (N-1)", [](const PlannerSummary& s) { return absl::StrFormat("%.2f", s.distance.std_sample); });
+  row("sample std (N-1)",
+      [](const PlannerSummary& s) { return absl::StrFormat("%.2f", s.distance.std_sample); });
   row("min / median / max", [](const PlannerSummary& s) {
     return absl::StrFormat("%.0f/%.0f/%.0f", s.distance.min, s.distance.median, s.distance.max);
   });
   row("mean over successes", [&](const PlannerSummary& s) { return ms(s.success_distance); });
-  row("moves (mean)", [](const PlannerSummary& s) { return absl::StrFormat("%.1f", s.moves.mean); });
+  row("moves (mean)",
+      [](const PlannerSummary& s) { return absl::StrFormat("%.1f", s.moves.mean); });
   row("paper's figure", [](const PlannerSummary& s) {
     return s.published ? absl::StrFormat("%.2f", *s.published) : std::string("-");
   });
@@ -334,7 +347,9 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int ma
   });
   out << "\nUtility test (sum of utilities = 0), same runs:\n";
   row("distance, m (± std)", [&](const PlannerSummary& s) { return ms(s.utility_distance); });
-  row("success", [](const PlannerSummary& s) { return absl::StrFormat("%d/%d", s.utility_successes, s.episodes); });
+  row("success", [](const PlannerSummary& s) {
+    return absl::StrFormat("%d/%d", s.utility_successes, s.episodes);
+  });
   out << "\nSpeed (this machine):\n";
   row("decision ms p50 / p99", [](const PlannerSummary& s) {
     return absl::StrFormat("%.2f / %.2f", s.decision_ms_p50, s.decision_ms_p99);
@@ -342,26 +357,30 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int ma
   row("whole step ms p50 / p99", [](const PlannerSummary& s) {
     return absl::StrFormat("%.2f / %.2f", s.step_ms_p50, s.step_ms_p99);
   });
-  row("episode s (median)", [](const PlannerSummary& s) { return absl::StrFormat("%.3f", s.episode_wall_s_median); });
+  row("episode s (median)",
+      [](const PlannerSummary& s) { return absl::StrFormat("%.3f", s.episode_wall_s_median); });
   row("total episode s", [](const PlannerSummary& s) { return absl::StrFormat("%.1f", s.wall_s); });
 
   out << "\nPublished (HELM paper, Table 1, its 100 dungeon maps; NOT measured here):\n";
   out << Pad("", 30);
   for (const Published& p : kPublished) out << Pad(p.column, 16);
   out << "\n" << Pad("distance, m (± std)", 30);
-  for (const Published& p : kPublished) out << Pad(absl::StrFormat("%.2f (%.2f)", p.mean, p.std), 16);
+  for (const Published& p : kPublished)
+    out << Pad(absl::StrFormat("%.2f (%.2f)", p.mean, p.std), 16);
   out << "\n";
 }
 
 void WriteJson(std::ostream& out, const std::vector<PlannerSummary>& ss,
                const std::vector<Failure>& failures, const RunOptions& o) {
   auto stats = [](const Stats& s) {
-    return absl::StrCat("{\"n\":", s.n, ",\"mean\":", JsonNumber(s.mean),
-                        ",\"std\":", JsonNumber(s.std_pop), ",\"std_sample\":", JsonNumber(s.std_sample),
-                        ",\"min\":", JsonNumber(s.min), ",\"median\":", JsonNumber(s.median),
-                        ",\"max\":", JsonNumber(s.max), "}");
+    return absl::StrCat(
+        "{\"n\":", s.n, ",\"mean\":", JsonNumber(s.mean), ",\"std\":", JsonNumber(s.std_pop),
+        ",\"std_sample\":", JsonNumber(s.std_sample), ",\"min\":", JsonNumber(s.min),
+        ",\"median\":", JsonNumber(s.median), ",\"max\":", JsonNumber(s.max), "}");
   };
-  auto opt = [](const std::optional<double>& v) { return v ? JsonNumber(*v) : std::string("null"); };
+  auto opt = [](const std::optional<double>& v) {
+    return v ? JsonNumber(*v) : std::string("null");
+  };
   out << "{\"criterion\":\"coverage\",\"max_moves\":" << o.episode.max_moves
       << ",\"seeds\":" << std::max(1, o.seeds) << ",\"planners\":[";
   for (size_t i = 0; i < ss.size(); ++i) {
@@ -399,7 +418,8 @@ void WriteJson(std::ostream& out, const std::vector<PlannerSummary>& ss,
 void WriteCsv(std::ostream& out, const std::vector<EpisodeRow>& rows, int max_moves) {
   out << "episode_index,map_file,planner,seed,moves,dist_at_coverage_done_m,"
          "moves_at_coverage_done,dist_at_utility_done_m,moves_at_utility_done,explored_rate,"
-         "remaining_free,success_coverage_cap" << max_moves << ",success_utility_cap" << max_moves
+         "remaining_free,success_coverage_cap"
+      << max_moves << ",success_utility_cap" << max_moves
       << ",success_coverage_cap128,success_utility_cap128,dist_after_128_moves_m,"
          "remaining_free_after_128_moves,decision_ms_p50,error\n";
   for (const EpisodeRow& row : rows) {
@@ -481,9 +501,9 @@ absl::Status ReplayTrace(const World& world, const std::string& trace_path, std:
     }
     if (first) {
       if (!(p == env.robot())) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "trace '", trace_path, "' line ", line_no, ": starts at (", p.x, ", ", p.y,
-            ") but the robot starts at (0, 0) on '", world.name, "'"));
+        return absl::InvalidArgumentError(
+            absl::StrCat("trace '", trace_path, "' line ", line_no, ": starts at (", p.x, ", ", p.y,
+                         ") but the robot starts at (0, 0) on '", world.name, "'"));
       }
       first = false;
     } else if (absl::Status s = env.MoveTo(p); !s.ok()) {

@@ -75,13 +75,13 @@ struct PlannerSummary {
   int utility_successes = 0;
   Stats capped128;  // distance at coverage-done or after 128 moves, whichever first
   int capped128_successes = 0;
-  Stats moves;      // moves until coverage-done (or stop)
+  Stats moves;  // moves until coverage-done (or stop)
   double decision_ms_p50 = 0, decision_ms_p99 = 0;
   double step_ms_p50 = 0, step_ms_p99 = 0;  // decision + move + scan + graph update
-  double wall_s = 0.0;                 // sum of episode wall times
-  double episode_wall_s_median = 0.0;  // one episode, one core
-  std::optional<double> gap_to_optimal;  // mean / optimal mean − 1, when optimal ran
-  std::optional<double> published;       // the paper's Table 1 figure for this planner
+  double wall_s = 0.0;                      // sum of episode wall times
+  double episode_wall_s_median = 0.0;       // one episode, one core
+  std::optional<double> gap_to_optimal;     // mean / optimal mean − 1, when optimal ran
+  std::optional<double> published;          // the paper's Table 1 figure for this planner
 };
 
 std::vector<PlannerSummary> SummariseAll(const std::vector<EpisodeRow>& rows,

@@ -21,6 +21,7 @@
 #include "absl/strings/str_split.h"
 #include "common/grid.h"
 #include "common/pyfloat.h"
+#include "common/testing/shared_data.h"
 #include "gtest/gtest.h"
 #include "services/mission/environment.h"
 #include "services/mission/episode.h"
@@ -33,24 +34,6 @@ namespace {
 namespace fs = std::filesystem;
 
 // ----- helpers -----
-
-std::optional<fs::path> SharedDir() {
-  const char* dir = std::getenv("HELM_SHARED_DIR");
-  if (dir == nullptr || *dir == '\0') return std::nullopt;
-  const fs::path p(dir);
-  std::error_code ec;
-  if (!fs::is_directory(p / "spec" / "reference", ec) ||
-      !fs::is_directory(p / "maps" / "dare_train", ec)) {
-    return std::nullopt;
-  }
-  return p;
-}
-
-#define HELM_REQUIRE_SHARED(var)                                                \
-  const std::optional<fs::path> var = SharedDir();                              \
-  if (!var) {                                                                   \
-    GTEST_SKIP() << "HELM_SHARED_DIR unset or without spec/reference and maps"; \
-  }
 
 // A fresh, empty folder for the current test.
 fs::path ScratchDir() {

@@ -1,5 +1,4 @@
 // helm-bench: the benchmark CLI. See `helm-bench --help`.
-#include <charconv>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -8,11 +7,13 @@
 #include <vector>
 
 #include "absl/strings/str_split.h"
+#include "tools/cli_flags.h"
 #include "tools/helm_bench/bench.h"
 
 namespace {
 
-constexpr char kUsage[] = R"(helm-bench — exploration benchmark (DARE/ARiADNE protocol, HELM Table 1 layout)
+constexpr char kUsage[] =
+    R"(helm-bench — exploration benchmark (DARE/ARiADNE protocol, HELM Table 1 layout)
 
 Usage:
   helm-bench (--maps DIR [--limit N] | --generate N [--seed S]) [--planner a,b,c]
@@ -36,18 +37,7 @@ Usage:
 Exit status: 0 when at least one episode ran; 2 for bad arguments; 1 when nothing could run.
 )";
 
-int Fail(const std::string& msg, int code = 2) {
-  std::cerr << "helm-bench: " << msg << "\n";
-  return code;
-}
-
-bool ParseInt(const std::string& s, long long lo, long long hi, long long* out) {
-  long long v = 0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size() || v < lo || v > hi) return false;
-  *out = v;
-  return true;
-}
+int Fail(const std::string& msg, int code = 2) { return helm::cli::Fail("helm-bench", msg, code); }
 
 }  // namespace
 
@@ -55,7 +45,8 @@ int main(int argc, char** argv) {
   using namespace helm;
   using namespace helm::bench;
   std::string maps_dir, map_file, replay, csv, json, render;
-  long long limit = -1, generate = -1, seed = 1, jobs = std::max(1u, std::thread::hardware_concurrency());
+  long long limit = -1, generate = -1, seed = 1,
+            jobs = std::max(1u, std::thread::hardware_concurrency());
   RunOptions options;
   options.planners = {"nearest"};
   std::vector<std::string> args(argv + 1, argv + argc);
@@ -91,7 +82,7 @@ int main(int argc, char** argv) {
                a == "--seeds" || a == "--max-moves") {
       const long long lo = (a == "--seed") ? 0 : 1;
       const long long hi = (a == "--seed") ? (1LL << 62) : (a == "--max-moves" ? 100000 : 1000000);
-      if (!ParseInt(v, lo, hi, &n)) {
+      if (!helm::cli::ParseInt(v, lo, hi, &n)) {
         return Fail("option " + a + " expects an integer in [" + std::to_string(lo) + ", " +
                     std::to_string(hi) + "], got '" + v + "'");
       }
@@ -117,7 +108,8 @@ int main(int argc, char** argv) {
     }
     return 0;
   }
-  if (maps_dir.empty() == (generate < 0)) return Fail("give exactly one of --maps DIR or --generate N");
+  if (maps_dir.empty() == (generate < 0))
+    return Fail("give exactly one of --maps DIR or --generate N");
   for (const std::string& p : options.planners) {
     if (absl::StatusOr<std::unique_ptr<PlannerInterface>> pl = CreatePlanner(p, {}); !pl.ok()) {
       return Fail(std::string(pl.status().message()));
@@ -152,8 +144,8 @@ int main(int argc, char** argv) {
     std::atomic<size_t> next{0};
     auto load = [&]() {
       for (size_t i = next++; i < maps.size(); i = next++) {
-        absl::StatusOr<World> w = maps[i].path.empty() ? GenerateWorld(seed + i)
-                                                       : LoadDareMap(maps[i].path);
+        absl::StatusOr<World> w =
+            maps[i].path.empty() ? GenerateWorld(seed + i) : LoadDareMap(maps[i].path);
         if (w.ok()) {
           maps[i].world = std::move(*w);
         } else {

@@ -1,6 +1,5 @@
 // helm-episode: runs one exploration episode in-process and shows it as it goes — one line per
 // decision (or every Nth), the final figures, and a picture. See `helm-episode --help`.
-#include <charconv>
 #include <iostream>
 #include <string>
 
@@ -8,6 +7,7 @@
 #include "services/mission/episode.h"
 #include "services/mission/episode_render.h"
 #include "services/simulation/world.h"
+#include "tools/cli_flags.h"
 
 namespace {
 
@@ -26,16 +26,7 @@ Usage: helm-episode (--map FILE.png | --generate SEED) [--planner NAME] [--seed 
 )";
 
 int Fail(const std::string& msg, int code = 2) {
-  std::cerr << "helm-episode: " << msg << "\n";
-  return code;
-}
-
-bool ParseInt(const std::string& s, long long lo, long long hi, long long* out) {
-  long long v = 0;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || p != s.data() + s.size() || v < lo || v > hi) return false;
-  *out = v;
-  return true;
+  return helm::cli::Fail("helm-episode", msg, code);
 }
 
 }  // namespace
@@ -59,11 +50,11 @@ int main(int argc, char** argv) {
     } else if (a == "--render") {
       render = v;
     } else if (a == "--generate" || a == "--seed") {
-      if (!ParseInt(v, 0, 1LL << 62, a == "--seed" ? &seed : &generate)) {
+      if (!helm::cli::ParseInt(v, 0, 1LL << 62, a == "--seed" ? &seed : &generate)) {
         return Fail("option " + a + " expects a non-negative integer, got '" + v + "'");
       }
     } else if (a == "--max-moves" || a == "--every") {
-      if (!ParseInt(v, 1, 100000, a == "--every" ? &every : &max_moves)) {
+      if (!helm::cli::ParseInt(v, 1, 100000, a == "--every" ? &every : &max_moves)) {
         return Fail("option " + a + " expects an integer in [1, 100000], got '" + v + "'");
       }
     } else {
@@ -110,16 +101,18 @@ int main(int argc, char** argv) {
   } else {
     std::cout << "utility test: not reached\n";
   }
-  std::cout << absl::StrFormat("stopped after %d moves, %.2f m, %.2f %% explored, %d free cells "
-                               "unknown%s\n",
-                               e.moves, e.distance, 100 * e.final_explored_ratio,
-                               e.final_remaining, e.hit_move_cap ? " (move cap)" : "");
+  std::cout << absl::StrFormat(
+      "stopped after %d moves, %.2f m, %.2f %% explored, %d free cells "
+      "unknown%s\n",
+      e.moves, e.distance, 100 * e.final_explored_ratio, e.final_remaining,
+      e.hit_move_cap ? " (move cap)" : "");
   if (!render.empty()) {
     EpisodeRenderInput in;
     in.belief = &*e.final_belief;
     in.trajectory = e.trajectory;
     in.nodes = e.final_nodes;
-    in.title = absl::StrFormat("%s  %s  %.1f m  %d moves", e.map, planner_name, e.distance, e.moves);
+    in.title =
+        absl::StrFormat("%s  %s  %.1f m  %d moves", e.map, planner_name, e.distance, e.moves);
     if (absl::Status s = WriteRgbPng(render, RenderEpisode(in)); !s.ok()) {
       return Fail(std::string(s.message()), 1);
     }

@@ -25,7 +25,7 @@ std::vector<int64_t> SortedKeys(const std::vector<Point2>& points) {
 
 class OptimalPlanner final : public PlannerInterface {
  public:
-  explicit OptimalPlanner(uint64_t seed) : rng_(seed) {}
+  explicit OptimalPlanner(uint64_t seed) : sampler_(seed) {}
   std::string name() const override { return "optimal"; }
 
   absl::Status Reset(const PlannerContext& ctx) override {
@@ -63,8 +63,7 @@ class OptimalPlanner final : public PlannerInterface {
     trees_.reserve(store_.size());
     for (int a = 0; a < store_.size(); ++a) trees_.push_back(Dijkstra(store_.adjacency(), a));
     positions_ = Positions(store_);
-    last_viewpoints_.clear();
-    has_last_ = false;
+    sampler_.Reset();
     previous_global_ = SortedKeys(Frontiers(ctx.belief));
     return absl::OkStatus();
   }
@@ -129,26 +128,9 @@ class OptimalPlanner final : public PlannerInterface {
     const bool map_changed = global != previous_global_;
     previous_global_ = std::move(global);
 
-    SampledRoute best;
-    int64_t best_cost = kUnreachable;
-    if (has_last_) {
-      best = SampleRound(in, &rng_, {&last_viewpoints_, false, false});
-      best_cost = best.cost;
-      if (!map_changed) last_viewpoints_ = RouteViewpoints(best, robot);
-    }
-    if (!has_last_ || map_changed) {
-      for (int round = 0; round < kFreshRounds; ++round) {
-        SampledRoute r = SampleRound(in, &rng_);
-        if (r.cost < best_cost) {
-          best_cost = r.cost;
-          best = std::move(r);
-          if (best.feasible) {
-            last_viewpoints_ = RouteViewpoints(best, robot);
-            has_last_ = true;
-          }
-        }
-      }
-    }
+    // Warm-start subtraction < 40 m in both phases; an unchanged map reuses the warm start.
+    const SampledRoute best =
+        sampler_.Plan(in, kFreshRounds, {nullptr, false, false}, !map_changed);
 
     const std::vector<int> viewpoints = RouteViewpoints(best, robot);
     if (!best.feasible || viewpoints.empty()) {
@@ -161,14 +143,12 @@ class OptimalPlanner final : public PlannerInterface {
   }
 
  private:
-  SplitMix64 rng_;
+  RouteSampler sampler_;
   Grid plan_grid_;
   NodeStore store_;
   std::vector<std::vector<int64_t>> frontiers_;  // F_v per GT node, sorted keys
   std::vector<ShortestPathTree> trees_;          // all-pairs shortest paths, built once
   std::vector<Point2> positions_;
-  std::vector<int> last_viewpoints_;
-  bool has_last_ = false;
   std::vector<int64_t> previous_global_;
 };
 

@@ -28,14 +28,14 @@ const std::vector<std::string>& PlannerNames() {
 }
 
 absl::StatusOr<std::unique_ptr<PlannerInterface>> CreatePlanner(const std::string& name,
-                                                                 const PlannerOptions& options) {
+                                                                const PlannerOptions& options) {
   using namespace planner_internal;
   if (name == "nearest") return MakeNearest();
   if (name == "greedy") return MakeGreedy();
   if (name == "tare_local") return MakeTareLocal(options.seed);
   if (name == "optimal") return MakeOptimal(options.seed);
-  return absl::InvalidArgumentError(absl::StrCat("unknown planner '", name, "'; known planners: ",
-                                                 absl::StrJoin(PlannerNames(), ", ")));
+  return absl::InvalidArgumentError(absl::StrCat(
+      "unknown planner '", name, "'; known planners: ", absl::StrJoin(PlannerNames(), ", ")));
 }
 
 }  // namespace helm

@@ -55,7 +55,7 @@ const std::vector<std::string>& PlannerNames();
 
 // INVALID_ARGUMENT naming the unknown planner and listing the known ones.
 absl::StatusOr<std::unique_ptr<PlannerInterface>> CreatePlanner(const std::string& name,
-                                                                 const PlannerOptions& options);
+                                                                const PlannerOptions& options);
 
 }  // namespace helm
 

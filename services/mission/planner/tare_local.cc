@@ -22,11 +22,10 @@ std::vector<int64_t> SortedKeys(const std::vector<Point2>& points) {
 
 class TareLocalPlanner final : public PlannerInterface {
  public:
-  explicit TareLocalPlanner(uint64_t seed) : rng_(seed) {}
+  explicit TareLocalPlanner(uint64_t seed) : sampler_(seed) {}
   std::string name() const override { return "tare_local"; }
   absl::Status Reset(const PlannerContext&) override {
-    last_viewpoints_.clear();
-    has_last_ = false;
+    sampler_.Reset();
     return absl::OkStatus();
   }
 
@@ -54,23 +53,8 @@ class TareLocalPlanner final : public PlannerInterface {
     }
     in.distance_cm = [&](int a, int b) { return tree_of(a).dist_cm[b]; };
 
-    SampledRoute best;
-    int64_t best_cost = kUnreachable;
-    if (has_last_) {
-      best = SampleRound(in, &rng_, {&last_viewpoints_, false, true});
-      best_cost = best.cost;
-    }
-    for (int round = 0; round < kFreshRounds; ++round) {
-      SampledRoute r = SampleRound(in, &rng_);
-      if (r.cost < best_cost) {
-        best_cost = r.cost;
-        best = std::move(r);
-        if (best.feasible) {
-          last_viewpoints_ = RouteViewpoints(best, robot);
-          has_last_ = true;
-        }
-      }
-    }
+    // Warm start: replay subtraction < 40 m, sampling subtraction ≤ 40 m (§10.2 step 3).
+    const SampledRoute best = sampler_.Plan(in, kFreshRounds, {nullptr, false, true}, false);
 
     const std::vector<int> viewpoints = RouteViewpoints(best, robot);
     if (best.feasible && !viewpoints.empty()) {
@@ -102,9 +86,7 @@ class TareLocalPlanner final : public PlannerInterface {
     return false;
   }
 
-  SplitMix64 rng_;
-  std::vector<int> last_viewpoints_;
-  bool has_last_ = false;
+  RouteSampler sampler_;
 };
 
 }  // namespace

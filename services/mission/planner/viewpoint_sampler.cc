@@ -33,7 +33,7 @@ bool Within(const Point2& a, const Point2& b, bool inclusive) {
 SampledRoute SampleRound(const SamplerInput& in, SplitMix64* rng, const WarmStart& warm) {
   const int n = static_cast<int>(in.candidates.size());
   std::vector<std::vector<int64_t>> f = in.frontiers;  // F' copies
-  std::vector<int> u = in.weights;                      // u'
+  std::vector<int> u = in.weights;                     // u'
   std::vector<uint8_t> alive(n, 1);
   std::vector<int> stops{in.robot};
 
@@ -111,6 +111,33 @@ std::vector<int> RouteViewpoints(const SampledRoute& route, int robot) {
     if (route.stops[i] != robot) out.push_back(route.stops[i]);
   }
   return out;
+}
+
+SampledRoute RouteSampler::Plan(const SamplerInput& input, int fresh_rounds, WarmStart warm,
+                                bool warm_only) {
+  SampledRoute best;
+  int64_t best_cost = kUnreachable;
+  if (has_last_) {
+    warm.viewpoints = &last_;
+    best = SampleRound(input, &rng_, warm);
+    best_cost = best.cost;
+    if (warm_only) {
+      last_ = RouteViewpoints(best, input.robot);
+      return best;
+    }
+  }
+  for (int round = 0; round < fresh_rounds; ++round) {
+    SampledRoute r = SampleRound(input, &rng_);
+    if (r.cost < best_cost) {
+      best_cost = r.cost;
+      best = std::move(r);
+      if (best.feasible) {
+        last_ = RouteViewpoints(best, input.robot);
+        has_last_ = true;
+      }
+    }
+  }
+  return best;
 }
 
 }  // namespace helm

@@ -38,11 +38,11 @@ class SplitMix64 {
 };
 
 struct SamplerInput {
-  int robot = 0;                     // node index of the robot
-  std::vector<int> candidates;       // nodes with u > 0, store order
-  std::vector<int> weights;          // initial u' per candidate (normally |frontiers|)
+  int robot = 0;                                // node index of the robot
+  std::vector<int> candidates;                  // nodes with u > 0, store order
+  std::vector<int> weights;                     // initial u' per candidate (normally |frontiers|)
   std::vector<std::vector<int64_t>> frontiers;  // per candidate: sorted frontier keys
-  std::vector<Point2> positions;     // per node index
+  std::vector<Point2> positions;                // per node index
   // Graph distance between two nodes in centimetres (kUnreachable if none).
   std::function<int64_t(int, int)> distance_cm;
 };
@@ -55,8 +55,8 @@ struct SampledRoute {
 
 struct WarmStart {
   const std::vector<int>* viewpoints = nullptr;  // previous best, route order (no robot)
-  bool replay_radius_inclusive = false;           // first phase: < 40 m (false) or ≤ 40 m
-  bool sampling_radius_inclusive = true;          // second phase radius: ≤ 40 m or < 40 m
+  bool replay_radius_inclusive = false;          // first phase: < 40 m (false) or ≤ 40 m
+  bool sampling_radius_inclusive = true;         // second phase radius: ≤ 40 m or < 40 m
 };
 
 // One sampling round. With warm.viewpoints set, it first replays them and then restricts the
@@ -65,6 +65,26 @@ SampledRoute SampleRound(const SamplerInput& input, SplitMix64* rng, const WarmS
 
 // The viewpoints of a route (its stops without the robot), for the next warm start.
 std::vector<int> RouteViewpoints(const SampledRoute& route, int robot);
+
+// The per-step planning of §10.2/§10.3 with its memory: a warm start replaying the previous best
+// viewpoints L (when there are any), then fresh rounds; the cheapest route wins (strictly cheaper
+// replaces) and a fresh round that wins sets L. Not thread-safe; one per planner.
+class RouteSampler {
+ public:
+  explicit RouteSampler(uint64_t seed) : rng_(seed) {}
+  void Reset() {
+    last_.clear();
+    has_last_ = false;
+  }
+  // `warm` gives the radius rules (its viewpoints field is ignored). With `warm_only` and a warm
+  // start available, the warm round's result is used as is (L := its viewpoints).
+  SampledRoute Plan(const SamplerInput& input, int fresh_rounds, WarmStart warm, bool warm_only);
+
+ private:
+  SplitMix64 rng_;
+  std::vector<int> last_;
+  bool has_last_ = false;
+};
 
 }  // namespace helm
 

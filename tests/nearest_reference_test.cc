@@ -9,7 +9,7 @@
 #include "common/testing/shared_data.h"
 #include "gtest/gtest.h"
 #include "services/mission/episode.h"
-#include "services/mission/planner/planner.h"
+#include "services/graph/planner/planner.h"
 #include "services/simulation/world.h"
 
 namespace helm {

@@ -2,19 +2,12 @@ add_library(mission_core
   environment.cc
   episode.cc
   episode_render.cc
-  planner/frontier_planners.cc
-  planner/optimal.cc
-  planner/planner.cc
-  planner/tare_local.cc
-  planner/tsp.cc
-  planner/viewpoint_sampler.cc
 )
 target_include_directories(mission_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(mission_core
-  PUBLIC helm_common simulation_core mapping_core graph_core
+  PUBLIC helm_common simulation_core mapping_core graph_core graph_planner
   PRIVATE helm_warnings)
 
 helm_add_test(mission_test
-  SOURCES environment_test.cc episode_test.cc episode_render_test.cc
-          planner/planner_test.cc planner/tsp_test.cc planner/viewpoint_sampler_test.cc
+  SOURCES environment_test.cc episode_test.cc episode_render_test.cc planner_test.cc
   LIBS mission_core)

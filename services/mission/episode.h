@@ -11,7 +11,7 @@
 #include "absl/status/statusor.h"
 #include "services/mission/environment.h"
 #include "services/mission/episode_render.h"
-#include "services/mission/planner/planner.h"
+#include "services/graph/planner/planner.h"
 
 namespace helm {
 

@@ -11,7 +11,7 @@
 #include "absl/status/statusor.h"
 #include "common/grid.h"
 #include "gtest/gtest.h"
-#include "services/mission/planner/planner.h"
+#include "services/graph/planner/planner.h"
 #include "services/simulation/world.h"
 
 namespace helm {

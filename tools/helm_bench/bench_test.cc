@@ -25,7 +25,7 @@
 #include "gtest/gtest.h"
 #include "services/mission/environment.h"
 #include "services/mission/episode.h"
-#include "services/mission/planner/planner.h"
+#include "services/graph/planner/planner.h"
 #include "services/simulation/world.h"
 
 namespace helm::bench {

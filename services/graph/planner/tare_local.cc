@@ -4,8 +4,8 @@
 #include <unordered_map>
 
 #include "absl/strings/str_format.h"
-#include "services/mission/planner/internal.h"
-#include "services/mission/planner/viewpoint_sampler.h"
+#include "services/graph/planner/internal.h"
+#include "services/graph/planner/viewpoint_sampler.h"
 
 namespace helm::planner_internal {
 namespace {

@@ -1,4 +1,4 @@
-#include "services/mission/planner/viewpoint_sampler.h"
+#include "services/graph/planner/viewpoint_sampler.h"
 
 #include <algorithm>
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "common/grid.h"
-#include "services/mission/planner/tsp.h"
+#include "services/graph/planner/tsp.h"
 
 namespace helm {
 using planner::CostMatrix;

@@ -5,8 +5,8 @@
 
 #include "absl/strings/str_format.h"
 #include "services/graph/geometry.h"
-#include "services/mission/planner/internal.h"
-#include "services/mission/planner/viewpoint_sampler.h"
+#include "services/graph/planner/internal.h"
+#include "services/graph/planner/viewpoint_sampler.h"
 
 namespace helm::planner_internal {
 namespace {
@@ -29,7 +29,11 @@ class OptimalPlanner final : public PlannerInterface {
   std::string name() const override { return "optimal"; }
 
   absl::Status Reset(const PlannerContext& ctx) override {
-    const Grid& gt = ctx.world.ground_truth;
+    if (ctx.ground_truth == nullptr) {
+      return absl::FailedPreconditionError(
+          "the optimal planner needs the ground truth (it is a benchmark reference only)");
+    }
+    const Grid& gt = *ctx.ground_truth;
     // G: FREE kept, every obstacle replaced by UNKNOWN.
     plan_grid_ = Grid(gt.width(), gt.height(), kUnknown, gt.origin_x(), gt.origin_y());
     for (size_t i = 0; i < gt.cells().size(); ++i) {

@@ -3,7 +3,7 @@
 #include <string>
 
 #include "absl/strings/str_format.h"
-#include "services/mission/planner/internal.h"
+#include "services/graph/planner/internal.h"
 
 namespace helm::planner_internal {
 namespace {

@@ -1,8 +1,8 @@
-#include "services/mission/planner/planner.h"
+#include "services/graph/planner/planner.h"
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "services/mission/planner/internal.h"
+#include "services/graph/planner/internal.h"
 
 namespace helm {
 namespace planner_internal {

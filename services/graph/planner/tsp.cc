@@ -1,4 +1,4 @@
-#include "services/mission/planner/tsp.h"
+#include "services/graph/planner/tsp.h"
 
 #include <algorithm>
 #include <cstddef>

@@ -11,13 +11,13 @@
 #include "absl/status/statusor.h"
 #include "common/grid.h"
 #include "services/graph/exploration_graph.h"
-#include "services/simulation/world.h"
 
 namespace helm {
 
-// What a planner may look at in one step. `world` is the ground truth: only `optimal` reads it.
+// What a planner may look at in one step. `ground_truth` (kFree / kOccupied, in the belief's
+// frame) may be null; only `optimal` reads it, and fails with FAILED_PRECONDITION without it.
 struct PlannerContext {
-  const World& world;
+  const Grid* ground_truth;
   const Grid& belief;
   const ExplorationGraph& graph;
   Point2 robot;

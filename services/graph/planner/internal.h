@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "services/graph/shortest_path.h"
-#include "services/mission/planner/planner.h"
+#include "services/graph/planner/planner.h"
 
 namespace helm::planner_internal {
 

@@ -12,3 +12,4 @@ target_link_libraries(helm_common
 helm_add_test(common_test
   SOURCES pyfloat_test.cc grid_test.cc png_io_test.cc raster_test.cc
   LIBS helm_common)
+add_subdirectory(rpc)

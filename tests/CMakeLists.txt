@@ -3,6 +3,10 @@ helm_add_test(nearest_reference_test
   SOURCES nearest_reference_test.cc
   LIBS mission_core)
 
+helm_add_test(services_test
+  SOURCES services_test.cc
+  LIBS simulation_service mapping_service graph_service mission_core)
+
 if(HELM_BUILD_TESTS)
   add_test(NAME helm_bench_cli
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/helm_bench_cli_test.sh ${CMAKE_BINARY_DIR}/bin)

@@ -24,3 +24,12 @@ helm_add_test(graph_test
   SOURCES geometry_test.cc exploration_graph_test.cc shortest_path_test.cc sparse_graph_test.cc
           planner/tsp_test.cc planner/viewpoint_sampler_test.cc
   LIBS graph_planner)
+
+add_library(graph_service_core graph_core.cc)
+target_include_directories(graph_service_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(graph_service_core PUBLIC graph_planner PRIVATE helm_warnings)
+
+add_library(graph_service graph_service.cc)
+target_link_libraries(graph_service PUBLIC graph_service_core helm_rpc PRIVATE helm_warnings)
+add_executable(helm-graph main.cc)
+target_link_libraries(helm-graph PRIVATE graph_service helm_warnings)

@@ -4,7 +4,7 @@
 #define HELM_SERVICES_MAPPING_GRID_BELIEF_H_
 
 #include "common/grid.h"
-#include "services/simulation/lidar.h"
+#include "common/scan.h"
 
 namespace helm {
 

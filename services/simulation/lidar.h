@@ -8,18 +8,12 @@
 #include <vector>
 
 #include "common/grid.h"
+#include "common/scan.h"
 
 namespace helm {
 
 inline constexpr double kSensorRangeMetres = 20.0;
 inline constexpr int kSensorRangeCells = 50;  // rint(20 / 0.4)
-
-// Cells seen by one scan with their ground-truth values; each cell appears once.
-struct Scan {
-  Cell origin;
-  std::vector<Cell> cells;
-  std::vector<uint8_t> values;
-};
 
 // Casts the 720 rays of §4 from `origin` (a cell of `ground_truth`) against the ground truth.
 // Thread-compatible (no shared state); cost O(rays × range).

@@ -1,0 +1,67 @@
+#include "common/rpc/convert.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
+namespace helm::rpc {
+
+void ToProto(const Grid& grid, v1::Grid* out) {
+  out->set_width(grid.width());
+  out->set_height(grid.height());
+  out->set_origin_x(grid.origin_x());
+  out->set_origin_y(grid.origin_y());
+  out->set_cell_size_m(kCellSize);
+  out->set_cells(reinterpret_cast<const char*>(grid.cells().data()), grid.cells().size());
+}
+
+absl::StatusOr<Grid> FromProto(const v1::Grid& g, const char* field) {
+  if (g.width() <= 0 || g.height() <= 0 || g.width() > 100000 || g.height() > 100000) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": width and height must be positive, got ",
+                                                   g.width(), "x", g.height()));
+  }
+  if (static_cast<int64_t>(g.cells().size()) != static_cast<int64_t>(g.width()) * g.height()) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ".cells: ", g.cells().size(),
+                                                   " bytes for a ", g.width(), "x", g.height(),
+                                                   " grid"));
+  }
+  if (g.cell_size_m() != 0 && std::fabs(g.cell_size_m() - kCellSize) > 1e-9) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ".cell_size_m: only 0.4 m cells are supported, got ", g.cell_size_m()));
+  }
+  Grid out(g.width(), g.height(), kUnknown, g.origin_x(), g.origin_y());
+  std::copy(g.cells().begin(), g.cells().end(), out.mutable_cells().begin());
+  return out;
+}
+
+void ToProto(const Scan& scan, int width, v1::Scan* out) {
+  out->mutable_origin()->set_col(scan.origin.c);
+  out->mutable_origin()->set_row(scan.origin.r);
+  out->mutable_cell_index()->Reserve(scan.cells.size());
+  for (const Cell& c : scan.cells) out->add_cell_index(static_cast<uint32_t>(c.r * width + c.c));
+  out->set_values(reinterpret_cast<const char*>(scan.values.data()), scan.values.size());
+}
+
+absl::StatusOr<Scan> FromProto(const v1::Scan& s, int width, int height, const char* field) {
+  if (static_cast<int>(s.values().size()) != s.cell_index_size()) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": ", s.cell_index_size(),
+                                                   " cell indices but ", s.values().size(),
+                                                   " values"));
+  }
+  Scan out;
+  out.origin = {s.origin().col(), s.origin().row()};
+  out.cells.reserve(s.cell_index_size());
+  const uint64_t n = static_cast<uint64_t>(width) * height;
+  for (uint32_t idx : s.cell_index()) {
+    if (idx >= n) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ".cell_index: ", idx,
+                                                     " is outside the ", width, "x", height,
+                                                     " map"));
+    }
+    out.cells.push_back({static_cast<int>(idx % width), static_cast<int>(idx / width)});
+  }
+  out.values.assign(s.values().begin(), s.values().end());
+  return out;
+}
+
+}  // namespace helm::rpc

@@ -1,0 +1,18 @@
+// absl::Status ⇄ grpc::Status, translated once at the edge (adapters and client stubs only).
+#ifndef HELM_COMMON_RPC_STATUS_H_
+#define HELM_COMMON_RPC_STATUS_H_
+
+#include <string>
+
+#include "absl/status/status.h"
+#include "grpcpp/support/status.h"
+
+namespace helm::rpc {
+
+grpc::Status ToGrpcStatus(const absl::Status& status);
+// `what` prefixes the message ("simulation.Sense: ..."), so errors name the call that failed.
+absl::Status FromGrpcStatus(const grpc::Status& status, const std::string& what = "");
+
+}  // namespace helm::rpc
+
+#endif  // HELM_COMMON_RPC_STATUS_H_

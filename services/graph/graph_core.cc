@@ -1,0 +1,144 @@
+#include "services/graph/graph_core.h"
+
+#include <chrono>
+
+#include "absl/strings/str_cat.h"
+#include "services/graph/shortest_path.h"
+
+namespace helm {
+
+absl::Status GraphCore::CreateGraph(const std::string& session, const std::string& planner,
+                                    uint64_t seed, std::optional<Grid> ground_truth) {
+  absl::StatusOr<std::unique_ptr<PlannerInterface>> p =
+      CreatePlanner(planner.empty() ? "tare_local" : planner, {.seed = seed == 0 ? 1 : seed});
+  if (!p.ok()) return absl::InvalidArgumentError(absl::StrCat("planner: ", p.status().message()));
+  if ((*p)->name() == "optimal" && !ground_truth) {
+    return absl::InvalidArgumentError(
+        "ground_truth: the optimal planner needs the ground truth grid");
+  }
+  Session s;
+  s.planner = std::move(*p);
+  s.ground_truth = std::move(ground_truth);
+  return sessions_.Insert(session, std::move(s));
+}
+
+absl::StatusOr<GraphUpdate> GraphCore::Update(const std::string& session, Grid belief,
+                                              const Point2& robot) {
+  auto entry = sessions_.Find(session);
+  if (!entry.ok()) return entry.status();
+  std::lock_guard<std::mutex> lock((*entry)->mu);
+  Session& s = (*entry)->value;
+  const Cell cell = belief.CellOf(robot);
+  if (!std::isfinite(robot.x) || !std::isfinite(robot.y) || !belief.Contains(cell.c, cell.r)) {
+    return absl::InvalidArgumentError(absl::StrCat("robot: (", robot.x, ", ", robot.y,
+                                                   ") is outside the belief"));
+  }
+  if (s.updates > 0 && (belief.width() != s.belief.width() || belief.height() != s.belief.height() ||
+                        belief.origin_x() != s.belief.origin_x() ||
+                        belief.origin_y() != s.belief.origin_y())) {
+    return absl::InvalidArgumentError("belief: its size or origin changed since the last update");
+  }
+  if (s.ground_truth && (s.ground_truth->width() != belief.width() ||
+                         s.ground_truth->height() != belief.height())) {
+    return absl::InvalidArgumentError("belief: does not match the ground truth's size");
+  }
+  s.belief = std::move(belief);
+  if (s.updates > 0) ++s.step;
+  s.robot = robot;
+  s.graph.Update(s.belief, robot);
+  if (s.updates++ == 0) {
+    const PlannerContext ctx{s.ground_truth ? &*s.ground_truth : nullptr, s.belief, s.graph, robot,
+                             s.step};
+    if (absl::Status st = s.planner->Reset(ctx); !st.ok()) return st;
+  }
+  GraphUpdate out;
+  out.totals = s.graph.Totals();
+  out.robot_node = s.graph.robot_node();
+  const Window& w = s.graph.window();
+  out.window_x0 = w.grid.origin_x();
+  out.window_y0 = w.grid.origin_y();
+  out.window_width = w.grid.width();
+  out.window_height = w.grid.height();
+  out.window_frontiers = static_cast<int>(s.graph.window_frontiers().size());
+  out.global_frontiers = static_cast<int>(Frontiers(s.belief).size());
+  out.utility_done = out.totals.utility_sum == 0;
+  return out;
+}
+
+absl::StatusOr<PlanResult> GraphCore::Plan(const std::string& session) {
+  auto entry = sessions_.Find(session);
+  if (!entry.ok()) return entry.status();
+  std::lock_guard<std::mutex> lock((*entry)->mu);
+  Session& s = (*entry)->value;
+  if (s.updates == 0) {
+    return absl::FailedPreconditionError("no graph yet: call GraphService.Update first");
+  }
+  const PlannerContext ctx{s.ground_truth ? &*s.ground_truth : nullptr, s.belief, s.graph, s.robot,
+                           s.step};
+  const auto t0 = std::chrono::steady_clock::now();
+  absl::StatusOr<Decision> d = s.planner->Decide(ctx);
+  if (!d.ok()) return d.status();
+  PlanResult out;
+  out.decision_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out.target = d->target;
+  out.reason = d->reason;
+  out.path = {s.robot};
+  if (!(d->target == s.robot)) out.path.push_back(d->target);
+  return out;
+}
+
+absl::StatusOr<GraphView> GraphCore::Graph(const std::string& session, bool sparse) {
+  auto entry = sessions_.Find(session);
+  if (!entry.ok()) return entry.status();
+  std::lock_guard<std::mutex> lock((*entry)->mu);
+  const Session& s = (*entry)->value;
+  const NodeStore& store = s.graph.store();
+  GraphView v;
+  v.robot_node = s.graph.robot_node();
+  auto node = [&](int i) {
+    const GraphNode& n = store.node(i);
+    return NodeView{i, n.position, n.utility, n.visited};
+  };
+  if (!sparse) {
+    for (int i = 0; i < store.size(); ++i) v.nodes.push_back(node(i));
+    for (int a = 0; a < store.size(); ++a) {
+      for (const Edge& e : store.adjacency()[a]) {
+        if (a < e.to) v.edges.push_back({a, e.to, e.cost_cm / 100.0, {}});
+      }
+    }
+    return v;
+  }
+  const SparseGraph g = BuildSparseGraph(store, s.graph.robot_node());
+  for (int i : g.nodes) v.nodes.push_back(node(i));
+  for (const SparseEdge& e : g.edges) {
+    EdgeView ev{g.nodes[e.a], g.nodes[e.b], e.cost_cm / 100.0, {}};
+    for (size_t k = 1; k + 1 < e.path.size(); ++k) ev.via.push_back(e.path[k]);
+    v.edges.push_back(std::move(ev));
+  }
+  return v;
+}
+
+absl::StatusOr<std::pair<std::vector<Point2>, double>> GraphCore::ShortestPath(
+    const std::string& session, const Point2& from, const Point2& to) {
+  auto entry = sessions_.Find(session);
+  if (!entry.ok()) return entry.status();
+  std::lock_guard<std::mutex> lock((*entry)->mu);
+  const NodeStore& store = (*entry)->value.graph.store();
+  const int a = store.Find(from);
+  const int b = store.Find(to);
+  if (a < 0 || b < 0) {
+    const Point2& p = a < 0 ? from : to;
+    return absl::NotFoundError(absl::StrCat(a < 0 ? "from" : "to", ": (", p.x, ", ", p.y,
+                                            ") is not a graph node"));
+  }
+  const std::optional<Path> path = AStar(store.adjacency(), Positions(store), a, b);
+  if (!path) return absl::FailedPreconditionError("from, to: no path joins them in the graph");
+  std::vector<Point2> out;
+  for (int i : path->nodes) out.push_back(store.node(i).position);
+  return std::make_pair(std::move(out), path->cost_cm / 100.0);
+}
+
+bool GraphCore::DropGraph(const std::string& session) { return sessions_.Erase(session); }
+
+}  // namespace helm

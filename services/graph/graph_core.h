@@ -1,0 +1,90 @@
+// The graph service's core: per session, the exploration graph (protocol §7–8), the session's
+// planner over it, shortest paths and the sparse information graph. No gRPC. Thread-safe.
+#ifndef HELM_SERVICES_GRAPH_GRAPH_CORE_H_
+#define HELM_SERVICES_GRAPH_GRAPH_CORE_H_
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "common/session_map.h"
+#include "services/graph/exploration_graph.h"
+#include "services/graph/planner/planner.h"
+#include "services/graph/sparse_graph.h"
+
+namespace helm {
+
+struct GraphUpdate {
+  GraphTotals totals;
+  int robot_node = -1;
+  double window_x0 = 0;
+  double window_y0 = 0;
+  int window_width = 0;
+  int window_height = 0;
+  int window_frontiers = 0;
+  int global_frontiers = 0;
+  bool utility_done = false;
+};
+
+struct PlanResult {
+  Point2 target;
+  std::vector<Point2> path;  // robot … target
+  std::string reason;
+  double decision_ms = 0;
+};
+
+struct NodeView {
+  int id = 0;
+  Point2 position;
+  int utility = 0;
+  bool visited = false;
+};
+
+struct EdgeView {
+  int a = 0;
+  int b = 0;
+  double length_m = 0;
+  std::vector<int> via;  // sparse graph: pruned nodes between a and b
+};
+
+struct GraphView {
+  std::vector<NodeView> nodes;
+  std::vector<EdgeView> edges;
+  int robot_node = -1;
+};
+
+class GraphCore {
+ public:
+  // INVALID_ARGUMENT for an unknown planner; ALREADY_EXISTS if the session has a graph.
+  absl::Status CreateGraph(const std::string& session, const std::string& planner, uint64_t seed,
+                           std::optional<Grid> ground_truth);
+  // One update after the robot arrived at `robot`; INVALID_ARGUMENT if the robot is outside the
+  // belief or the belief's size changed between updates.
+  absl::StatusOr<GraphUpdate> Update(const std::string& session, Grid belief, const Point2& robot);
+  // FAILED_PRECONDITION before the first Update.
+  absl::StatusOr<PlanResult> Plan(const std::string& session);
+  absl::StatusOr<GraphView> Graph(const std::string& session, bool sparse);
+  // NOT_FOUND if `from` or `to` is not a node; FAILED_PRECONDITION if they are not connected.
+  absl::StatusOr<std::pair<std::vector<Point2>, double>> ShortestPath(const std::string& session,
+                                                                      const Point2& from,
+                                                                      const Point2& to);
+  bool DropGraph(const std::string& session);
+
+ private:
+  struct Session {
+    ExplorationGraph graph;
+    std::unique_ptr<PlannerInterface> planner;
+    std::optional<Grid> ground_truth;
+    Grid belief;
+    Point2 robot;
+    int updates = 0;
+    int step = 0;
+  };
+  SessionMap<Session> sessions_{"graph", "GraphService.CreateGraph"};
+};
+
+}  // namespace helm
+
+#endif  // HELM_SERVICES_GRAPH_GRAPH_CORE_H_

@@ -1,0 +1,37 @@
+#include "services/mapping/belief_backend.h"
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "services/mapping/grid_belief.h"
+
+namespace helm {
+namespace {
+
+class GridBackend final : public BeliefBackend {
+ public:
+  explicit GridBackend(const Grid& frame) : belief_(frame) {}
+  std::string name() const override { return "grid"; }
+  int Integrate(const Scan& scan) override { return belief_.Integrate(scan); }
+  Grid Belief() const override { return belief_.grid(); }
+  int free_cells() const override { return belief_.free_cells(); }
+  int occupied_cells() const override { return belief_.occupied_cells(); }
+
+ private:
+  GridBelief belief_;
+};
+
+}  // namespace
+
+const std::vector<std::string>& BeliefBackendNames() {
+  static const std::vector<std::string> kNames = {"grid"};
+  return kNames;
+}
+
+absl::StatusOr<std::unique_ptr<BeliefBackend>> CreateBeliefBackend(const std::string& name,
+                                                                   const Grid& frame) {
+  if (name == "grid" || name.empty()) return std::make_unique<GridBackend>(frame);
+  return absl::InvalidArgumentError(absl::StrCat("backend: unknown mapping backend '", name,
+                                                 "'; known: ", absl::StrJoin(BeliefBackendNames(), ", ")));
+}
+
+}  // namespace helm

@@ -1,0 +1,44 @@
+// The mapping backends behind one interface, chosen by name: "grid" (the protocol's exact 2D
+// semantics) and, later, "octomap".
+#ifndef HELM_SERVICES_MAPPING_BELIEF_BACKEND_H_
+#define HELM_SERVICES_MAPPING_BELIEF_BACKEND_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "common/grid.h"
+#include "common/scan.h"
+
+namespace helm {
+
+class BeliefBackend {
+ public:
+  virtual ~BeliefBackend() = default;
+  BeliefBackend(const BeliefBackend&) = delete;
+  BeliefBackend& operator=(const BeliefBackend&) = delete;
+
+  virtual std::string name() const = 0;
+  // Integrates one scan; returns the number of cells that became known.
+  virtual int Integrate(const Scan& scan) = 0;
+  // The belief as a 2D grid in the world frame (kFree / kOccupied / kUnknown).
+  virtual Grid Belief() const = 0;
+  virtual int free_cells() const = 0;
+  virtual int occupied_cells() const = 0;
+
+ protected:
+  BeliefBackend() = default;
+};
+
+// The names CreateBeliefBackend accepts.
+const std::vector<std::string>& BeliefBackendNames();
+
+// An all-unknown belief with the size and frame of `frame`. INVALID_ARGUMENT naming the backend
+// if it is unknown (listing the known ones).
+absl::StatusOr<std::unique_ptr<BeliefBackend>> CreateBeliefBackend(const std::string& name,
+                                                                   const Grid& frame);
+
+}  // namespace helm
+
+#endif  // HELM_SERVICES_MAPPING_BELIEF_BACKEND_H_

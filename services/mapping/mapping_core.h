@@ -1,0 +1,45 @@
+// The mapping service's core: one belief backend per session. No gRPC. Thread-safe.
+#ifndef HELM_SERVICES_MAPPING_MAPPING_CORE_H_
+#define HELM_SERVICES_MAPPING_MAPPING_CORE_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "common/session_map.h"
+#include "services/mapping/belief_backend.h"
+
+namespace helm {
+
+struct MapCounts {
+  int changed_cells = 0;
+  int free_cells = 0;
+  int occupied_cells = 0;
+};
+
+class MappingCore {
+ public:
+  // INVALID_ARGUMENT for an unknown backend or a size outside 1..100000 cells per side;
+  // ALREADY_EXISTS if the session has a map.
+  absl::Status CreateMap(const std::string& session, const std::string& backend, int width,
+                         int height, double origin_x, double origin_y);
+  // INVALID_ARGUMENT if a scan cell lies outside the map (nothing is integrated then).
+  absl::StatusOr<MapCounts> Integrate(const std::string& session, const std::vector<Scan>& scans);
+  absl::StatusOr<Grid> Belief(const std::string& session);
+  // Width and height of the session's map.
+  absl::StatusOr<Cell> Size(const std::string& session);
+  bool DropMap(const std::string& session);
+
+ private:
+  struct Session {
+    std::unique_ptr<BeliefBackend> backend;
+    int width = 0;
+    int height = 0;
+  };
+  SessionMap<Session> sessions_{"map", "MappingService.CreateMap"};
+};
+
+}  // namespace helm
+
+#endif  // HELM_SERVICES_MAPPING_MAPPING_CORE_H_

@@ -1,0 +1,15 @@
+// helm-simulation: worlds, the robot model and the LiDAR over gRPC (default port 50052).
+#include "common/rpc/service_main.h"
+#include "services/simulation/simulation_service.h"
+
+int main(int argc, char** argv) {
+  helm::rpc::ServiceDefinition def{"simulation", 50052, 9102, {{"maps_dir", ""}}, nullptr};
+  def.build = [](const helm::Config& config, helm::rpc::Metrics&)
+      -> absl::StatusOr<helm::rpc::ServiceBundle> {
+    auto core = std::make_shared<helm::SimulationCore>(
+        helm::SimulationOptions{.maps_dir = config.Get("maps_dir")});
+    auto service = std::make_shared<helm::SimulationService>(core.get());
+    return helm::rpc::ServiceBundle{{core, service}, {service.get()}};
+  };
+  return helm::rpc::RunServiceMain(def, argc, argv);
+}

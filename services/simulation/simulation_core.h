@@ -1,0 +1,108 @@
+// The simulation service's core: worlds per session, the robot model and the LiDAR. No gRPC.
+#ifndef HELM_SERVICES_SIMULATION_SIMULATION_CORE_H_
+#define HELM_SERVICES_SIMULATION_SIMULATION_CORE_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "common/grid.h"
+#include "common/scan.h"
+#include "common/session_map.h"
+#include "services/simulation/world.h"
+
+namespace helm {
+
+enum class MotionMode {
+  kGraphJump,   // the benchmark: jump along one edge, sense on arrival
+  kContinuous,  // drive at ≤ max speed with a bounded turn rate, sense every sense period
+};
+
+struct RobotModel {
+  double max_speed_mps = 2.0;
+  double max_turn_rate_radps = 1.5707963267948966;  // 90°/s, turning in place
+  double sense_period_s = 0.5;                       // continuous mode
+};
+
+// A world comes from a map file or the generator.
+struct WorldSpec {
+  std::string map_path;             // absolute, or relative to SimulationOptions::maps_dir
+  std::optional<uint64_t> seed;     // set for a generated dungeon
+};
+
+struct SimulationOptions {
+  std::string maps_dir;  // base for relative map paths; empty = the working directory
+  RobotModel robot;
+};
+
+struct WorldSummary {
+  std::string name;
+  int width = 0;
+  int height = 0;
+  double origin_x = 0;
+  double origin_y = 0;
+  int free_cells = 0;
+  Point2 start;
+  MotionMode motion = MotionMode::kGraphJump;
+};
+
+struct SenseResult {
+  Scan scan;
+  Point2 pose;
+  int grid_width = 0;  // cells; scans index cells as row * grid_width + col on the wire
+};
+
+struct FollowResult {
+  int grid_width = 0;
+  Point2 pose;
+  double travel_distance = 0;  // metres since the start
+  double mission_time_s = 0;   // seconds of driving since the start (0 in jump mode)
+  std::vector<Scan> scans;
+};
+
+struct Coverage {
+  int free_cells_seen = 0;
+  int free_cells = 0;
+  double explored_ratio = 0;
+};
+
+class SimulationCore {
+ public:
+  explicit SimulationCore(SimulationOptions options = {});
+
+  // INVALID_ARGUMENT (bad map: the message names the file and the problem; neither a path nor a
+  // seed), NOT_FOUND (no such map file), ALREADY_EXISTS (session has a world).
+  absl::StatusOr<WorldSummary> CreateWorld(const std::string& session, const WorldSpec& spec,
+                                           MotionMode motion);
+  // A scan at the robot's pose.
+  absl::StatusOr<SenseResult> Sense(const std::string& session);
+  // Moves along `path` (see simulation.proto). INVALID_ARGUMENT naming the waypoint if one is
+  // outside the map or not free; nothing moves then.
+  absl::StatusOr<FollowResult> Follow(const std::string& session, const std::vector<Point2>& path);
+  absl::StatusOr<Grid> GroundTruth(const std::string& session);
+  absl::StatusOr<Point2> Pose(const std::string& session);
+  absl::StatusOr<Coverage> GetCoverage(const std::string& session);
+  bool DropWorld(const std::string& session);
+
+ private:
+  struct Session {
+    World world;
+    MotionMode motion = MotionMode::kGraphJump;
+    Point2 pose;
+    double heading = 0;  // radians, continuous mode
+    double travel = 0;
+    double time_s = 0;
+    std::vector<uint8_t> seen;  // ground-truth cells ever scanned
+    int free_seen = 0;
+  };
+  Scan SenseLocked(Session& s, const Point2& at);
+
+  SimulationOptions options_;
+  SessionMap<Session> sessions_{"world", "SimulationService.CreateWorld"};
+};
+
+}  // namespace helm
+
+#endif  // HELM_SERVICES_SIMULATION_SIMULATION_CORE_H_

@@ -1,0 +1,35 @@
+// gRPC adapter of the simulation core (helm.v1.SimulationService).
+#ifndef HELM_SERVICES_SIMULATION_SIMULATION_SERVICE_H_
+#define HELM_SERVICES_SIMULATION_SIMULATION_SERVICE_H_
+
+#include "helm/v1/simulation.grpc.pb.h"
+#include "services/simulation/simulation_core.h"
+
+namespace helm {
+
+class SimulationService final : public v1::SimulationService::CallbackService {
+ public:
+  explicit SimulationService(SimulationCore* core) : core_(core) {}  // core not owned
+
+  grpc::ServerUnaryReactor* CreateWorld(grpc::CallbackServerContext* ctx,
+                                        const v1::CreateWorldRequest* req,
+                                        v1::WorldInfo* resp) override;
+  grpc::ServerUnaryReactor* Sense(grpc::CallbackServerContext* ctx, const v1::SessionRequest* req,
+                                  v1::SenseReply* resp) override;
+  grpc::ServerUnaryReactor* Follow(grpc::CallbackServerContext* ctx, const v1::FollowRequest* req,
+                                   v1::FollowReply* resp) override;
+  grpc::ServerUnaryReactor* GetGroundTruth(grpc::CallbackServerContext* ctx,
+                                           const v1::SessionRequest* req, v1::Grid* resp) override;
+  grpc::ServerUnaryReactor* GetCoverage(grpc::CallbackServerContext* ctx,
+                                        const v1::SessionRequest* req,
+                                        v1::CoverageReply* resp) override;
+  grpc::ServerUnaryReactor* DropWorld(grpc::CallbackServerContext* ctx,
+                                      const v1::SessionRequest* req, v1::DropReply* resp) override;
+
+ private:
+  SimulationCore* core_;
+};
+
+}  // namespace helm
+
+#endif  // HELM_SERVICES_SIMULATION_SIMULATION_SERVICE_H_

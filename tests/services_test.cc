@@ -1,0 +1,218 @@
+// The simulation, mapping and graph services over real gRPC (loopback, port 0): input
+// validation with the right status codes, and a short exploration driven through the three
+// services that matches the in-process environment step for step.
+#include <memory>
+
+#include "common/rpc/convert.h"
+#include "common/rpc/server.h"
+#include "gtest/gtest.h"
+#include "helm/v1/graph.grpc.pb.h"
+#include "helm/v1/mapping.grpc.pb.h"
+#include "helm/v1/simulation.grpc.pb.h"
+#include "services/graph/graph_service.h"
+#include "services/graph/planner/planner.h"
+#include "services/mapping/mapping_service.h"
+#include "services/mission/environment.h"
+#include "services/simulation/simulation_service.h"
+
+namespace helm {
+namespace {
+
+using grpc::StatusCode;
+
+class ServicesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    rpc::ServerOptions options{.name = "test", .host = "127.0.0.1", .port = 0, .metrics_port = -1};
+    absl::StatusOr<std::unique_ptr<rpc::RpcServer>> s =
+        rpc::RpcServer::Start(options, {&sim_service_, &map_service_, &graph_service_},
+                              std::make_shared<rpc::Metrics>("test"));
+    ASSERT_TRUE(s.ok()) << s.status();
+    server_ = std::move(*s);
+    auto channel = grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials());
+    sim_ = v1::SimulationService::NewStub(channel);
+    map_ = v1::MappingService::NewStub(channel);
+    graph_ = v1::GraphService::NewStub(channel);
+  }
+
+  static std::unique_ptr<grpc::ClientContext> Ctx() {
+    auto c = std::make_unique<grpc::ClientContext>();
+    c->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    return c;
+  }
+
+  grpc::Status CreateWorld(const std::string& id, uint64_t seed, v1::WorldInfo* info) {
+    v1::CreateWorldRequest req;
+    req.set_session_id(id);
+    req.mutable_world()->set_generator_seed(seed);
+    return sim_->CreateWorld(Ctx().get(), req, info);
+  }
+
+  SimulationCore sim_core_;
+  MappingCore map_core_;
+  GraphCore graph_core_;
+  SimulationService sim_service_{&sim_core_};
+  MappingService map_service_{&map_core_};
+  GraphService graph_service_{&graph_core_};
+  std::unique_ptr<rpc::RpcServer> server_;
+  std::unique_ptr<v1::SimulationService::Stub> sim_;
+  std::unique_ptr<v1::MappingService::Stub> map_;
+  std::unique_ptr<v1::GraphService::Stub> graph_;
+};
+
+TEST_F(ServicesTest, SimulationValidatesItsInput) {
+  v1::WorldInfo info;
+  v1::CreateWorldRequest req;
+  req.set_session_id("a");
+  grpc::Status s = sim_->CreateWorld(Ctx().get(), req, &info);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("world"), std::string::npos) << s.error_message();
+
+  req.mutable_world()->set_map_path("/nonexistent/x.png");
+  s = sim_->CreateWorld(Ctx().get(), req, &info);
+  EXPECT_EQ(s.error_code(), StatusCode::NOT_FOUND);
+  EXPECT_NE(s.error_message().find("x.png"), std::string::npos) << s.error_message();
+
+  ASSERT_TRUE(CreateWorld("a", 3, &info).ok());
+  EXPECT_EQ(info.width(), 250);
+  EXPECT_EQ(info.start().x(), 0.0);
+  EXPECT_EQ(CreateWorld("a", 3, &info).error_code(), StatusCode::ALREADY_EXISTS);
+  EXPECT_EQ(CreateWorld("", 3, &info).error_code(), StatusCode::INVALID_ARGUMENT);
+
+  v1::SessionRequest unknown;
+  unknown.set_session_id("nope");
+  v1::SenseReply sense;
+  s = sim_->Sense(Ctx().get(), unknown, &sense);
+  EXPECT_EQ(s.error_code(), StatusCode::NOT_FOUND);
+  EXPECT_NE(s.error_message().find("nope"), std::string::npos);
+
+  v1::FollowRequest follow;
+  follow.set_session_id("a");
+  v1::FollowReply reply;
+  EXPECT_EQ(sim_->Follow(Ctx().get(), follow, &reply).error_code(), StatusCode::INVALID_ARGUMENT);
+  v1::Point2* far = follow.add_path();
+  far->set_x(1000);
+  far->set_y(0);
+  s = sim_->Follow(Ctx().get(), follow, &reply);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("path[0]"), std::string::npos) << s.error_message();
+}
+
+TEST_F(ServicesTest, MappingAndGraphValidateTheirInput) {
+  v1::CreateMapRequest cm;
+  cm.set_session_id("m");
+  cm.set_backend("paper");
+  cm.set_width(10);
+  cm.set_height(10);
+  v1::MapInfo mi;
+  grpc::Status s = map_->CreateMap(Ctx().get(), cm, &mi);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("grid"), std::string::npos) << s.error_message();
+  cm.set_backend("grid");
+  ASSERT_TRUE(map_->CreateMap(Ctx().get(), cm, &mi).ok());
+  v1::IntegrateRequest in;
+  in.set_session_id("m");
+  v1::Scan* scan = in.add_scans();
+  scan->add_cell_index(100);  // outside a 10x10 map
+  scan->set_values(std::string(1, '\xff'));
+  v1::IntegrateReply ir;
+  s = map_->Integrate(Ctx().get(), in, &ir);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("scans[0]"), std::string::npos) << s.error_message();
+
+  v1::CreateGraphRequest cg;
+  cg.set_session_id("g");
+  cg.set_planner("dijkstra-ish");
+  v1::GraphInfo gi;
+  s = graph_->CreateGraph(Ctx().get(), cg, &gi);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("nearest"), std::string::npos) << s.error_message();
+  cg.set_planner("optimal");
+  EXPECT_EQ(graph_->CreateGraph(Ctx().get(), cg, &gi).error_code(), StatusCode::INVALID_ARGUMENT);
+  cg.set_planner("nearest");
+  ASSERT_TRUE(graph_->CreateGraph(Ctx().get(), cg, &gi).ok());
+  v1::PlanRequest pr;
+  pr.set_session_id("g");
+  v1::PlanReply plan;
+  EXPECT_EQ(graph_->Plan(Ctx().get(), pr, &plan).error_code(), StatusCode::FAILED_PRECONDITION);
+  v1::UpdateRequest up;
+  up.set_session_id("g");
+  v1::UpdateReply ur;
+  s = graph_->Update(Ctx().get(), up, &ur);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("belief"), std::string::npos);
+}
+
+// Drives `moves` decisions of `planner` through the three services and returns the poses.
+TEST_F(ServicesTest, ExplorationOverGrpcMatchesInProcess) {
+  const uint64_t seed = 11;
+  v1::WorldInfo info;
+  ASSERT_TRUE(CreateWorld("e", seed, &info).ok());
+  v1::CreateMapRequest cm;
+  cm.set_session_id("e");
+  cm.set_width(info.width());
+  cm.set_height(info.height());
+  cm.set_origin_x(info.origin_x());
+  cm.set_origin_y(info.origin_y());
+  v1::MapInfo mi;
+  ASSERT_TRUE(map_->CreateMap(Ctx().get(), cm, &mi).ok());
+  v1::CreateGraphRequest cg;
+  cg.set_session_id("e");
+  cg.set_planner("tare_local");
+  cg.set_seed(5);
+  v1::GraphInfo gi;
+  ASSERT_TRUE(graph_->CreateGraph(Ctx().get(), cg, &gi).ok());
+
+  auto integrate_and_update = [&](const std::vector<v1::Scan>& scans, const v1::Point2& pose) {
+    v1::IntegrateRequest in;
+    in.set_session_id("e");
+    for (const v1::Scan& s : scans) *in.add_scans() = s;
+    v1::IntegrateReply ir;
+    ASSERT_TRUE(map_->Integrate(Ctx().get(), in, &ir).ok());
+    v1::MapRequest mr;
+    mr.set_session_id("e");
+    v1::UpdateRequest up;
+    up.set_session_id("e");
+    ASSERT_TRUE(map_->GetBelief(Ctx().get(), mr, up.mutable_belief()).ok());
+    *up.mutable_robot() = pose;
+    v1::UpdateReply ur;
+    ASSERT_TRUE(graph_->Update(Ctx().get(), up, &ur).ok());
+  };
+  v1::SessionRequest sr;
+  sr.set_session_id("e");
+  v1::SenseReply sense;
+  ASSERT_TRUE(sim_->Sense(Ctx().get(), sr, &sense).ok());
+  integrate_and_update({sense.scan(), sense.scan()}, sense.pose());
+
+  absl::StatusOr<World> world = GenerateWorld(seed);
+  ASSERT_TRUE(world.ok());
+  ExplorationEnv env(*world);
+  auto planner = CreatePlanner("tare_local", {.seed = 5});
+  ASSERT_TRUE(planner.ok());
+  ASSERT_TRUE((*planner)->Reset({&world->ground_truth, env.belief().grid(), env.graph(),
+                                 env.robot(), 0})
+                  .ok());
+  for (int step = 0; step < 25; ++step) {
+    v1::PlanRequest pr;
+    pr.set_session_id("e");
+    v1::PlanReply plan;
+    ASSERT_TRUE(graph_->Plan(Ctx().get(), pr, &plan).ok());
+    v1::FollowRequest fr;
+    fr.set_session_id("e");
+    *fr.mutable_path() = plan.path();
+    v1::FollowReply follow;
+    ASSERT_TRUE(sim_->Follow(Ctx().get(), fr, &follow).ok());
+    integrate_and_update({follow.scans().begin(), follow.scans().end()}, follow.pose());
+
+    absl::StatusOr<Decision> d = (*planner)->Decide(
+        {&world->ground_truth, env.belief().grid(), env.graph(), env.robot(), env.step()});
+    ASSERT_TRUE(d.ok());
+    ASSERT_TRUE(env.MoveTo(d->target).ok());
+    ASSERT_EQ(follow.pose().x(), env.robot().x) << "step " << step;
+    ASSERT_EQ(follow.pose().y(), env.robot().y) << "step " << step;
+    ASSERT_DOUBLE_EQ(follow.travel_distance_m(), env.travel_distance());
+  }
+}
+
+}  // namespace
+}  // namespace helm

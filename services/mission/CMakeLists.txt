@@ -2,12 +2,15 @@ add_library(mission_core
   environment.cc
   episode.cc
   episode_render.cc
+  inprocess_ports.cc
+  mission_manager.cc
 )
 target_include_directories(mission_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(mission_core
-  PUBLIC helm_common simulation_core mapping_core graph_core graph_planner
+  PUBLIC helm_common simulation_core mapping_core graph_core graph_planner graph_service_core
   PRIVATE helm_warnings)
 
 helm_add_test(mission_test
   SOURCES environment_test.cc episode_test.cc episode_render_test.cc planner_test.cc
+          mission_manager_test.cc
   LIBS mission_core)

@@ -1,0 +1,94 @@
+// In-process ports: direct calls into the service cores.
+#include "services/mission/ports.h"
+
+namespace helm {
+namespace {
+
+class LocalSimulation final : public SimulationPort {
+ public:
+  explicit LocalSimulation(SimulationCore* core) : core_(core) {}
+  absl::StatusOr<WorldSummary> CreateWorld(const std::string& session, const WorldSpec& spec,
+                                           MotionMode motion) override {
+    return core_->CreateWorld(session, spec, motion);
+  }
+  absl::StatusOr<SenseResult> Sense(const std::string& session) override {
+    return core_->Sense(session);
+  }
+  absl::StatusOr<FollowResult> Follow(const std::string& session,
+                                      const std::vector<Point2>& path) override {
+    return core_->Follow(session, path);
+  }
+  absl::StatusOr<Grid> GroundTruth(const std::string& session) override {
+    return core_->GroundTruth(session);
+  }
+  absl::Status DropWorld(const std::string& session) override {
+    core_->DropWorld(session);
+    return absl::OkStatus();
+  }
+
+ private:
+  SimulationCore* core_;
+};
+
+class LocalMapping final : public MappingPort {
+ public:
+  explicit LocalMapping(MappingCore* core) : core_(core) {}
+  absl::Status CreateMap(const std::string& session, const std::string& backend, int width,
+                         int height, double origin_x, double origin_y) override {
+    return core_->CreateMap(session, backend, width, height, origin_x, origin_y);
+  }
+  absl::StatusOr<MapCounts> Integrate(const std::string& session,
+                                      const std::vector<Scan>& scans) override {
+    return core_->Integrate(session, scans);
+  }
+  absl::StatusOr<Grid> Belief(const std::string& session) override {
+    return core_->Belief(session);
+  }
+  absl::Status DropMap(const std::string& session) override {
+    core_->DropMap(session);
+    return absl::OkStatus();
+  }
+
+ private:
+  MappingCore* core_;
+};
+
+class LocalGraph final : public GraphPort {
+ public:
+  explicit LocalGraph(GraphCore* core) : core_(core) {}
+  absl::Status CreateGraph(const std::string& session, const std::string& planner, uint64_t seed,
+                           std::optional<Grid> ground_truth) override {
+    return core_->CreateGraph(session, planner, seed, std::move(ground_truth));
+  }
+  absl::StatusOr<GraphUpdate> Update(const std::string& session, const Grid& belief,
+                                     const Point2& robot) override {
+    return core_->Update(session, belief, robot);
+  }
+  absl::StatusOr<PlanResult> Plan(const std::string& session) override {
+    return core_->Plan(session);
+  }
+  absl::StatusOr<GraphView> Graph(const std::string& session, bool sparse) override {
+    return core_->Graph(session, sparse);
+  }
+  absl::Status DropGraph(const std::string& session) override {
+    core_->DropGraph(session);
+    return absl::OkStatus();
+  }
+
+ private:
+  GraphCore* core_;
+};
+
+}  // namespace
+
+std::unique_ptr<SimulationPort> InProcessSimulation(SimulationCore* core) {
+  return std::make_unique<LocalSimulation>(core);
+}
+std::unique_ptr<MappingPort> InProcessMapping(MappingCore* core) {
+  return std::make_unique<LocalMapping>(core);
+}
+std::unique_ptr<GraphPort> InProcessGraph(GraphCore* core) {
+  return std::make_unique<LocalGraph>(core);
+}
+
+}  // namespace helm

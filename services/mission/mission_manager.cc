@@ -1,0 +1,525 @@
+#include "services/mission/mission_manager.h"
+
+#include <algorithm>
+#include <chrono>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "common/image.h"
+#include "services/graph/planner/planner.h"
+#include "services/mission/episode_render.h"
+
+namespace helm {
+namespace {
+
+const absl::Status& StatusOf(const absl::Status& s) { return s; }
+template <typename T>
+const absl::Status& StatusOf(const absl::StatusOr<T>& s) {
+  return s.status();
+}
+
+bool Retryable(const absl::Status& s) {
+  return s.code() == absl::StatusCode::kUnavailable ||
+         s.code() == absl::StatusCode::kDeadlineExceeded;
+}
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t rank = static_cast<size_t>(std::ceil(p / 100.0 * v.size()));
+  return v[std::clamp<size_t>(rank, 1, v.size()) - 1];
+}
+
+}  // namespace
+
+const char* MissionStateName(MissionState s) {
+  switch (s) {
+    case MissionState::kStarting: return "starting";
+    case MissionState::kRunning: return "running";
+    case MissionState::kPaused: return "paused";
+    case MissionState::kDegraded: return "degraded";
+    case MissionState::kSucceeded: return "succeeded";
+    case MissionState::kFailed: return "failed";
+    case MissionState::kStopped: return "stopped";
+  }
+  return "unknown";
+}
+
+struct MissionManager::Mission {
+  std::string id;
+  MissionSpec spec;
+
+  mutable std::mutex mu;
+  mutable std::condition_variable cv;
+  MissionSnapshot snap;
+  bool stop_requested = false;
+  bool pause_requested = false;
+  bool retry_now = false;
+  std::vector<MissionEvent> events;
+  std::vector<Point2> trajectory;
+  std::vector<double> decision_ms;
+  std::optional<double> coverage_distance;
+  int coverage_step = 0;
+  int world_free_cells = 0;
+  std::optional<Grid> final_belief;
+  std::vector<RenderNode> final_nodes;
+  std::string png;
+
+  std::recursive_mutex notify_mu;  // held while listeners run; Unsubscribe waits on it
+  std::map<int, std::function<void()>> listeners;
+  int next_token = 1;
+  std::thread thread;
+
+  // Appends an event (with the mission's lock held by the caller).
+  void AddLocked(MissionEvent::Kind kind, std::string message) {
+    MissionEvent e;
+    e.kind = kind;
+    e.step = snap.step;
+    e.state = snap.state;
+    e.pose = snap.pose;
+    e.decision = snap.last_decision;
+    e.travel_distance = snap.travel_distance;
+    e.explored_ratio = snap.explored_ratio;
+    e.message = std::move(message);
+    events.push_back(std::move(e));
+  }
+  void SetStateLocked(MissionState s, std::string message) {
+    if (snap.state == s && snap.message == message) return;
+    snap.state = s;
+    snap.message = message;
+    AddLocked(IsFinal(s) ? MissionEvent::Kind::kFinished : MissionEvent::Kind::kStateChanged,
+              std::move(message));
+    cv.notify_all();
+  }
+  void Notify() {
+    std::lock_guard<std::recursive_mutex> lock(notify_mu);
+    std::vector<std::function<void()>> fns;
+    {
+      std::lock_guard<std::mutex> l(mu);
+      for (auto& [t, f] : listeners) fns.push_back(f);
+    }
+    for (auto& f : fns) f();
+  }
+};
+
+MissionManager::MissionManager(MissionPorts ports, MissionManagerOptions options)
+    : ports_(ports), options_(options) {}
+
+MissionManager::~MissionManager() {
+  std::vector<std::shared_ptr<Mission>> all;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto& [id, m] : missions_) all.push_back(m);
+  }
+  for (auto& m : all) {
+    {
+      std::lock_guard<std::mutex> l(m->mu);
+      m->stop_requested = true;
+      m->cv.notify_all();
+    }
+  }
+  for (auto& m : all) {
+    if (m->thread.joinable()) m->thread.join();
+  }
+}
+
+absl::StatusOr<std::shared_ptr<MissionManager::Mission>> MissionManager::Find(
+    const std::string& id) const {
+  if (id.empty()) return absl::InvalidArgumentError("mission_id: must not be empty");
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = missions_.find(id);
+  if (it == missions_.end()) {
+    return absl::NotFoundError(absl::StrCat("unknown mission '", id, "' (ListMissions shows them)"));
+  }
+  return it->second;
+}
+
+absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
+  if (!spec.world.seed && spec.world.map_path.empty()) {
+    return absl::InvalidArgumentError("world: give a map_path or a generator_seed");
+  }
+  const std::vector<std::string>& names = PlannerNames();
+  if (std::find(names.begin(), names.end(), spec.planner) == names.end()) {
+    absl::StatusOr<std::unique_ptr<PlannerInterface>> p = CreatePlanner(spec.planner, {});
+    return absl::InvalidArgumentError(absl::StrCat("planner: ", p.status().message()));
+  }
+  if (spec.max_moves < 1 || spec.max_moves > 100000) {
+    return absl::InvalidArgumentError("limits.max_moves: must be in 1..100000");
+  }
+  if (spec.done_remaining_cells < 0) {
+    return absl::InvalidArgumentError("limits.done_remaining_cells: must not be negative");
+  }
+  if (spec.mapping_backend != "grid" && spec.mapping_backend != "octomap") {
+    return absl::InvalidArgumentError(absl::StrCat("mapping_backend: unknown backend '",
+                                                   spec.mapping_backend, "'; known: grid, octomap"));
+  }
+  auto m = std::make_shared<Mission>();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    m->id = absl::StrFormat("m-%04d", next_id_++);
+    missions_[m->id] = m;
+  }
+  m->spec = spec;
+  m->snap.id = m->id;
+  m->snap.planner = spec.planner;
+  m->snap.preference = spec.preference;
+  m->snap.max_moves = spec.max_moves;
+  m->snap.world = spec.world.seed ? GeneratedWorldName(*spec.world.seed) : spec.world.map_path;
+  m->thread = std::thread([this, m] { Run(m); });
+  return m->id;
+}
+
+template <typename F>
+auto MissionManager::Retry(Mission& m, const char* what, F&& f) -> decltype(f()) {
+  for (;;) {
+    auto r = f();
+    const absl::Status& s = StatusOf(r);
+    if (s.ok() || !Retryable(s)) {
+      if (s.ok()) {
+        std::lock_guard<std::mutex> l(m.mu);
+        if (m.snap.state == MissionState::kDegraded) {
+          m.SetStateLocked(MissionState::kRunning, absl::StrCat(what, " is reachable again"));
+        }
+      }
+      return r;
+    }
+    {
+      std::unique_lock<std::mutex> l(m.mu);
+      m.SetStateLocked(MissionState::kDegraded, absl::StrCat(what, " unreachable: ", s.message(),
+                                                             "; retrying"));
+      l.unlock();
+      m.Notify();
+      l.lock();
+      m.cv.wait_for(l, std::chrono::milliseconds(options_.retry_ms),
+                    [&] { return m.stop_requested || m.retry_now; });
+      m.retry_now = false;
+      if (m.stop_requested) return absl::CancelledError("stopped");
+    }
+  }
+}
+
+void MissionManager::Run(std::shared_ptr<Mission> m) {
+  const absl::Status s = RunLoop(*m);
+  {
+    std::lock_guard<std::mutex> l(m->mu);
+    if (!s.ok() && !IsFinal(m->snap.state)) {
+      if (s.code() == absl::StatusCode::kCancelled) {
+        m->SetStateLocked(MissionState::kStopped, "stopped on request");
+      } else {
+        m->SetStateLocked(MissionState::kFailed, std::string(s.message()));
+      }
+    }
+  }
+  // Keep the final picture's inputs, then release the sessions in the other services.
+  absl::StatusOr<Grid> belief = ports_.mapping->Belief(m->id);
+  absl::StatusOr<GraphView> graph = ports_.graph->Graph(m->id, false);
+  {
+    std::lock_guard<std::mutex> l(m->mu);
+    if (belief.ok()) m->final_belief = std::move(*belief);
+    if (graph.ok()) {
+      for (const NodeView& n : graph->nodes) m->final_nodes.push_back({n.position, n.utility, n.visited});
+    }
+  }
+  (void)ports_.graph->DropGraph(m->id);
+  (void)ports_.mapping->DropMap(m->id);
+  (void)ports_.simulation->DropWorld(m->id);
+  m->Notify();
+}
+
+absl::Status MissionManager::RunLoop(Mission& m) {
+  const std::string& id = m.id;
+  const MissionSpec& spec = m.spec;
+  absl::StatusOr<WorldSummary> world = Retry(m, "simulation", [&] {
+    return ports_.simulation->CreateWorld(id, spec.world, spec.motion);
+  });
+  if (!world.ok()) return world.status();
+  if (absl::Status s = Retry(m, "mapping", [&] {
+        return ports_.mapping->CreateMap(id, spec.mapping_backend, world->width, world->height,
+                                         world->origin_x, world->origin_y);
+      });
+      !s.ok()) {
+    return s;
+  }
+  std::optional<Grid> gt;
+  if (spec.planner == "optimal") {
+    absl::StatusOr<Grid> g = Retry(m, "simulation", [&] { return ports_.simulation->GroundTruth(id); });
+    if (!g.ok()) return g.status();
+    gt = std::move(*g);
+  }
+  if (absl::Status s = Retry(m, "graph", [&] {
+        return ports_.graph->CreateGraph(id, spec.planner, spec.seed, gt);
+      });
+      !s.ok()) {
+    return s;
+  }
+  absl::StatusOr<SenseResult> sense = Retry(m, "simulation", [&] { return ports_.simulation->Sense(id); });
+  if (!sense.ok()) return sense.status();
+  // The original applies the start scan twice; harmless, kept so trajectories match the benchmark.
+  absl::StatusOr<MapCounts> counts = Retry(m, "mapping", [&] {
+    return ports_.mapping->Integrate(id, {sense->scan, sense->scan});
+  });
+  if (!counts.ok()) return counts.status();
+  Point2 pose = sense->pose;
+  auto update_graph = [&]() -> absl::StatusOr<GraphUpdate> {
+    absl::StatusOr<Grid> belief = Retry(m, "mapping", [&] { return ports_.mapping->Belief(id); });
+    if (!belief.ok()) return belief.status();
+    return Retry(m, "graph", [&] { return ports_.graph->Update(id, *belief, pose); });
+  };
+  absl::StatusOr<GraphUpdate> update = update_graph();
+  if (!update.ok()) return update.status();
+
+  {
+    std::lock_guard<std::mutex> l(m.mu);
+    m.world_free_cells = world->free_cells;
+    m.snap.world = world->name;
+    m.snap.pose = pose;
+    m.snap.remaining_free_cells = world->free_cells - counts->free_cells;
+    m.snap.explored_ratio = static_cast<double>(counts->free_cells) / world->free_cells;
+    m.trajectory.push_back(pose);
+    m.snap.state = MissionState::kRunning;
+    m.AddLocked(MissionEvent::Kind::kStarted,
+                absl::StrCat("exploring ", world->name, " with ", spec.planner,
+                             spec.preference.empty() ? "" : "; preference: " + spec.preference));
+  }
+  m.Notify();
+
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> l(m.mu);
+      if (m.pause_requested && m.snap.state == MissionState::kRunning) {
+        m.SetStateLocked(MissionState::kPaused, "paused on request");
+        l.unlock();
+        m.Notify();
+        l.lock();
+      }
+      m.cv.wait(l, [&] { return m.stop_requested || !m.pause_requested; });
+      if (m.stop_requested) {
+        m.SetStateLocked(MissionState::kStopped, "stopped on request");
+        return absl::OkStatus();
+      }
+      if (m.snap.state == MissionState::kPaused) {
+        m.SetStateLocked(MissionState::kRunning, "resumed");
+      }
+      if (m.snap.step >= spec.max_moves) {
+        m.SetStateLocked(MissionState::kFailed,
+                         absl::StrCat("move cap of ", spec.max_moves, " reached with ",
+                                      m.snap.remaining_free_cells, " free cells unexplored"));
+        return absl::OkStatus();
+      }
+    }
+    absl::StatusOr<PlanResult> plan = Retry(m, "graph", [&] { return ports_.graph->Plan(id); });
+    if (!plan.ok()) return plan.status();
+    absl::StatusOr<FollowResult> follow =
+        Retry(m, "simulation", [&] { return ports_.simulation->Follow(id, plan->path); });
+    if (!follow.ok()) return follow.status();
+    counts = Retry(m, "mapping", [&] { return ports_.mapping->Integrate(id, follow->scans); });
+    if (!counts.ok()) return counts.status();
+    pose = follow->pose;
+    update = update_graph();
+    if (!update.ok()) return update.status();
+
+    std::unique_lock<std::mutex> l(m.mu);
+    MissionSnapshot& s = m.snap;
+    ++s.step;
+    s.pose = pose;
+    s.travel_distance = follow->travel_distance;
+    s.mission_time_s = follow->mission_time_s;
+    s.remaining_free_cells = m.world_free_cells - counts->free_cells;
+    s.explored_ratio = static_cast<double>(counts->free_cells) / m.world_free_cells;
+    s.last_decision = {plan->target, plan->reason, plan->decision_ms};
+    m.trajectory.push_back(pose);
+    m.decision_ms.push_back(plan->decision_ms);
+    m.AddLocked(MissionEvent::Kind::kStep, "");
+    if (s.remaining_free_cells <= spec.done_remaining_cells) {
+      m.coverage_distance = s.travel_distance;
+      m.coverage_step = s.step;
+      m.SetStateLocked(MissionState::kSucceeded,
+                       absl::StrFormat("explored: %d free cells left unseen (done at <= %d)",
+                                       s.remaining_free_cells, spec.done_remaining_cells));
+      return absl::OkStatus();
+    }
+    if (update->utility_done) {
+      m.SetStateLocked(MissionState::kFailed,
+                       absl::StrFormat("no reachable frontier left with %d free cells unseen",
+                                       s.remaining_free_cells));
+      return absl::OkStatus();
+    }
+    l.unlock();
+    m.Notify();
+  }
+}
+
+absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& id,
+                                                            const std::string& text) {
+  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
+  if (!m.ok()) return m.status();
+  PreferenceAck ack;
+  {
+    std::lock_guard<std::mutex> l((*m)->mu);
+    if (IsFinal((*m)->snap.state)) {
+      return absl::FailedPreconditionError(absl::StrCat("mission '", id, "' has ended (",
+                                                        MissionStateName((*m)->snap.state), ")"));
+    }
+    (*m)->snap.preference = text;
+    ack.applies_from_step = (*m)->snap.step + 1;
+    ack.understood =
+        text.empty() ? "no preference: plain exploration"
+                     : absl::StrCat("kept as free text: \"", text, "\". The ", (*m)->snap.planner,
+                                    " planner does not read preferences; the llm and compiled "
+                                    "planners act on them");
+    (*m)->AddLocked(MissionEvent::Kind::kPreferenceChanged,
+                    absl::StrCat("from step ", ack.applies_from_step, ": ", text));
+  }
+  (*m)->Notify();
+  return ack;
+}
+
+absl::StatusOr<MissionSnapshot> MissionManager::Pause(const std::string& id) {
+  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
+  if (!m.ok()) return m.status();
+  std::lock_guard<std::mutex> l((*m)->mu);
+  const MissionState st = (*m)->snap.state;
+  if (st != MissionState::kRunning && st != MissionState::kStarting && st != MissionState::kDegraded) {
+    return absl::FailedPreconditionError(absl::StrCat("mission '", id, "' is ",
+                                                      MissionStateName(st), "; only a running mission can be paused"));
+  }
+  (*m)->pause_requested = true;
+  return (*m)->snap;
+}
+
+absl::StatusOr<MissionSnapshot> MissionManager::Resume(const std::string& id) {
+  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
+  if (!m.ok()) return m.status();
+  std::lock_guard<std::mutex> l((*m)->mu);
+  const MissionState st = (*m)->snap.state;
+  if (st != MissionState::kPaused && st != MissionState::kDegraded && !(*m)->pause_requested) {
+    return absl::FailedPreconditionError(absl::StrCat("mission '", id, "' is ",
+                                                      MissionStateName(st),
+                                                      "; only a paused or degraded mission can be resumed"));
+  }
+  (*m)->pause_requested = false;
+  (*m)->retry_now = true;
+  (*m)->cv.notify_all();
+  return (*m)->snap;
+}
+
+absl::StatusOr<MissionSnapshot> MissionManager::Stop(const std::string& id) {
+  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
+  if (!m.ok()) return m.status();
+  std::lock_guard<std::mutex> l((*m)->mu);
+  if (IsFinal((*m)->snap.state)) {
+    return absl::FailedPreconditionError(absl::StrCat("mission '", id, "' has already ended (",
+                                                      MissionStateName((*m)->snap.state), ")"));
+  }
+  (*m)->stop_requested = true;
+  (*m)->cv.notify_all();
+  return (*m)->snap;
+}
+
+absl::StatusOr<MissionSnapshot> MissionManager::Get(const std::string& id) const {
+  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
+  if (!m.ok()) return m.status();
+  std::lock_guard<std::mutex> l((*m)->mu);
+  return (*m)->snap;
+}
+
+std::vector<MissionSnapshot> MissionManager::List() const {
+  std::vector<std::shared_ptr<Mission>> all;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto& [id, m] : missions_) all.push_back(m);
+  }
+  std::vector<MissionSnapshot> out;
+  for (auto& m : all) {
+    std::lock_guard<std::mutex> l(m->mu);
+    out.push_back(m->snap);
+  }
+  return out;
+}
+
+absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id) {
+  absl::StatusOr<std::shared_ptr<Mission>> found = Find(id);
+  if (!found.ok()) return found.status();
+  Mission& m = **found;
+  std::optional<Grid> belief;
+  std::vector<RenderNode> nodes;
+  MissionReport r;
+  {
+    std::lock_guard<std::mutex> l(m.mu);
+    r.status = m.snap;
+    r.trajectory = m.trajectory;
+    r.coverage_done_distance = m.coverage_distance;
+    r.coverage_done_step = m.coverage_step;
+    r.decision_ms_p50 = Percentile(m.decision_ms, 50);
+    r.decision_ms_p99 = Percentile(m.decision_ms, 99);
+    if (!m.png.empty()) {
+      r.png = m.png;
+      return r;
+    }
+    belief = m.final_belief;
+    nodes = m.final_nodes;
+  }
+  const bool ended = IsFinal(r.status.state) && belief.has_value();
+  if (!belief) {
+    absl::StatusOr<Grid> b = ports_.mapping->Belief(id);
+    if (!b.ok()) return absl::UnavailableError(absl::StrCat("belief for the report: ", b.status().message()));
+    belief = std::move(*b);
+    absl::StatusOr<GraphView> g = ports_.graph->Graph(id, false);
+    if (g.ok()) {
+      for (const NodeView& n : g->nodes) nodes.push_back({n.position, n.utility, n.visited});
+    }
+  }
+  EpisodeRenderInput in;
+  in.belief = &*belief;
+  in.trajectory = r.trajectory;
+  in.nodes = nodes;
+  in.title = absl::StrFormat("%s  %s  %s  %.1f m  %d moves", r.status.id, r.status.world,
+                             r.status.planner, r.status.travel_distance, r.status.step);
+  absl::StatusOr<std::string> png = EncodeRgbPng(RenderEpisode(in));
+  if (!png.ok()) return png.status();
+  r.png = std::move(*png);
+  if (ended) {
+    std::lock_guard<std::mutex> l(m.mu);
+    m.png = r.png;
+  }
+  return r;
+}
+
+absl::StatusOr<std::vector<MissionEvent>> MissionManager::Events(const std::string& id,
+                                                                 size_t from, bool* ended) const {
+  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
+  if (!m.ok()) return m.status();
+  std::lock_guard<std::mutex> l((*m)->mu);
+  const auto& ev = (*m)->events;
+  std::vector<MissionEvent> out;
+  if (from < ev.size()) out.assign(ev.begin() + from, ev.end());
+  *ended = IsFinal((*m)->snap.state);
+  return out;
+}
+
+absl::StatusOr<int> MissionManager::Subscribe(const std::string& id, std::function<void()> wake) {
+  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
+  if (!m.ok()) return m.status();
+  std::lock_guard<std::mutex> l((*m)->mu);
+  const int token = (*m)->next_token++;
+  (*m)->listeners[token] = std::move(wake);
+  return token;
+}
+
+void MissionManager::Unsubscribe(const std::string& id, int token) {
+  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
+  if (!m.ok()) return;
+  std::lock_guard<std::recursive_mutex> n((*m)->notify_mu);
+  std::lock_guard<std::mutex> l((*m)->mu);
+  (*m)->listeners.erase(token);
+}
+
+bool MissionManager::WaitUntilEnded(const std::string& id, int timeout_ms) const {
+  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
+  if (!m.ok()) return false;
+  std::unique_lock<std::mutex> l((*m)->mu);
+  return (*m)->cv.wait_for(l, std::chrono::milliseconds(timeout_ms),
+                           [&] { return IsFinal((*m)->snap.state); });
+}
+
+}  // namespace helm

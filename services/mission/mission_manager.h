@@ -1,0 +1,143 @@
+// The mission service's core: one exploration loop per mission over the ports (simulation →
+// mapping → graph → plan → follow), several missions at once, pause / resume / stop, preference
+// changes at any time, an event log per mission that watchers follow, and reports. No gRPC.
+//
+// Thread-safety: all public methods are thread-safe. Each mission runs on its own thread.
+#ifndef HELM_SERVICES_MISSION_MISSION_MANAGER_H_
+#define HELM_SERVICES_MISSION_MISSION_MANAGER_H_
+
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "services/mission/ports.h"
+
+namespace helm {
+
+struct MissionSpec {
+  WorldSpec world;
+  std::string planner = "tare_local";
+  std::string preference;
+  int max_moves = 512;
+  int done_remaining_cells = 250;  // coverage test threshold
+  uint64_t seed = 1;
+  MotionMode motion = MotionMode::kGraphJump;
+  std::string mapping_backend = "grid";
+};
+
+enum class MissionState { kStarting, kRunning, kPaused, kDegraded, kSucceeded, kFailed, kStopped };
+const char* MissionStateName(MissionState s);
+inline bool IsFinal(MissionState s) {
+  return s == MissionState::kSucceeded || s == MissionState::kFailed || s == MissionState::kStopped;
+}
+
+struct MissionDecision {
+  Point2 target;
+  std::string reasoning;
+  double decision_ms = 0;
+};
+
+struct MissionEvent {
+  enum class Kind { kStarted, kStep, kPreferenceChanged, kStateChanged, kFinished };
+  Kind kind = Kind::kStarted;
+  int step = 0;
+  MissionState state = MissionState::kStarting;
+  Point2 pose;
+  MissionDecision decision;  // kStep
+  double travel_distance = 0;
+  double explored_ratio = 0;
+  std::string message;
+};
+
+struct MissionSnapshot {
+  std::string id;
+  MissionState state = MissionState::kStarting;
+  std::string world;
+  std::string planner;
+  std::string preference;
+  int step = 0;
+  Point2 pose;
+  double travel_distance = 0;
+  double mission_time_s = 0;
+  double explored_ratio = 0;
+  int remaining_free_cells = 0;
+  MissionDecision last_decision;
+  std::string message;
+  int max_moves = 0;
+};
+
+struct PreferenceAck {
+  std::string understood;
+  int applies_from_step = 0;
+};
+
+struct MissionReport {
+  MissionSnapshot status;
+  std::vector<Point2> trajectory;
+  std::optional<double> coverage_done_distance;
+  int coverage_done_step = 0;
+  double decision_ms_p50 = 0;
+  double decision_ms_p99 = 0;
+  std::string png;  // encoded picture
+};
+
+struct MissionManagerOptions {
+  int retry_ms = 500;  // wait between retries while a service is unreachable
+};
+
+class MissionManager {
+ public:
+  MissionManager(MissionPorts ports, MissionManagerOptions options = {});
+  ~MissionManager();  // stops every mission and joins its thread
+  MissionManager(const MissionManager&) = delete;
+  MissionManager& operator=(const MissionManager&) = delete;
+
+  // Validates the spec (INVALID_ARGUMENT naming the field) and starts the loop; the world is
+  // created on the mission's thread, so a bad map file shows as a FAILED mission with the reason.
+  absl::StatusOr<std::string> Start(const MissionSpec& spec);
+  // FAILED_PRECONDITION once the mission has ended.
+  absl::StatusOr<PreferenceAck> SetPreference(const std::string& id, const std::string& text);
+  absl::StatusOr<MissionSnapshot> Pause(const std::string& id);   // only when running
+  absl::StatusOr<MissionSnapshot> Resume(const std::string& id);  // when paused or degraded
+  absl::StatusOr<MissionSnapshot> Stop(const std::string& id);    // unless ended
+  absl::StatusOr<MissionSnapshot> Get(const std::string& id) const;
+  std::vector<MissionSnapshot> List() const;
+  absl::StatusOr<MissionReport> Report(const std::string& id);
+
+  // Events from index `from`; `*ended` tells whether no more will come.
+  absl::StatusOr<std::vector<MissionEvent>> Events(const std::string& id, size_t from,
+                                                   bool* ended) const;
+  // Calls `wake` (on the mission's thread, without locks held) whenever events are added or the
+  // mission ends; returns a token for Unsubscribe. NOT_FOUND for an unknown mission.
+  absl::StatusOr<int> Subscribe(const std::string& id, std::function<void()> wake);
+  void Unsubscribe(const std::string& id, int token);
+  // Blocks until the mission has ended or `timeout_ms` passed; true if it ended.
+  bool WaitUntilEnded(const std::string& id, int timeout_ms) const;
+
+ private:
+  struct Mission;
+  absl::StatusOr<std::shared_ptr<Mission>> Find(const std::string& id) const;
+  void Run(std::shared_ptr<Mission> m);
+  absl::Status RunLoop(Mission& m);
+  // Calls f() until it succeeds or fails for good; while the service is unreachable the mission
+  // is DEGRADED with the reason. Returns CANCELLED if the mission was stopped meanwhile.
+  template <typename F>
+  auto Retry(Mission& m, const char* what, F&& f) -> decltype(f());
+
+  MissionPorts ports_;
+  MissionManagerOptions options_;
+  mutable std::mutex mu_;
+  std::map<std::string, std::shared_ptr<Mission>> missions_;
+  int next_id_ = 1;
+};
+
+}  // namespace helm
+
+#endif  // HELM_SERVICES_MISSION_MISSION_MANAGER_H_

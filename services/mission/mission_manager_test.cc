@@ -1,0 +1,185 @@
+#include "services/mission/mission_manager.h"
+
+#include <atomic>
+
+#include "gtest/gtest.h"
+#include "services/graph/planner/planner.h"
+#include "services/mission/episode.h"
+
+namespace helm {
+namespace {
+
+// In-process ports with a switch that makes the mapping port unreachable for a while.
+class FlakyMapping final : public MappingPort {
+ public:
+  explicit FlakyMapping(MappingCore* core) : inner_(InProcessMapping(core)) {}
+  absl::Status CreateMap(const std::string& s, const std::string& b, int w, int h, double x,
+                         double y) override {
+    return inner_->CreateMap(s, b, w, h, x, y);
+  }
+  absl::StatusOr<MapCounts> Integrate(const std::string& s, const std::vector<Scan>& scans) override {
+    if (down_calls > 0) {
+      --down_calls;
+      return absl::UnavailableError("connection refused (test)");
+    }
+    return inner_->Integrate(s, scans);
+  }
+  absl::StatusOr<Grid> Belief(const std::string& s) override { return inner_->Belief(s); }
+  absl::Status DropMap(const std::string& s) override { return inner_->DropMap(s); }
+  std::atomic<int> down_calls{0};
+
+ private:
+  std::unique_ptr<MappingPort> inner_;
+};
+
+class MissionManagerTest : public ::testing::Test {
+ protected:
+  MissionManagerTest()
+      : sim_(InProcessSimulation(&sim_core_)),
+        map_(&map_core_),
+        graph_(InProcessGraph(&graph_core_)),
+        manager_({sim_.get(), &map_, graph_.get()}, {.retry_ms = 20}) {}
+
+  MissionSpec Spec(uint64_t seed, const std::string& planner) {
+    MissionSpec s;
+    s.world.seed = seed;
+    s.planner = planner;
+    s.seed = 3;
+    return s;
+  }
+
+  SimulationCore sim_core_;
+  MappingCore map_core_;
+  GraphCore graph_core_;
+  std::unique_ptr<SimulationPort> sim_;
+  FlakyMapping map_;
+  std::unique_ptr<GraphPort> graph_;
+  MissionManager manager_;
+};
+
+TEST_F(MissionManagerTest, MissionSucceedsAndMatchesTheBenchmarkEpisode) {
+  absl::StatusOr<std::string> id = manager_.Start(Spec(21, "tare_local"));
+  ASSERT_TRUE(id.ok()) << id.status();
+  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 60000));
+  absl::StatusOr<MissionSnapshot> s = manager_.Get(*id);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(s->state, MissionState::kSucceeded) << s->message;
+  EXPECT_LE(s->remaining_free_cells, 250);
+
+  absl::StatusOr<World> world = GenerateWorld(21);
+  ASSERT_TRUE(world.ok());
+  auto planner = CreatePlanner("tare_local", {.seed = 3});
+  ASSERT_TRUE(planner.ok());
+  absl::StatusOr<EpisodeResult> episode =
+      RunEpisode(*world, **planner, {.max_moves = 512, .stop_on_coverage = true});
+  ASSERT_TRUE(episode.ok());
+  absl::StatusOr<MissionReport> report = manager_.Report(*id);
+  ASSERT_TRUE(report.ok()) << report.status();
+  ASSERT_EQ(report->trajectory.size(), episode->trajectory.size());
+  for (size_t i = 0; i < report->trajectory.size(); ++i) {
+    ASSERT_EQ(report->trajectory[i], episode->trajectory[i]) << "step " << i;
+  }
+  EXPECT_DOUBLE_EQ(s->travel_distance, episode->coverage_done->distance);
+  ASSERT_TRUE(report->coverage_done_distance.has_value());
+  EXPECT_EQ(report->png.substr(1, 3), "PNG");
+}
+
+TEST_F(MissionManagerTest, ValidatesInputAndState) {
+  MissionSpec bad = Spec(1, "astar");
+  absl::StatusOr<std::string> id = manager_.Start(bad);
+  EXPECT_EQ(id.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(id.status().message().find("planner"), std::string::npos);
+  bad = Spec(1, "nearest");
+  bad.max_moves = 0;
+  EXPECT_EQ(manager_.Start(bad).status().code(), absl::StatusCode::kInvalidArgument);
+  bad = Spec(1, "nearest");
+  bad.world = {};
+  EXPECT_EQ(manager_.Start(bad).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(manager_.Get("m-9999").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(manager_.Pause("m-9999").status().code(), absl::StatusCode::kNotFound);
+
+  id = manager_.Start(Spec(2, "nearest"));
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE(manager_.Pause(*id).ok());
+  // Wait until it is actually paused, then check the transitions.
+  for (int i = 0; i < 200 && manager_.Get(*id)->state != MissionState::kPaused; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(manager_.Get(*id)->state, MissionState::kPaused);
+  const int paused_at = manager_.Get(*id)->step;
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(manager_.Get(*id)->step, paused_at);
+  EXPECT_EQ(manager_.Pause(*id).status().code(), absl::StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(manager_.Resume(*id).ok());
+  absl::StatusOr<PreferenceAck> ack = manager_.SetPreference(*id, "explore the left half first");
+  ASSERT_TRUE(ack.ok());
+  EXPECT_GT(ack->applies_from_step, paused_at);
+  ASSERT_TRUE(manager_.Stop(*id).ok());
+  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 10000));
+  EXPECT_EQ(manager_.Get(*id)->state, MissionState::kStopped);
+  EXPECT_EQ(manager_.Stop(*id).status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(manager_.Resume(*id).status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(manager_.SetPreference(*id, "x").status().code(),
+            absl::StatusCode::kFailedPrecondition);
+
+  bool ended = false;
+  absl::StatusOr<std::vector<MissionEvent>> events = manager_.Events(*id, 0, &ended);
+  ASSERT_TRUE(events.ok());
+  EXPECT_TRUE(ended);
+  ASSERT_FALSE(events->empty());
+  EXPECT_EQ(events->front().kind, MissionEvent::Kind::kStarted);
+  EXPECT_EQ(events->back().kind, MissionEvent::Kind::kFinished);
+  bool saw_preference = false;
+  for (const MissionEvent& e : *events) {
+    saw_preference |= e.kind == MissionEvent::Kind::kPreferenceChanged;
+  }
+  EXPECT_TRUE(saw_preference);
+}
+
+TEST_F(MissionManagerTest, UnreachableServiceDegradesThenContinues) {
+  map_.down_calls = 5;  // the first Integrate calls fail as if the service were down
+  absl::StatusOr<std::string> id = manager_.Start(Spec(4, "nearest"));
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 60000));
+  EXPECT_EQ(manager_.Get(*id)->state, MissionState::kSucceeded);
+  bool ended = false;
+  auto events = manager_.Events(*id, 0, &ended);
+  ASSERT_TRUE(events.ok());
+  bool degraded = false;
+  for (const MissionEvent& e : *events) {
+    if (e.state == MissionState::kDegraded) {
+      degraded = true;
+      EXPECT_NE(e.message.find("mapping unreachable"), std::string::npos) << e.message;
+    }
+  }
+  EXPECT_TRUE(degraded);
+}
+
+TEST_F(MissionManagerTest, BadMapFailsTheMissionWithTheReason) {
+  MissionSpec spec = Spec(1, "nearest");
+  spec.world = {};
+  spec.world.map_path = "/nonexistent/map.png";
+  absl::StatusOr<std::string> id = manager_.Start(spec);
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 10000));
+  absl::StatusOr<MissionSnapshot> s = manager_.Get(*id);
+  EXPECT_EQ(s->state, MissionState::kFailed);
+  EXPECT_NE(s->message.find("map.png"), std::string::npos) << s->message;
+}
+
+TEST_F(MissionManagerTest, SeveralMissionsRunConcurrently) {
+  std::vector<std::string> ids;
+  for (uint64_t seed : {5, 6, 7}) {
+    absl::StatusOr<std::string> id = manager_.Start(Spec(seed, "greedy"));
+    ASSERT_TRUE(id.ok());
+    ids.push_back(*id);
+  }
+  EXPECT_EQ(manager_.List().size(), 3u);
+  for (const std::string& id : ids) {
+    ASSERT_TRUE(manager_.WaitUntilEnded(id, 60000));
+    EXPECT_EQ(manager_.Get(id)->state, MissionState::kSucceeded);
+  }
+}
+
+}  // namespace
+}  // namespace helm

@@ -1,0 +1,69 @@
+// The mission loop's view of the other services ("ports"). Each has two implementations: an
+// in-process one calling the service's core directly (benchmarks, tests, helm-all) and a gRPC
+// client (production; every call carries a deadline). Errors are absl::Status with the codes of
+// the services; UNAVAILABLE and DEADLINE_EXCEEDED mean "retry later".
+#ifndef HELM_SERVICES_MISSION_PORTS_H_
+#define HELM_SERVICES_MISSION_PORTS_H_
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "services/graph/graph_core.h"
+#include "services/mapping/mapping_core.h"
+#include "services/simulation/simulation_core.h"
+
+namespace helm {
+
+class SimulationPort {
+ public:
+  virtual ~SimulationPort() = default;
+  virtual absl::StatusOr<WorldSummary> CreateWorld(const std::string& session,
+                                                   const WorldSpec& spec, MotionMode motion) = 0;
+  virtual absl::StatusOr<SenseResult> Sense(const std::string& session) = 0;
+  virtual absl::StatusOr<FollowResult> Follow(const std::string& session,
+                                              const std::vector<Point2>& path) = 0;
+  virtual absl::StatusOr<Grid> GroundTruth(const std::string& session) = 0;
+  virtual absl::Status DropWorld(const std::string& session) = 0;
+};
+
+class MappingPort {
+ public:
+  virtual ~MappingPort() = default;
+  virtual absl::Status CreateMap(const std::string& session, const std::string& backend, int width,
+                                 int height, double origin_x, double origin_y) = 0;
+  virtual absl::StatusOr<MapCounts> Integrate(const std::string& session,
+                                              const std::vector<Scan>& scans) = 0;
+  virtual absl::StatusOr<Grid> Belief(const std::string& session) = 0;
+  virtual absl::Status DropMap(const std::string& session) = 0;
+};
+
+class GraphPort {
+ public:
+  virtual ~GraphPort() = default;
+  virtual absl::Status CreateGraph(const std::string& session, const std::string& planner,
+                                   uint64_t seed, std::optional<Grid> ground_truth) = 0;
+  virtual absl::StatusOr<GraphUpdate> Update(const std::string& session, const Grid& belief,
+                                             const Point2& robot) = 0;
+  virtual absl::StatusOr<PlanResult> Plan(const std::string& session) = 0;
+  virtual absl::StatusOr<GraphView> Graph(const std::string& session, bool sparse) = 0;
+  virtual absl::Status DropGraph(const std::string& session) = 0;
+};
+
+// The ports a mission manager uses (not owned).
+struct MissionPorts {
+  SimulationPort* simulation = nullptr;
+  MappingPort* mapping = nullptr;
+  GraphPort* graph = nullptr;
+};
+
+// In-process ports over the cores (not owned; they must outlive the ports).
+std::unique_ptr<SimulationPort> InProcessSimulation(SimulationCore* core);
+std::unique_ptr<MappingPort> InProcessMapping(MappingCore* core);
+std::unique_ptr<GraphPort> InProcessGraph(GraphCore* core);
+
+}  // namespace helm
+
+#endif  // HELM_SERVICES_MISSION_PORTS_H_

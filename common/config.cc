@@ -105,7 +105,8 @@ absl::StatusOr<Config> Config::Load(const std::string& program,
 
   for (const auto& [key, v] : defaults) {
     const std::string name = absl::StrCat("HELM_", absl::AsciiStrToUpper(key));
-    if (const char* env = std::getenv(name.c_str())) {
+    // A variable that is set but empty counts as unset (compose passes "${X:-}" through).
+    if (const char* env = std::getenv(name.c_str()); env != nullptr && *env != '\0') {
       c.values_[key] = env;
       c.sources_[key] = "env";
     }

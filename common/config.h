@@ -4,7 +4,8 @@
 // (--config FILE or HELM_CONFIG) may hold them at the top level and, per program, in a section
 // named after it (`mission: {port: 50051}`), which wins over the top level. The environment
 // variable of key "metrics_port" is HELM_METRICS_PORT; the flag is --metrics_port=9101 (or
-// --metrics-port 9101). Only known keys (those with a default) are accepted.
+// --metrics-port 9101). An empty environment variable counts as unset. Only known keys (those
+// with a default) are accepted.
 #ifndef HELM_COMMON_CONFIG_H_
 #define HELM_COMMON_CONFIG_H_
 

@@ -7,7 +7,14 @@ helm_add_test(services_test
   SOURCES services_test.cc
   LIBS simulation_service mapping_service graph_service mission_core)
 
+helm_add_test(mission_grpc_test
+  SOURCES mission_grpc_test.cc
+  LIBS mission_service simulation_service mapping_service graph_service)
+
 if(HELM_BUILD_TESTS)
+  add_test(NAME deploy_compose_config
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/validate_compose.sh
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   add_test(NAME helm_bench_cli
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/helm_bench_cli_test.sh ${CMAKE_BINARY_DIR}/bin)
 endif()

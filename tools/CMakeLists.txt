@@ -11,3 +11,7 @@ helm_add_test(helm_bench_test
 
 add_executable(helm-episode helm_episode/main.cc)
 target_link_libraries(helm-episode PRIVATE mission_core helm_warnings)
+
+add_executable(helm-all helm_all/main.cc)
+target_link_libraries(helm-all PRIVATE mission_service simulation_service mapping_service graph_service
+                      helm_warnings)

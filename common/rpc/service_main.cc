@@ -64,6 +64,9 @@ int RunServiceMain(const ServiceDefinition& def, int argc, char** argv) {
   const std::string sig = WaitForTerminationSignal();
   spdlog::info("{} received; draining in-flight calls", sig);
   (*server)->Shutdown(5000);
+  server->reset();
+  // Release the service objects last-created first (adapters before cores before ports).
+  while (!bundle->keep_alive.empty()) bundle->keep_alive.pop_back();
   return 0;
 }
 

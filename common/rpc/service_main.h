@@ -17,7 +17,8 @@
 
 namespace helm::rpc {
 
-// A service's objects: the core(s) and adapters, kept alive while the server runs.
+// A service's objects: the core(s) and adapters, kept alive while the server runs and released
+// in reverse order after it stopped (list dependencies before their users).
 struct ServiceBundle {
   std::vector<std::shared_ptr<void>> keep_alive;
   std::vector<grpc::Service*> services;

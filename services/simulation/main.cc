@@ -7,7 +7,7 @@ int main(int argc, char** argv) {
   def.build = [](const helm::Config& config, helm::rpc::Metrics&)
       -> absl::StatusOr<helm::rpc::ServiceBundle> {
     auto core = std::make_shared<helm::SimulationCore>(
-        helm::SimulationOptions{.maps_dir = config.Get("maps_dir")});
+        helm::SimulationOptions{.maps_dir = config.Get("maps_dir"), .robot = {}});
     auto service = std::make_shared<helm::SimulationService>(core.get());
     return helm::rpc::ServiceBundle{{core, service}, {service.get()}};
   };

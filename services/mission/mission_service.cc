@@ -1,0 +1,261 @@
+#include "services/mission/mission_service.h"
+
+#include <mutex>
+
+#include "common/rpc/convert.h"
+#include "common/rpc/status.h"
+#include "common/rpc/unary.h"
+
+namespace helm {
+
+using rpc::Unary;
+
+namespace {
+
+v1::MissionState ToProto(MissionState s) {
+  switch (s) {
+    case MissionState::kStarting: return v1::MISSION_STATE_STARTING;
+    case MissionState::kRunning: return v1::MISSION_STATE_RUNNING;
+    case MissionState::kPaused: return v1::MISSION_STATE_PAUSED;
+    case MissionState::kDegraded: return v1::MISSION_STATE_DEGRADED;
+    case MissionState::kSucceeded: return v1::MISSION_STATE_SUCCEEDED;
+    case MissionState::kFailed: return v1::MISSION_STATE_FAILED;
+    case MissionState::kStopped: return v1::MISSION_STATE_STOPPED;
+  }
+  return v1::MISSION_STATE_UNSPECIFIED;
+}
+
+void ToProto(const MissionDecision& d, v1::Decision* out) {
+  *out->mutable_target() = rpc::ToProto(d.target);
+  out->set_reasoning(d.reasoning);
+  out->set_decision_ms(d.decision_ms);
+}
+
+void ToProto(const MissionSnapshot& s, v1::MissionStatus* out) {
+  out->set_mission_id(s.id);
+  out->set_state(ToProto(s.state));
+  out->set_world(s.world);
+  out->set_planner(s.planner);
+  out->set_preference(s.preference);
+  out->set_step(s.step);
+  *out->mutable_pose() = rpc::ToProto(s.pose);
+  out->set_travel_distance_m(s.travel_distance);
+  out->set_mission_time_s(s.mission_time_s);
+  out->set_explored_ratio(s.explored_ratio);
+  out->set_remaining_free_cells(s.remaining_free_cells);
+  ToProto(s.last_decision, out->mutable_last_decision());
+  out->set_message(s.message);
+  out->set_max_moves(s.max_moves);
+}
+
+v1::MissionEvent ToProto(const std::string& id, const MissionEvent& e) {
+  v1::MissionEvent out;
+  out.set_mission_id(id);
+  switch (e.kind) {
+    case MissionEvent::Kind::kStarted: out.set_kind(v1::MissionEvent::KIND_STARTED); break;
+    case MissionEvent::Kind::kStep: out.set_kind(v1::MissionEvent::KIND_STEP); break;
+    case MissionEvent::Kind::kPreferenceChanged:
+      out.set_kind(v1::MissionEvent::KIND_PREFERENCE_CHANGED);
+      break;
+    case MissionEvent::Kind::kStateChanged: out.set_kind(v1::MissionEvent::KIND_STATE_CHANGED); break;
+    case MissionEvent::Kind::kFinished: out.set_kind(v1::MissionEvent::KIND_FINISHED); break;
+  }
+  out.set_step(e.step);
+  out.set_state(ToProto(e.state));
+  *out.mutable_pose() = rpc::ToProto(e.pose);
+  if (e.kind == MissionEvent::Kind::kStep) ToProto(e.decision, out.mutable_decision());
+  out.set_travel_distance_m(e.travel_distance);
+  out.set_explored_ratio(e.explored_ratio);
+  out.set_message(e.message);
+  return out;
+}
+
+// Streams a mission's events: history first, then live ones as the mission adds them, one write
+// in flight at a time; finishes when the mission has ended and everything was sent.
+class WatchReactor final : public grpc::ServerWriteReactor<v1::MissionEvent> {
+ public:
+  WatchReactor(MissionManager* manager, std::string id) : manager_(manager), id_(std::move(id)) {
+    absl::StatusOr<int> token = manager_->Subscribe(id_, [this] { Pump(); });
+    if (!token.ok()) {
+      finished_ = true;
+      Finish(rpc::ToGrpcStatus(token.status()));
+      return;
+    }
+    token_ = *token;
+    Pump();
+  }
+  void OnWriteDone(bool ok) override {
+    {
+      std::lock_guard<std::mutex> l(mu_);
+      writing_ = false;
+      if (!ok && !finished_) {
+        finished_ = true;
+        Finish(grpc::Status(grpc::StatusCode::CANCELLED, "the watcher went away"));
+        return;
+      }
+    }
+    Pump();
+  }
+  void OnCancel() override {
+    std::lock_guard<std::mutex> l(mu_);
+    if (!finished_ && !writing_) {
+      finished_ = true;
+      Finish(grpc::Status::CANCELLED);
+    }
+    cancelled_ = true;
+  }
+  void OnDone() override {
+    if (token_ > 0) manager_->Unsubscribe(id_, token_);
+    delete this;
+  }
+
+ private:
+  void Pump() {
+    std::lock_guard<std::mutex> l(mu_);
+    if (writing_ || finished_) return;
+    if (cancelled_) {
+      finished_ = true;
+      Finish(grpc::Status::CANCELLED);
+      return;
+    }
+    bool ended = false;
+    absl::StatusOr<std::vector<MissionEvent>> events = manager_->Events(id_, next_, &ended);
+    if (!events.ok()) {
+      finished_ = true;
+      Finish(rpc::ToGrpcStatus(events.status()));
+      return;
+    }
+    if (!events->empty()) {
+      current_ = ToProto(id_, events->front());
+      ++next_;
+      writing_ = true;
+      StartWrite(&current_);
+      return;
+    }
+    if (ended) {
+      finished_ = true;
+      Finish(grpc::Status::OK);
+    }
+  }
+
+  MissionManager* manager_;
+  std::string id_;
+  int token_ = 0;
+  std::mutex mu_;
+  size_t next_ = 0;
+  bool writing_ = false;
+  bool finished_ = false;
+  bool cancelled_ = false;
+  v1::MissionEvent current_;
+};
+
+}  // namespace
+
+grpc::ServerUnaryReactor* MissionService::StartMission(grpc::CallbackServerContext* ctx,
+                                                       const v1::StartMissionRequest* req,
+                                                       v1::StartMissionReply* resp) {
+  return Unary(ctx, "StartMission", [&]() -> absl::Status {
+    MissionSpec spec;
+    switch (req->world().source_case()) {
+      case v1::WorldSource::kMapPath:
+        if (req->world().map_path().empty()) {
+          return absl::InvalidArgumentError("world.map_path: must not be empty");
+        }
+        spec.world.map_path = req->world().map_path();
+        break;
+      case v1::WorldSource::kGeneratorSeed:
+        spec.world.seed = req->world().generator_seed();
+        break;
+      default:
+        return absl::InvalidArgumentError("world: set map_path or generator_seed");
+    }
+    if (!v1::MotionMode_IsValid(req->motion())) {
+      return absl::InvalidArgumentError("motion: unknown motion mode");
+    }
+    if (req->limits().max_moves() < 0) {
+      return absl::InvalidArgumentError("limits.max_moves: must not be negative");
+    }
+    if (req->limits().done_remaining_cells() < 0) {
+      return absl::InvalidArgumentError("limits.done_remaining_cells: must not be negative");
+    }
+    spec.planner = req->planner().empty() ? "tare_local" : req->planner();
+    spec.preference = req->preference();
+    if (req->limits().max_moves() > 0) spec.max_moves = req->limits().max_moves();
+    if (req->limits().done_remaining_cells() > 0) {
+      spec.done_remaining_cells = req->limits().done_remaining_cells();
+    }
+    spec.seed = req->seed() == 0 ? 1 : req->seed();
+    spec.motion = req->motion() == v1::MOTION_MODE_CONTINUOUS ? MotionMode::kContinuous
+                                                              : MotionMode::kGraphJump;
+    spec.mapping_backend = req->mapping_backend().empty() ? "grid" : req->mapping_backend();
+    absl::StatusOr<std::string> id = manager_->Start(spec);
+    if (!id.ok()) return id.status();
+    resp->set_mission_id(*id);
+    return absl::OkStatus();
+  });
+}
+
+grpc::ServerUnaryReactor* MissionService::SetPreference(grpc::CallbackServerContext* ctx,
+                                                        const v1::SetPreferenceRequest* req,
+                                                        v1::SetPreferenceReply* resp) {
+  return Unary(ctx, "SetPreference", [&]() -> absl::Status {
+    if (req->text().size() > 4000) {
+      return absl::InvalidArgumentError("text: longer than 4000 characters");
+    }
+    absl::StatusOr<PreferenceAck> ack = manager_->SetPreference(req->mission_id(), req->text());
+    if (!ack.ok()) return ack.status();
+    resp->set_understood(ack->understood);
+    resp->set_applies_from_step(ack->applies_from_step);
+    return absl::OkStatus();
+  });
+}
+
+#define HELM_MISSION_STATUS_RPC(Name, Call)                                               \
+  grpc::ServerUnaryReactor* MissionService::Name(grpc::CallbackServerContext* ctx,        \
+                                                 const v1::MissionRef* req,               \
+                                                 v1::MissionStatus* resp) {               \
+    return Unary(ctx, #Name, [&]() -> absl::Status {                                      \
+      absl::StatusOr<MissionSnapshot> s = manager_->Call(req->mission_id());              \
+      if (!s.ok()) return s.status();                                                     \
+      ToProto(*s, resp);                                                                  \
+      return absl::OkStatus();                                                            \
+    });                                                                                   \
+  }
+HELM_MISSION_STATUS_RPC(Pause, Pause)
+HELM_MISSION_STATUS_RPC(Resume, Resume)
+HELM_MISSION_STATUS_RPC(Stop, Stop)
+HELM_MISSION_STATUS_RPC(GetMission, Get)
+#undef HELM_MISSION_STATUS_RPC
+
+grpc::ServerUnaryReactor* MissionService::ListMissions(grpc::CallbackServerContext* ctx,
+                                                       const v1::ListMissionsRequest*,
+                                                       v1::ListMissionsReply* resp) {
+  return Unary(ctx, "ListMissions", [&]() -> absl::Status {
+    for (const MissionSnapshot& s : manager_->List()) ToProto(s, resp->add_missions());
+    return absl::OkStatus();
+  });
+}
+
+grpc::ServerWriteReactor<v1::MissionEvent>* MissionService::WatchMission(
+    grpc::CallbackServerContext*, const v1::MissionRef* req) {
+  return new WatchReactor(manager_, req->mission_id());
+}
+
+grpc::ServerUnaryReactor* MissionService::GetReport(grpc::CallbackServerContext* ctx,
+                                                    const v1::MissionRef* req,
+                                                    v1::MissionReport* resp) {
+  return Unary(ctx, "GetReport", [&]() -> absl::Status {
+    absl::StatusOr<MissionReport> r = manager_->Report(req->mission_id());
+    if (!r.ok()) return r.status();
+    ToProto(r->status, resp->mutable_status());
+    for (const Point2& p : r->trajectory) *resp->add_trajectory() = rpc::ToProto(p);
+    resp->set_coverage_done_distance_m(r->coverage_done_distance.value_or(0.0));
+    resp->set_coverage_done_step(r->coverage_done_step);
+    resp->set_decision_ms_p50(r->decision_ms_p50);
+    resp->set_decision_ms_p99(r->decision_ms_p99);
+    resp->set_png(r->png);
+    return absl::OkStatus();
+  });
+}
+
+}  // namespace helm

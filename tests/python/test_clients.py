@@ -1,0 +1,306 @@
+"""End-to-end tests of the Python mission clients against the real `helm-all` server.
+
+The server binary comes from $HELM_BIN_DIR (default: <repo>/build/bin). Tests that need it skip
+when it is missing; the usage tests (--help, bad arguments, a closed port) run without it.
+
+Run: cd <repo> && /usr/bin/python3 -m pytest -q tests/python
+"""
+
+import json
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import grpc
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+CLIENT_DIR = REPO / "clients" / "python"
+BIN_DIR = Path(os.environ.get("HELM_BIN_DIR") or (REPO / "build" / "bin"))
+HELM_ALL = BIN_DIR / "helm-all"
+HELM_MISSION = CLIENT_DIR / "helm_mission.py"
+SET_PREFERENCE = CLIENT_DIR / "set_preference.py"
+# Debian's interpreter sees python3-grpcio; fall back to the one running the tests.
+PYTHON = "/usr/bin/python3" if Path("/usr/bin/python3").exists() else sys.executable
+
+READY_TIMEOUT_S = 10.0
+SCRIPT_TIMEOUT_S = 30.0
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+sys.path.insert(0, str(CLIENT_DIR))
+from helm_client import MissionClient, MissionState  # noqa: E402
+
+
+# -- helpers --------------------------------------------------------------------------------------
+def free_ports(n):
+    """n distinct ports that were free a moment ago (all bound at once, then released)."""
+    socks = []
+    try:
+        for _ in range(n):
+            s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+            s.bind(("127.0.0.1", 0))
+            socks.append(s)
+        return [s.getsockname()[1] for s in socks]
+    finally:
+        for s in socks:
+            s.close()
+
+
+def run_script(script, *args, address=None, timeout=SCRIPT_TIMEOUT_S):
+    cmd = [PYTHON, str(script)]
+    if address is not None:
+        cmd += ["--address", address]
+    cmd += [str(a) for a in args]
+    env = dict(os.environ)
+    env.pop("HELM_MISSION_ADDRESS", None)
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env,
+                          cwd=str(REPO))
+
+
+def describe(proc):
+    return f"rc={proc.returncode}\n--- stdout\n{proc.stdout}\n--- stderr\n{proc.stderr}"
+
+
+def log_tail(path, limit=4000):
+    try:
+        return Path(path).read_text(errors="replace")[-limit:]
+    except OSError:
+        return "(no log)"
+
+
+# -- the server -----------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    """Starts helm-all on free ports; yields the mission service's address; SIGTERMs it after."""
+    if not (HELM_ALL.is_file() and os.access(HELM_ALL, os.X_OK)):
+        pytest.skip(f"server binary {HELM_ALL} not found (build it, or set HELM_BIN_DIR)")
+    mission, simulation, mapping, graph, prompt, llm = free_ports(6)
+    log_path = tmp_path_factory.mktemp("helm-all") / "helm-all.log"
+    cmd = [str(HELM_ALL), "--host", "127.0.0.1",
+           "--mission_port", str(mission), "--simulation_port", str(simulation),
+           "--mapping_port", str(mapping), "--graph_port", str(graph),
+           "--prompt_port", str(prompt), "--llm_gateway_port", str(llm),
+           "--metrics_port", "-1"]
+    address = f"127.0.0.1:{mission}"
+    with open(log_path, "wb") as log:
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, cwd=str(REPO))
+    try:
+        channel = grpc.insecure_channel(address)
+        try:
+            deadline = time.monotonic() + READY_TIMEOUT_S
+            while True:
+                if proc.poll() is not None:
+                    pytest.fail(f"helm-all exited with {proc.returncode} before serving:\n"
+                                f"{' '.join(cmd)}\n{log_tail(log_path)}")
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    pytest.fail(f"helm-all not ready at {address} after {READY_TIMEOUT_S:g} s:\n"
+                                f"{log_tail(log_path)}")
+                try:
+                    grpc.channel_ready_future(channel).result(timeout=min(0.5, left))
+                    break
+                except grpc.FutureTimeoutError:
+                    pass
+        finally:
+            channel.close()
+        yield address
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGTERM)
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+                pytest.fail(f"helm-all ignored SIGTERM for 10 s and was killed:\n"
+                            f"{log_tail(log_path)}")
+
+
+@pytest.fixture(scope="module")
+def finished_mission(server):
+    """A mission on generated dungeon 3 with the nearest planner, watched to its end."""
+    started = run_script(HELM_MISSION, "start", "--generate", 3, "--planner", "nearest",
+                         address=server)
+    assert started.returncode == 0, describe(started)
+    mission_id = started.stdout.strip()
+    assert re.fullmatch(r"\S+", mission_id), f"start must print only the id: {started.stdout!r}"
+    assert started.stdout == mission_id + "\n"
+    watched = run_script(HELM_MISSION, "watch", mission_id, address=server)
+    return server, mission_id, watched
+
+
+# -- without a server -----------------------------------------------------------------------------
+@pytest.mark.parametrize("args", [
+    [HELM_MISSION, "--help"],
+    [HELM_MISSION, "start", "--help"],
+    [HELM_MISSION, "watch", "--help"],
+    [HELM_MISSION, "status", "--help"],
+    [HELM_MISSION, "pause", "--help"],
+    [HELM_MISSION, "resume", "--help"],
+    [HELM_MISSION, "stop", "--help"],
+    [HELM_MISSION, "report", "--help"],
+    [HELM_MISSION, "list", "--help"],
+    [SET_PREFERENCE, "--help"],
+], ids=lambda a: " ".join(Path(str(x)).name for x in a))
+def test_help_exits_0(args):
+    proc = run_script(*args)
+    assert proc.returncode == 0, describe(proc)
+    assert "usage:" in proc.stdout
+
+
+@pytest.mark.parametrize("args", [
+    [HELM_MISSION],
+    [HELM_MISSION, "bogus"],
+    [HELM_MISSION, "start"],
+    [HELM_MISSION, "start", "--map", "a.png", "--generate", "1"],
+    [HELM_MISSION, "start", "--generate", "x"],
+    [HELM_MISSION, "start", "--generate", "1", "--motion", "teleport"],
+    [HELM_MISSION, "watch"],
+    [HELM_MISSION, "report", "m-0001"],
+    [HELM_MISSION, "--timeout", "0", "list"],
+    [SET_PREFERENCE, "m-0001"],
+], ids=lambda a: " ".join(Path(str(x)).name for x in a))
+def test_bad_usage_exits_2(args):
+    proc = run_script(*args)
+    assert proc.returncode == 2, describe(proc)
+    assert "usage:" in proc.stderr
+
+
+@pytest.mark.parametrize("args", [
+    [HELM_MISSION, "start", "--generate", "3"],
+    [HELM_MISSION, "status", "m-0001"],
+    [HELM_MISSION, "watch", "m-0001"],
+    [HELM_MISSION, "list"],
+    [SET_PREFERENCE, "m-0001", "left first"],
+], ids=lambda a: " ".join(Path(str(x)).name for x in a))
+def test_closed_port_exits_4(args):
+    (port,) = free_ports(1)  # released again: nothing listens there
+    proc = run_script(*args, address=f"127.0.0.1:{port}")
+    assert proc.returncode == 4, describe(proc)
+    assert "error: UNAVAILABLE" in proc.stderr
+    assert proc.stdout == ""
+
+
+# -- against helm-all -----------------------------------------------------------------------------
+def test_watch_until_succeeded(finished_mission):
+    _, mission_id, watched = finished_mission
+    assert watched.returncode == 0, describe(watched)
+    assert "succeeded" in watched.stdout
+    # Not a TTY: plain lines, no progress-bar control characters; one line per decision.
+    assert "\r" not in watched.stdout and "\x1b" not in watched.stdout
+    step_lines = [l for l in watched.stdout.splitlines() if l.startswith("step ")]
+    assert step_lines, describe(watched)
+    assert "target (" in step_lines[0] and "pose (" in step_lines[0]
+    assert watched.stdout.splitlines()[-1].startswith("final state: succeeded")
+
+
+def test_status_json_and_summary(finished_mission):
+    address, mission_id, _ = finished_mission
+    proc = run_script(HELM_MISSION, "status", mission_id, "--json", address=address)
+    assert proc.returncode == 0, describe(proc)
+    status = json.loads(proc.stdout)
+    assert status["mission_id"] == mission_id
+    assert status["state"] == "MISSION_STATE_SUCCEEDED"
+    assert status["planner"] == "nearest"
+    assert status["step"] > 0
+    assert status["explored_ratio"] > 0.9
+    proc = run_script(HELM_MISSION, "status", mission_id, address=address)
+    assert proc.returncode == 0, describe(proc)
+    assert mission_id in proc.stdout and "succeeded" in proc.stdout
+
+
+def test_set_preference_on_finished_mission_exits_3(finished_mission):
+    address, mission_id, _ = finished_mission
+    proc = run_script(SET_PREFERENCE, mission_id, "explore the left half first", address=address)
+    assert proc.returncode == 3, describe(proc)
+    assert "set_preference: error: FAILED_PRECONDITION" in proc.stderr
+
+
+def test_set_preference_on_live_mission(server):
+    # A nearest mission on a dungeon ends within a second, faster than a script starts; so the
+    # mission is started and paused in-process (it is then not ended), then the scripts act on it.
+    with MissionClient(server, timeout_s=10) as client:
+        mission_id = client.start(generator_seed=3, planner="nearest", max_moves=400)
+        client.pause(mission_id)
+        status = client.get(mission_id)
+        assert status.max_moves == 400
+        assert status.state not in (MissionState.MISSION_STATE_SUCCEEDED,
+                                    MissionState.MISSION_STATE_FAILED,
+                                    MissionState.MISSION_STATE_STOPPED)
+    proc = run_script(SET_PREFERENCE, mission_id, "explore the left half first", address=server)
+    assert proc.returncode == 0, describe(proc)
+    match = re.search(r"applies from step: (\d+)", proc.stdout)
+    assert match, describe(proc)
+    assert int(match.group(1)) >= 1
+    assert "understood:" in proc.stdout
+
+    # Wait until the pause has taken effect, then resume through the CLI.
+    deadline = time.monotonic() + 5
+    with MissionClient(server, timeout_s=10) as client:
+        while client.get(mission_id).state != MissionState.MISSION_STATE_PAUSED:
+            assert time.monotonic() < deadline, "the mission did not pause"
+            time.sleep(0.02)
+        assert client.get(mission_id).preference == "explore the left half first"
+    proc = run_script(HELM_MISSION, "resume", mission_id, address=server)
+    assert proc.returncode == 0, describe(proc)
+    watched = run_script(HELM_MISSION, "watch", mission_id, address=server)
+    assert watched.returncode in (0, 1), describe(watched)
+    assert "preference changed" in watched.stdout
+    assert "paused" in watched.stdout
+    # It has ended now: stopping it again is a FAILED_PRECONDITION.
+    proc = run_script(HELM_MISSION, "stop", mission_id, address=server)
+    assert proc.returncode == 3, describe(proc)
+    assert "helm_mission: error: FAILED_PRECONDITION" in proc.stderr
+
+
+def test_report_writes_png(finished_mission, tmp_path):
+    address, mission_id, _ = finished_mission
+    out = tmp_path / "report.png"
+    proc = run_script(HELM_MISSION, "report", mission_id, "--out", out, address=address)
+    assert proc.returncode == 0, describe(proc)
+    data = out.read_bytes()
+    assert data.startswith(PNG_SIGNATURE)
+    assert len(data) > 100
+    assert str(out) in proc.stdout
+    for figure in ("travel distance", "steps", "coverage done", "p50", "p99"):
+        assert figure in proc.stdout, describe(proc)
+
+
+def test_list_shows_the_mission(finished_mission):
+    address, mission_id, _ = finished_mission
+    proc = run_script(HELM_MISSION, "list", address=address)
+    assert proc.returncode == 0, describe(proc)
+    assert mission_id in proc.stdout
+    proc = run_script(HELM_MISSION, "list", "--json", address=address)
+    assert proc.returncode == 0, describe(proc)
+    assert mission_id in [m["mission_id"] for m in json.loads(proc.stdout)]
+
+
+@pytest.mark.parametrize("command", [
+    ["status", "m-nope"], ["watch", "m-nope"], ["report", "m-nope", "--out", "/dev/null"],
+    ["pause", "m-nope"],
+])
+def test_unknown_mission_exits_3(server, command):
+    proc = run_script(HELM_MISSION, *command, address=server)
+    assert proc.returncode == 3, describe(proc)
+    assert "helm_mission: error: NOT_FOUND" in proc.stderr
+
+
+def test_unknown_mission_set_preference_exits_3(server):
+    proc = run_script(SET_PREFERENCE, "m-nope", "x", address=server)
+    assert proc.returncode == 3, describe(proc)
+    assert "set_preference: error: NOT_FOUND" in proc.stderr
+
+
+def test_bad_planner_is_invalid_argument(server):
+    proc = run_script(HELM_MISSION, "start", "--generate", 3, "--planner", "no-such-planner",
+                      address=server)
+    assert proc.returncode == 3, describe(proc)
+    assert "INVALID_ARGUMENT" in proc.stderr
+    assert proc.stdout == ""

@@ -1,0 +1,90 @@
+// helm-all: every service in one process, each on its own port (defaults as the separate
+// binaries); the mission calls the other cores in-process. For development, demos and tests.
+#include <iostream>
+
+#include "absl/strings/str_cat.h"
+#include "common/config.h"
+#include "common/rpc/server.h"
+#include "services/graph/graph_service.h"
+#include "services/mapping/mapping_service.h"
+#include "services/mission/mission_service.h"
+#include "services/simulation/simulation_service.h"
+#include "spdlog/spdlog.h"
+
+int main(int argc, char** argv) {
+  using namespace helm;
+  rpc::BlockTerminationSignals();
+  const std::map<std::string, std::string> defaults = {
+      {"host", "127.0.0.1"},         {"mission_port", "50051"}, {"simulation_port", "50052"},
+      {"mapping_port", "50053"},     {"graph_port", "50054"},   {"prompt_port", "50055"},
+      {"llm_gateway_port", "50056"}, {"metrics_port", "9100"},  {"log_level", "info"},
+      {"maps_dir", ""},              {"retry_ms", "1000"}};
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
+      std::cout << "usage: helm-all [--config FILE] [--key=value ...]\nkeys (env HELM_KEY):";
+      for (const auto& [k, v] : defaults) std::cout << "\n  " << k << " (default '" << v << "')";
+      std::cout << "\n";
+      return 0;
+    }
+  }
+  absl::StatusOr<Config> config = Config::Load("all", defaults, argc, argv);
+  if (!config.ok()) {
+    std::cerr << "helm-all: " << config.status().message() << "\n";
+    return 2;
+  }
+  if (absl::Status s = rpc::InitLogging("helm-all", config->Get("log_level")); !s.ok()) {
+    std::cerr << "helm-all: " << s.message() << "\n";
+    return 2;
+  }
+  std::map<std::string, int> ports;
+  for (const char* key : {"mission_port", "simulation_port", "mapping_port", "graph_port",
+                          "metrics_port", "retry_ms"}) {
+    absl::StatusOr<int> v = config->GetInt(key, std::string(key) == "metrics_port" ? -1 : 0,
+                                           std::string(key) == "retry_ms" ? 600000 : 65535);
+    if (!v.ok()) {
+      spdlog::critical("{}", std::string(v.status().message()));
+      return 2;
+    }
+    ports[key] = *v;
+  }
+  SimulationCore sim_core(SimulationOptions{.maps_dir = config->Get("maps_dir"), .robot = {}});
+  MappingCore map_core;
+  GraphCore graph_core;
+  std::unique_ptr<SimulationPort> sim = InProcessSimulation(&sim_core);
+  std::unique_ptr<MappingPort> map = InProcessMapping(&map_core);
+  std::unique_ptr<GraphPort> graph = InProcessGraph(&graph_core);
+  auto manager = std::make_unique<MissionManager>(
+      MissionPorts{sim.get(), map.get(), graph.get()},
+      MissionManagerOptions{.retry_ms = ports["retry_ms"]});
+  SimulationService sim_service(&sim_core);
+  MappingService map_service(&map_core);
+  GraphService graph_service(&graph_core);
+  MissionService mission_service(manager.get());
+
+  auto metrics = std::make_shared<rpc::Metrics>("all");
+  std::vector<std::unique_ptr<rpc::RpcServer>> servers;
+  const std::string host = config->Get("host");
+  const std::vector<std::tuple<std::string, int, grpc::Service*>> plan = {
+      {"mission", ports["mission_port"], &mission_service},
+      {"simulation", ports["simulation_port"], &sim_service},
+      {"mapping", ports["mapping_port"], &map_service},
+      {"graph", ports["graph_port"], &graph_service}};
+  for (const auto& [name, port, service] : plan) {
+    rpc::ServerOptions options{.name = name, .host = host, .port = port,
+                               .metrics_port = servers.empty() ? ports["metrics_port"] : -1};
+    absl::StatusOr<std::unique_ptr<rpc::RpcServer>> s =
+        rpc::RpcServer::Start(options, {service}, metrics);
+    if (!s.ok()) {
+      spdlog::critical("{}", std::string(s.status().message()));
+      return 2;
+    }
+    servers.push_back(std::move(*s));
+  }
+  spdlog::info("helm-all ready: mission {}:{}", host, servers.front()->port());
+  const std::string sig = rpc::WaitForTerminationSignal();
+  spdlog::info("{} received; shutting down", sig);
+  for (auto& s : servers) s->Shutdown(5000);
+  servers.clear();
+  manager.reset();  // stops and joins the missions before the cores go
+  return 0;
+}

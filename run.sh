@@ -4,7 +4,10 @@
 #   ./run.sh build          configure + build (Release) into build/, binaries in build/bin/
 #   ./run.sh test           deps + build + all tests (ctest)
 #   ./run.sh bench [DIR]    benchmark: DIR of DARE maps, or 10 generated dungeons when no DIR
-#   ./run.sh demo           deps + build + one episode on a generated dungeon, figures + picture
+#   ./run.sh up             start the services in the background on loopback (pids, logs: run/)
+#   ./run.sh down           stop them (SIGTERM, then SIGKILL after 10 s)
+#   ./run.sh demo           deps + build + up + a mission with a preference through the Python
+#                           client, live progress, a preference change halfway, figures, down
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -54,11 +57,96 @@ bench() {
   fi
 }
 
-demo() {
+RUN_DIR=run
+# name:binary:port, in start order (the mission last: it needs the others).
+SERVICES=(simulation:helm-simulation:50052 mapping:helm-mapping:50053 graph:helm-graph:50054
+  prompt:helm-prompt:50055 llm_gateway:helm-llm-gateway:50056 mission:helm-mission:50051)
+PY=/usr/bin/python3
+
+up() {
+  mkdir -p "$RUN_DIR"
+  local addresses=()
+  for entry in "${SERVICES[@]}"; do
+    IFS=: read -r name bin port <<<"$entry"
+    if [ -f "$RUN_DIR/$name.pid" ] && kill -0 "$(cat "$RUN_DIR/$name.pid")" 2>/dev/null; then
+      log "$name already running (pid $(cat "$RUN_DIR/$name.pid"))"
+    else
+      local extra=()
+      [ "$name" = simulation ] && [ -d ../shared/maps/dare_train ] && extra=(--maps_dir ../shared/maps/dare_train)
+      "$BUILD_DIR/bin/$bin" --port "$port" "${extra[@]}" >"$RUN_DIR/$name.log" 2>&1 &
+      echo $! >"$RUN_DIR/$name.pid"
+      log "$name started (pid $!, port $port, log $RUN_DIR/$name.log)"
+    fi
+    addresses+=("127.0.0.1:$port")
+  done
+  if ! "$PY" tools/healthcheck.py --wait 20 "${addresses[@]}"; then
+    log "services did not become healthy; see $RUN_DIR/*.log"
+    down
+    return 1
+  fi
+  log "all services healthy: ${addresses[*]}"
+}
+
+down() {
+  local pids=()
+  for entry in "${SERVICES[@]}"; do
+    IFS=: read -r name bin port <<<"$entry"
+    local f="$RUN_DIR/$name.pid"
+    [ -f "$f" ] || continue
+    local pid
+    pid=$(cat "$f")
+    if kill -0 "$pid" 2>/dev/null; then
+      kill -TERM "$pid" && pids+=("$pid")
+    fi
+    rm -f "$f"
+  done
+  for _ in $(seq 1 100); do
+    local alive=()
+    for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && alive+=("$pid"); done
+    [ ${#alive[@]} -eq 0 ] && { log "services stopped"; return 0; }
+    sleep 0.1
+  done
+  log "forcing: ${pids[*]}"
+  kill -KILL "${pids[@]}" 2>/dev/null || true
+}
+
+episode_demo() {
   mkdir -p out/demo
   log "one tare_local episode on a generated dungeon (seed 7), in-process"
   "$BUILD_DIR/bin/helm-episode" --generate 7 --planner tare_local --every 10 \
     --render out/demo/episode.png
+}
+
+demo() {
+  mkdir -p out/demo
+  up
+  local rc=0
+  demo_mission || rc=$?
+  down
+  return "$rc"
+}
+
+demo_mission() {
+  local client="$PY clients/python/helm_mission.py"
+  local id
+  id=$($client start --generate 7 --planner tare_local --step-interval-ms 60 \
+    --preference "explore the bottom-left corner first")
+  log "mission $id started on dungeon seed 7 with the preference 'explore the bottom-left corner first'"
+  $client watch "$id" --every 5 &
+  local watcher=$!
+  # Halfway (about 50 of ~100 decisions), change the preference.
+  while :; do
+    local step
+    step=$($client status "$id" --json | "$PY" -c 'import json,sys; print(json.load(sys.stdin).get("step", 0))')
+    [ "$step" -ge 50 ] && break
+    kill -0 "$watcher" 2>/dev/null || break
+    sleep 0.2
+  done
+  if kill -0 "$watcher" 2>/dev/null; then
+    $PY clients/python/set_preference.py "$id" "now the bottom-right corner" || true
+  fi
+  wait "$watcher" || true
+  $client report "$id" --out out/demo/mission.png
 }
 
 cmd=${1:-}
@@ -68,6 +156,9 @@ case "$cmd" in
   build) deps && build ;;
   test) deps && build && run_tests ;;
   bench) deps && build && bench "$@" ;;
+  up) deps && build && up ;;
+  down) down ;;
+  episode) deps && build && episode_demo ;;
   demo) deps && build && demo ;;
   *)
     sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'

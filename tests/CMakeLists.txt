@@ -15,6 +15,11 @@ if(HELM_BUILD_TESTS)
   add_test(NAME deploy_compose_config
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/validate_compose.sh
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  add_test(NAME python_clients
+           COMMAND ${HELM_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python_clients PROPERTIES ENVIRONMENT "HELM_BIN_DIR=${CMAKE_BINARY_DIR}/bin"
+                       RUN_SERIAL TRUE)
   add_test(NAME helm_bench_cli
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/helm_bench_cli_test.sh ${CMAKE_BINARY_DIR}/bin)
 endif()

@@ -14,4 +14,5 @@ target_link_libraries(helm-episode PRIVATE mission_core helm_warnings)
 
 add_executable(helm-all helm_all/main.cc)
 target_link_libraries(helm-all PRIVATE mission_service simulation_service mapping_service graph_service
+                      prompt_service llm_service
                       helm_warnings)

@@ -195,7 +195,8 @@ def cmd_start(client, args):
     mission_id = client.start(map_path=map_path, generator_seed=args.generate,
                               planner=args.planner, preference=args.preference,
                               max_moves=args.max_moves, seed=args.seed, motion=args.motion,
-                              mapping_backend=args.backend)
+                              mapping_backend=args.backend,
+                              step_interval_ms=args.step_interval_ms)
     print(mission_id)
     return EXIT_OK
 
@@ -353,6 +354,8 @@ def build_parser():
     p.add_argument("--motion", choices=MOTION_NAMES, default="jump",
                    help="jump: one graph edge per decision (default); continuous: drive the path")
     p.add_argument("--backend", default="grid", help="mapping backend: grid (default) or octomap")
+    p.add_argument("--step-interval-ms", type=non_negative_int, default=0,
+                   help="minimum milliseconds per decision, to watch at a human pace (default 0)")
 
     p = add("watch", cmd_watch,
             "follow a mission to its end: a progress bar (on a terminal) and one line per "

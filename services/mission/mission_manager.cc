@@ -146,6 +146,9 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
   if (spec.max_moves < 1 || spec.max_moves > 100000) {
     return absl::InvalidArgumentError("limits.max_moves: must be in 1..100000");
   }
+  if (spec.step_interval_ms < 0 || spec.step_interval_ms > 10000) {
+    return absl::InvalidArgumentError("limits.step_interval_ms: must be in 0..10000");
+  }
   if (spec.done_remaining_cells < 0) {
     return absl::InvalidArgumentError("limits.done_remaining_cells: must not be negative");
   }
@@ -283,9 +286,14 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   }
   m.Notify();
 
+  auto next_step_at = std::chrono::steady_clock::now();
   for (;;) {
     {
       std::unique_lock<std::mutex> l(m.mu);
+      if (spec.step_interval_ms > 0) {
+        next_step_at += std::chrono::milliseconds(spec.step_interval_ms);
+        m.cv.wait_until(l, next_step_at, [&] { return m.stop_requested; });
+      }
       if (m.pause_requested && m.snap.state == MissionState::kRunning) {
         m.SetStateLocked(MissionState::kPaused, "paused on request");
         l.unlock();

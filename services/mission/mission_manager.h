@@ -30,6 +30,7 @@ struct MissionSpec {
   uint64_t seed = 1;
   MotionMode motion = MotionMode::kGraphJump;
   std::string mapping_backend = "grid";
+  int step_interval_ms = 0;  // minimum wall time per decision (human-paced demos)
 };
 
 enum class MissionState { kStarting, kRunning, kPaused, kDegraded, kSucceeded, kFailed, kStopped };

@@ -178,6 +178,7 @@ grpc::ServerUnaryReactor* MissionService::StartMission(grpc::CallbackServerConte
     if (req->limits().done_remaining_cells() < 0) {
       return absl::InvalidArgumentError("limits.done_remaining_cells: must not be negative");
     }
+    spec.step_interval_ms = req->limits().step_interval_ms();
     spec.planner = req->planner().empty() ? "tare_local" : req->planner();
     spec.preference = req->preference();
     if (req->limits().max_moves() > 0) spec.max_moves = req->limits().max_moves();

@@ -6,8 +6,10 @@
 #include "common/config.h"
 #include "common/rpc/server.h"
 #include "services/graph/graph_service.h"
+#include "services/llm_gateway/llm_service.h"
 #include "services/mapping/mapping_service.h"
 #include "services/mission/mission_service.h"
+#include "services/prompt/prompt_service.h"
 #include "services/simulation/simulation_service.h"
 #include "spdlog/spdlog.h"
 
@@ -18,7 +20,8 @@ int main(int argc, char** argv) {
       {"host", "127.0.0.1"},         {"mission_port", "50051"}, {"simulation_port", "50052"},
       {"mapping_port", "50053"},     {"graph_port", "50054"},   {"prompt_port", "50055"},
       {"llm_gateway_port", "50056"}, {"metrics_port", "9100"},  {"log_level", "info"},
-      {"maps_dir", ""},              {"retry_ms", "1000"}};
+      {"maps_dir", ""},              {"retry_ms", "1000"},      {"template_dir", "services/prompt/templates"},
+      {"llm_backend", "local"}};
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
       std::cout << "usage: helm-all [--config FILE] [--key=value ...]\nkeys (env HELM_KEY):";
@@ -38,7 +41,7 @@ int main(int argc, char** argv) {
   }
   std::map<std::string, int> ports;
   for (const char* key : {"mission_port", "simulation_port", "mapping_port", "graph_port",
-                          "metrics_port", "retry_ms"}) {
+                          "prompt_port", "llm_gateway_port", "metrics_port", "retry_ms"}) {
     absl::StatusOr<int> v = config->GetInt(key, std::string(key) == "metrics_port" ? -1 : 0,
                                            std::string(key) == "retry_ms" ? 600000 : 65535);
     if (!v.ok()) {
@@ -56,6 +59,18 @@ int main(int argc, char** argv) {
   auto manager = std::make_unique<MissionManager>(
       MissionPorts{sim.get(), map.get(), graph.get()},
       MissionManagerOptions{.retry_ms = ports["retry_ms"]});
+  absl::StatusOr<PromptComposer> composer = PromptComposer::FromDirectory(config->Get("template_dir"));
+  if (!composer.ok()) {
+    spdlog::critical("{}", std::string(composer.status().message()));
+    return 2;
+  }
+  absl::StatusOr<LlmGateway> gateway = LlmGateway::Create(config->Get("llm_backend"));
+  if (!gateway.ok()) {
+    spdlog::critical("{}", std::string(gateway.status().message()));
+    return 2;
+  }
+  PromptService prompt_service(&*composer);
+  LlmGatewayService llm_service(&*gateway);
   SimulationService sim_service(&sim_core);
   MappingService map_service(&map_core);
   GraphService graph_service(&graph_core);
@@ -68,7 +83,9 @@ int main(int argc, char** argv) {
       {"mission", ports["mission_port"], &mission_service},
       {"simulation", ports["simulation_port"], &sim_service},
       {"mapping", ports["mapping_port"], &map_service},
-      {"graph", ports["graph_port"], &graph_service}};
+      {"graph", ports["graph_port"], &graph_service},
+      {"prompt", ports["prompt_port"], &prompt_service},
+      {"llm_gateway", ports["llm_gateway_port"], &llm_service}};
   for (const auto& [name, port, service] : plan) {
     rpc::ServerOptions options{.name = name, .host = host, .port = port,
                                .metrics_port = servers.empty() ? ports["metrics_port"] : -1};

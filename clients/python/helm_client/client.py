@@ -158,7 +158,7 @@ class MissionClient:
 
     # -- calls ----------------------------------------------------------------------------------
     def start(self, map_path=None, generator_seed=None, planner="tare_local", preference="",
-              max_moves=0, seed=0, motion="jump", mapping_backend="grid"):
+              max_moves=0, seed=0, motion="jump", mapping_backend="grid", step_interval_ms=0):
         """Starts a mission on a map file or a generated dungeon; returns its id."""
         if map_path is not None and generator_seed is not None:
             raise ValueError("give map_path or generator_seed, not both")
@@ -179,7 +179,8 @@ class MissionClient:
             world=world,
             planner=planner or "",
             preference=preference or "",
-            limits=mission_pb2.MissionLimits(max_moves=int(max_moves or 0)),
+            limits=mission_pb2.MissionLimits(max_moves=int(max_moves or 0),
+                                             step_interval_ms=int(step_interval_ms or 0)),
             seed=int(seed or 0),
             motion=motion_value,
             mapping_backend=mapping_backend or "",

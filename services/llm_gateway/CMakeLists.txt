@@ -1,0 +1,12 @@
+add_library(llm_core llm_core.cc)
+target_include_directories(llm_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(llm_core PUBLIC prompt_core PRIVATE helm_warnings)
+
+add_library(llm_service llm_service.cc)
+target_link_libraries(llm_service PUBLIC llm_core helm_rpc PRIVATE helm_warnings)
+add_executable(helm-llm-gateway main.cc)
+target_link_libraries(helm-llm-gateway PRIVATE llm_service helm_warnings)
+
+helm_add_test(llm_test
+  SOURCES llm_core_test.cc
+  LIBS llm_core)

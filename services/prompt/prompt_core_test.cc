@@ -1,0 +1,90 @@
+#include "services/prompt/prompt_core.h"
+
+#include "gtest/gtest.h"
+
+namespace helm {
+namespace {
+
+PromptComposer LoadComposer(int budget = kDefaultTokenBudget) {
+  absl::StatusOr<PromptComposer> c = PromptComposer::FromDirectory(HELM_TEMPLATE_DIR, budget);
+  EXPECT_TRUE(c.ok()) << c.status();
+  return std::move(*c);
+}
+
+TEST(PromptTemplateTest, ChecksPlaceholdersAtLoad) {
+  absl::StatusOr<PromptTemplate> t = PromptTemplate::Parse("at {robot_x} {robot_z}", "t.txt",
+                                                           {"robot_x", "robot_y"});
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(t.status().message().find("{robot_z}"), std::string::npos) << t.status();
+  EXPECT_NE(t.status().message().find("t.txt"), std::string::npos);
+  EXPECT_FALSE(PromptTemplate::Parse("open {robot_x", "t", {"robot_x"}).ok());
+  EXPECT_FALSE(PromptTemplate::Parse("stray } here", "t", {}).ok());
+  absl::StatusOr<PromptTemplate> ok = PromptTemplate::Parse("{{json}} at {a}", "t", {"a"});
+  ASSERT_TRUE(ok.ok());
+  EXPECT_EQ(ok->Render({{"a", "1"}}), "{json} at 1");
+  EXPECT_EQ(PromptTemplate::Load("/nonexistent/x.txt", {}).status().code(),
+            absl::StatusCode::kNotFound);
+}
+
+TEST(PromptComposerTest, DescribesTheGraphAndListsNeighboursAsCandidates) {
+  const PromptComposer composer = LoadComposer();
+  PromptInput in;
+  in.robot = {0, 0};
+  in.nodes = {{10, {0, 0}, 0, true}, {11, {4, 0}, 5, false}, {12, {8, 0}, 3, false}};
+  in.edges = {{10, 11, 4.0}, {11, 12, 4.0}};
+  in.preference = "explore the left half first";
+  in.path_history = {{0, 0}};
+  in.explored_ratio = 0.25;
+  in.step = 3;
+  absl::StatusOr<ComposedPrompt> p = composer.Compose(in);
+  ASSERT_TRUE(p.ok()) << p.status();
+  ASSERT_EQ(p->candidates.size(), 1u);
+  EXPECT_EQ(p->candidates[0].position, (Point2{4, 0}));
+  EXPECT_DOUBLE_EQ(p->candidates[0].distance_m, 4.0);
+  ASSERT_EQ(p->messages.size(), 2u);
+  const std::string& user = p->messages[1].content;
+  EXPECT_NE(user.find("Currently, a robot is at coordinates (0.0, 0.0)."), std::string::npos);
+  EXPECT_NE(user.find("node 2: Coordinates: (8.0, 0.0), utility: 3, visited: no, distance: 8.00 m"),
+            std::string::npos)
+      << user;
+  EXPECT_NE(user.find("(node 1, node 2), length: 4.00 m"), std::string::npos);
+  EXPECT_NE(user.find("explore the left half first"), std::string::npos);
+  EXPECT_NE(user.find("25.0% of the free area"), std::string::npos);
+  EXPECT_NE(user.find("Step 3"), std::string::npos);
+  EXPECT_TRUE(p->trimmed.empty());
+  EXPECT_EQ(p->token_estimate,
+            EstimateTokens(p->messages[0].content) + EstimateTokens(p->messages[1].content));
+}
+
+TEST(PromptComposerTest, RejectsMalformedGraphs) {
+  const PromptComposer composer = LoadComposer();
+  PromptInput in;
+  in.robot = {1, 1};
+  in.nodes = {{0, {0, 0}, 0, false}};
+  EXPECT_EQ(composer.Compose(in).status().code(), absl::StatusCode::kInvalidArgument);
+  in.robot = {0, 0};
+  in.edges = {{0, 7, 4.0}};
+  EXPECT_EQ(composer.Compose(in).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(PromptComposerTest, TrimsFarNodesToTheBudgetAndSaysSo) {
+  const PromptComposer composer = LoadComposer();
+  PromptInput in;
+  in.robot = {0, 0};
+  for (int i = 0; i < 300; ++i) {
+    in.nodes.push_back({i, {4.0 * i, 0}, i % 7 == 0 ? 0 : 3 + i % 5, false});
+    if (i > 0) in.edges.push_back({i - 1, i, 4.0});
+  }
+  in.token_budget = 1200;
+  absl::StatusOr<ComposedPrompt> p = composer.Compose(in);
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_LE(p->token_estimate, 1200);
+  EXPECT_NE(p->trimmed.find("of 300 nodes"), std::string::npos) << p->trimmed;
+  ASSERT_EQ(p->candidates.size(), 1u);  // the neighbour is never trimmed
+  EXPECT_NE(p->messages[1].content.find("Coordinates: (4.0, 0.0)"), std::string::npos);
+  EXPECT_EQ(p->messages[1].content.find("Coordinates: (1196.0, 0.0)"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace helm

@@ -1,0 +1,23 @@
+// gRPC adapter of the prompt composer (helm.v1.PromptService).
+#ifndef HELM_SERVICES_PROMPT_PROMPT_SERVICE_H_
+#define HELM_SERVICES_PROMPT_PROMPT_SERVICE_H_
+
+#include "helm/v1/prompt.grpc.pb.h"
+#include "services/prompt/prompt_core.h"
+
+namespace helm {
+
+class PromptService final : public v1::PromptService::CallbackService {
+ public:
+  explicit PromptService(const PromptComposer* composer) : composer_(composer) {}  // not owned
+  grpc::ServerUnaryReactor* Compose(grpc::CallbackServerContext* ctx,
+                                    const v1::ComposeRequest* req,
+                                    v1::ComposeReply* resp) override;
+
+ private:
+  const PromptComposer* composer_;
+};
+
+}  // namespace helm
+
+#endif  // HELM_SERVICES_PROMPT_PROMPT_SERVICE_H_

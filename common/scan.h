@@ -16,6 +16,17 @@ struct Scan {
   std::vector<uint8_t> values;  // kFree / kOccupied, one per cell
 };
 
+// Cells of a belief that changed, as row-major indices with their new values. Lets a consumer
+// keep its own copy of a belief in step without the whole grid every time.
+struct BeliefDelta {
+  std::vector<uint32_t> index;
+  std::vector<uint8_t> value;
+  void Add(uint32_t i, uint8_t v) {
+    index.push_back(i);
+    value.push_back(v);
+  }
+};
+
 }  // namespace helm
 
 #endif  // HELM_COMMON_SCAN_H_

@@ -16,3 +16,7 @@ add_executable(helm-all helm_all/main.cc)
 target_link_libraries(helm-all PRIVATE mission_service simulation_service mapping_service graph_service
                       prompt_service llm_service
                       helm_warnings)
+
+add_executable(helm-mission-bench mission_bench/main.cc)
+target_link_libraries(helm-mission-bench PRIVATE mission_service simulation_service mapping_service
+                      graph_service helm_warnings)

@@ -23,16 +23,11 @@ absl::Status GraphCore::CreateGraph(const std::string& session, const std::strin
 }
 
 absl::StatusOr<GraphUpdate> GraphCore::Update(const std::string& session, Grid belief,
-                                              const Point2& robot) {
+                                              const Point2& robot, bool plan) {
   auto entry = sessions_.Find(session);
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
   Session& s = (*entry)->value;
-  const Cell cell = belief.CellOf(robot);
-  if (!std::isfinite(robot.x) || !std::isfinite(robot.y) || !belief.Contains(cell.c, cell.r)) {
-    return absl::InvalidArgumentError(absl::StrCat("robot: (", robot.x, ", ", robot.y,
-                                                   ") is outside the belief"));
-  }
   if (s.updates > 0 && (belief.width() != s.belief.width() || belief.height() != s.belief.height() ||
                         belief.origin_x() != s.belief.origin_x() ||
                         belief.origin_y() != s.belief.origin_y())) {
@@ -42,7 +37,48 @@ absl::StatusOr<GraphUpdate> GraphCore::Update(const std::string& session, Grid b
                          s.ground_truth->height() != belief.height())) {
     return absl::InvalidArgumentError("belief: does not match the ground truth's size");
   }
+  const Cell cell = belief.CellOf(robot);
+  if (!std::isfinite(robot.x) || !std::isfinite(robot.y) || !belief.Contains(cell.c, cell.r)) {
+    return absl::InvalidArgumentError(absl::StrCat("robot: (", robot.x, ", ", robot.y,
+                                                   ") is outside the belief"));
+  }
   s.belief = std::move(belief);
+  return UpdateLocked(s, robot, plan);
+}
+
+absl::StatusOr<GraphUpdate> GraphCore::UpdateDelta(const std::string& session,
+                                                   const BeliefDelta& delta, const Point2& robot,
+                                                   bool plan) {
+  auto entry = sessions_.Find(session);
+  if (!entry.ok()) return entry.status();
+  std::lock_guard<std::mutex> lock((*entry)->mu);
+  Session& s = (*entry)->value;
+  if (s.updates == 0) {
+    return absl::FailedPreconditionError(
+        "delta: the first update of a session must carry the whole belief");
+  }
+  if (delta.index.size() != delta.value.size()) {
+    return absl::InvalidArgumentError("delta: as many values as cell indices are needed");
+  }
+  const size_t n = s.belief.cells().size();
+  for (uint32_t i : delta.index) {
+    if (i >= n) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("delta.cell_index: ", i, " is outside the ", s.belief.width(), "x",
+                       s.belief.height(), " belief"));
+    }
+  }
+  const Cell cell = s.belief.CellOf(robot);
+  if (!std::isfinite(robot.x) || !std::isfinite(robot.y) || !s.belief.Contains(cell.c, cell.r)) {
+    return absl::InvalidArgumentError(absl::StrCat("robot: (", robot.x, ", ", robot.y,
+                                                   ") is outside the belief"));
+  }
+  auto& cells = s.belief.mutable_cells();
+  for (size_t k = 0; k < delta.index.size(); ++k) cells[delta.index[k]] = delta.value[k];
+  return UpdateLocked(s, robot, plan);
+}
+
+absl::StatusOr<GraphUpdate> GraphCore::UpdateLocked(Session& s, const Point2& robot, bool plan) {
   if (s.updates > 0) ++s.step;
   s.robot = robot;
   s.graph.Update(s.belief, robot);
@@ -62,6 +98,11 @@ absl::StatusOr<GraphUpdate> GraphCore::Update(const std::string& session, Grid b
   out.window_frontiers = static_cast<int>(s.graph.window_frontiers().size());
   out.global_frontiers = static_cast<int>(Frontiers(s.belief).size());
   out.utility_done = out.totals.utility_sum == 0;
+  if (plan) {
+    absl::StatusOr<PlanResult> p = PlanLocked(s);
+    if (!p.ok()) return p.status();
+    out.plan = std::move(*p);
+  }
   return out;
 }
 
@@ -73,6 +114,10 @@ absl::StatusOr<PlanResult> GraphCore::Plan(const std::string& session) {
   if (s.updates == 0) {
     return absl::FailedPreconditionError("no graph yet: call GraphService.Update first");
   }
+  return PlanLocked(s);
+}
+
+absl::StatusOr<PlanResult> GraphCore::PlanLocked(Session& s) {
   const PlannerContext ctx{s.ground_truth ? &*s.ground_truth : nullptr, s.belief, s.graph, s.robot,
                            s.step};
   const auto t0 = std::chrono::steady_clock::now();

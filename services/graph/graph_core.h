@@ -9,12 +9,20 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "common/scan.h"
 #include "common/session_map.h"
 #include "services/graph/exploration_graph.h"
 #include "services/graph/planner/planner.h"
 #include "services/graph/sparse_graph.h"
 
 namespace helm {
+
+struct PlanResult {
+  Point2 target;
+  std::vector<Point2> path;  // robot … target
+  std::string reason;
+  double decision_ms = 0;
+};
 
 struct GraphUpdate {
   GraphTotals totals;
@@ -26,13 +34,7 @@ struct GraphUpdate {
   int window_frontiers = 0;
   int global_frontiers = 0;
   bool utility_done = false;
-};
-
-struct PlanResult {
-  Point2 target;
-  std::vector<Point2> path;  // robot … target
-  std::string reason;
-  double decision_ms = 0;
+  std::optional<PlanResult> plan;  // when the update was asked to plan
 };
 
 struct NodeView {
@@ -60,9 +62,14 @@ class GraphCore {
   // INVALID_ARGUMENT for an unknown planner; ALREADY_EXISTS if the session has a graph.
   absl::Status CreateGraph(const std::string& session, const std::string& planner, uint64_t seed,
                            std::optional<Grid> ground_truth);
-  // One update after the robot arrived at `robot`; INVALID_ARGUMENT if the robot is outside the
-  // belief or the belief's size changed between updates.
-  absl::StatusOr<GraphUpdate> Update(const std::string& session, Grid belief, const Point2& robot);
+  // One update after the robot arrived at `robot`, optionally followed by the planner's next
+  // move. INVALID_ARGUMENT if the robot is outside the belief or the belief's size changed.
+  absl::StatusOr<GraphUpdate> Update(const std::string& session, Grid belief, const Point2& robot,
+                                     bool plan = false);
+  // The same with only the cells that changed since the previous update. FAILED_PRECONDITION
+  // before a full update; INVALID_ARGUMENT for an index outside the belief or mismatched values.
+  absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& session, const BeliefDelta& delta,
+                                          const Point2& robot, bool plan = false);
   // FAILED_PRECONDITION before the first Update.
   absl::StatusOr<PlanResult> Plan(const std::string& session);
   absl::StatusOr<GraphView> Graph(const std::string& session, bool sparse);
@@ -82,6 +89,8 @@ class GraphCore {
     int updates = 0;
     int step = 0;
   };
+  absl::StatusOr<GraphUpdate> UpdateLocked(Session& s, const Point2& robot, bool plan);
+  absl::StatusOr<PlanResult> PlanLocked(Session& s);
   SessionMap<Session> sessions_{"graph", "GraphService.CreateGraph"};
 };
 

@@ -32,12 +32,22 @@ grpc::ServerUnaryReactor* GraphService::Update(grpc::CallbackServerContext* ctx,
                                                const v1::UpdateRequest* req,
                                                v1::UpdateReply* resp) {
   return Unary(ctx, "Update", [&]() -> absl::Status {
-    if (!req->has_belief()) return absl::InvalidArgumentError("belief: required");
     if (!req->has_robot()) return absl::InvalidArgumentError("robot: required");
-    absl::StatusOr<Grid> belief = rpc::FromProto(req->belief(), "belief");
-    if (!belief.ok()) return belief.status();
-    absl::StatusOr<GraphUpdate> u =
-        core_->Update(req->session_id(), std::move(*belief), rpc::FromProto(req->robot()));
+    if (req->has_belief() == req->has_delta()) {
+      return absl::InvalidArgumentError("belief, delta: give exactly one of them");
+    }
+    absl::StatusOr<GraphUpdate> u;
+    if (req->has_belief()) {
+      absl::StatusOr<Grid> belief = rpc::FromProto(req->belief(), "belief");
+      if (!belief.ok()) return belief.status();
+      u = core_->Update(req->session_id(), std::move(*belief), rpc::FromProto(req->robot()),
+                        req->plan());
+    } else {
+      BeliefDelta delta;
+      delta.index.assign(req->delta().cell_index().begin(), req->delta().cell_index().end());
+      delta.value.assign(req->delta().values().begin(), req->delta().values().end());
+      u = core_->UpdateDelta(req->session_id(), delta, rpc::FromProto(req->robot()), req->plan());
+    }
     if (!u.ok()) return u.status();
     v1::GraphTotals* t = resp->mutable_totals();
     t->set_nodes(u->totals.nodes);
@@ -53,6 +63,13 @@ grpc::ServerUnaryReactor* GraphService::Update(grpc::CallbackServerContext* ctx,
     resp->set_window_frontiers(u->window_frontiers);
     resp->set_global_frontiers(u->global_frontiers);
     resp->set_utility_done(u->utility_done);
+    if (u->plan) {
+      v1::PlanReply* p = resp->mutable_plan();
+      *p->mutable_target() = rpc::ToProto(u->plan->target);
+      for (const Point2& q : u->plan->path) *p->add_path() = rpc::ToProto(q);
+      p->set_reason(u->plan->reason);
+      p->set_decision_ms(u->plan->decision_ms);
+    }
     return absl::OkStatus();
   });
 }

@@ -11,7 +11,9 @@ class GridBackend final : public BeliefBackend {
  public:
   explicit GridBackend(const Grid& frame) : belief_(frame) {}
   std::string name() const override { return "grid"; }
-  int Integrate(const Scan& scan) override { return belief_.Integrate(scan); }
+  int Integrate(const Scan& scan, BeliefDelta* changes) override {
+    return belief_.Integrate(scan, changes);
+  }
   Grid Belief() const override { return belief_.grid(); }
   int free_cells() const override { return belief_.free_cells(); }
   int occupied_cells() const override { return belief_.occupied_cells(); }

@@ -20,8 +20,9 @@ class BeliefBackend {
   BeliefBackend& operator=(const BeliefBackend&) = delete;
 
   virtual std::string name() const = 0;
-  // Integrates one scan; returns the number of cells that became known.
-  virtual int Integrate(const Scan& scan) = 0;
+  // Integrates one scan; returns the number of cells of Belief() that changed and appends them to
+  // `changes` if given.
+  virtual int Integrate(const Scan& scan, BeliefDelta* changes) = 0;
   // The belief as a 2D grid in the world frame (kFree / kOccupied / kUnknown).
   virtual Grid Belief() const = 0;
   virtual int free_cells() const = 0;

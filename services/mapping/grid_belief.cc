@@ -2,7 +2,7 @@
 
 namespace helm {
 
-int GridBelief::Integrate(const Scan& scan) {
+int GridBelief::Integrate(const Scan& scan, BeliefDelta* changes) {
   int changed = 0;
   for (size_t i = 0; i < scan.cells.size(); ++i) {
     const Cell& cell = scan.cells[i];
@@ -11,6 +11,7 @@ int GridBelief::Integrate(const Scan& scan) {
     if (v == kUnknown) continue;
     grid_.set(cell.c, cell.r, v);
     ++changed;
+    if (changes) changes->Add(static_cast<uint32_t>(cell.r * grid_.width() + cell.c), v);
     if (v == kFree) ++free_;
     if (v == kOccupied) ++occupied_;
   }

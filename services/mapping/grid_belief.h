@@ -15,8 +15,8 @@ class GridBelief {
       : grid_(frame.width(), frame.height(), kUnknown, frame.origin_x(), frame.origin_y()) {}
 
   // Writes the scan's observations into UNKNOWN cells; known cells never change.
-  // Returns the number of cells that changed.
-  int Integrate(const Scan& scan);
+  // Returns the number of cells that changed; appends them to `changes` if given.
+  int Integrate(const Scan& scan, BeliefDelta* changes = nullptr);
 
   const Grid& grid() const { return grid_; }
   int free_cells() const { return free_; }

@@ -17,7 +17,8 @@ absl::Status MappingCore::CreateMap(const std::string& session, const std::strin
 }
 
 absl::StatusOr<MapCounts> MappingCore::Integrate(const std::string& session,
-                                                 const std::vector<Scan>& scans) {
+                                                 const std::vector<Scan>& scans,
+                                                 BeliefDelta* changes) {
   auto entry = sessions_.Find(session);
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
@@ -32,7 +33,7 @@ absl::StatusOr<MapCounts> MappingCore::Integrate(const std::string& session,
     }
   }
   MapCounts out;
-  for (const Scan& scan : scans) out.changed_cells += s.backend->Integrate(scan);
+  for (const Scan& scan : scans) out.changed_cells += s.backend->Integrate(scan, changes);
   out.free_cells = s.backend->free_cells();
   out.occupied_cells = s.backend->occupied_cells();
   return out;

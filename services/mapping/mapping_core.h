@@ -24,8 +24,10 @@ class MappingCore {
   // ALREADY_EXISTS if the session has a map.
   absl::Status CreateMap(const std::string& session, const std::string& backend, int width,
                          int height, double origin_x, double origin_y);
-  // INVALID_ARGUMENT if a scan cell lies outside the map (nothing is integrated then).
-  absl::StatusOr<MapCounts> Integrate(const std::string& session, const std::vector<Scan>& scans);
+  // INVALID_ARGUMENT if a scan cell lies outside the map (nothing is integrated then). With
+  // `changes`, the changed cells are appended to it.
+  absl::StatusOr<MapCounts> Integrate(const std::string& session, const std::vector<Scan>& scans,
+                                      BeliefDelta* changes = nullptr);
   absl::StatusOr<Grid> Belief(const std::string& session);
   // Width and height of the session's map.
   absl::StatusOr<Cell> Size(const std::string& session);

@@ -37,8 +37,15 @@ grpc::ServerUnaryReactor* MappingService::Integrate(grpc::CallbackServerContext*
       if (!s.ok()) return s.status();
       scans.push_back(std::move(*s));
     }
-    absl::StatusOr<MapCounts> c = core_->Integrate(req->session_id(), scans);
+    BeliefDelta changes;
+    absl::StatusOr<MapCounts> c =
+        core_->Integrate(req->session_id(), scans, req->return_changes() ? &changes : nullptr);
     if (!c.ok()) return c.status();
+    if (req->return_changes()) {
+      v1::BeliefDelta* d = resp->mutable_changes();
+      d->mutable_cell_index()->Add(changes.index.begin(), changes.index.end());
+      d->set_values(reinterpret_cast<const char*>(changes.value.data()), changes.value.size());
+    }
     resp->set_changed_cells(c->changed_cells);
     resp->set_free_cells(c->free_cells);
     resp->set_occupied_cells(c->occupied_cells);

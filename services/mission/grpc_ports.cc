@@ -175,16 +175,26 @@ class RemoteMapping final : public MappingPort {
     return FromGrpcStatus(s, "mapping.CreateMap");
   }
 
-  absl::StatusOr<MapCounts> Integrate(const std::string& session,
-                                      const std::vector<Scan>& scans) override {
+  absl::StatusOr<MapCounts> Integrate(const std::string& session, const std::vector<Scan>& scans,
+                                      BeliefDelta* changes) override {
     v1::IntegrateRequest req;
     req.set_session_id(session);
+    req.set_return_changes(changes != nullptr);
     const Cell size = sizes_.Get(session);
     for (const Scan& s : scans) rpc::ToProto(s, size.c, req.add_scans());
     v1::IntegrateReply reply;
     Deadline d(deadline_ms_);
     if (grpc::Status s = stub_->Integrate(d.get(), req, &reply); !s.ok()) {
       return FromGrpcStatus(s, "mapping.Integrate");
+    }
+    if (changes) {
+      if (static_cast<int>(reply.changes().values().size()) != reply.changes().cell_index_size()) {
+        return absl::InternalError("mapping.Integrate: malformed changes in the reply");
+      }
+      changes->index.insert(changes->index.end(), reply.changes().cell_index().begin(),
+                            reply.changes().cell_index().end());
+      changes->value.insert(changes->value.end(), reply.changes().values().begin(),
+                            reply.changes().values().end());
     }
     return MapCounts{reply.changed_cells(), reply.free_cells(), reply.occupied_cells()};
   }
@@ -233,11 +243,28 @@ class RemoteGraph final : public GraphPort {
   }
 
   absl::StatusOr<GraphUpdate> Update(const std::string& session, const Grid& belief,
-                                     const Point2& robot) override {
+                                     const Point2& robot, bool plan) override {
     v1::UpdateRequest req;
     req.set_session_id(session);
     rpc::ToProto(belief, req.mutable_belief());
     *req.mutable_robot() = rpc::ToProto(robot);
+    req.set_plan(plan);
+    return Send(req);
+  }
+
+  absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& session, const BeliefDelta& delta,
+                                          const Point2& robot, bool plan) override {
+    v1::UpdateRequest req;
+    req.set_session_id(session);
+    req.mutable_delta()->mutable_cell_index()->Add(delta.index.begin(), delta.index.end());
+    req.mutable_delta()->set_values(reinterpret_cast<const char*>(delta.value.data()),
+                                    delta.value.size());
+    *req.mutable_robot() = rpc::ToProto(robot);
+    req.set_plan(plan);
+    return Send(req);
+  }
+
+  absl::StatusOr<GraphUpdate> Send(const v1::UpdateRequest& req) {
     v1::UpdateReply r;
     Deadline d(deadline_ms_);
     if (grpc::Status s = stub_->Update(d.get(), req, &r); !s.ok()) {
@@ -254,6 +281,7 @@ class RemoteGraph final : public GraphPort {
     u.window_frontiers = r.window_frontiers();
     u.global_frontiers = r.global_frontiers();
     u.utility_done = r.utility_done();
+    if (r.has_plan()) u.plan = PlanFromProto(r.plan());
     return u;
   }
 
@@ -265,6 +293,10 @@ class RemoteGraph final : public GraphPort {
     if (grpc::Status s = stub_->Plan(d.get(), req, &r); !s.ok()) {
       return FromGrpcStatus(s, "graph.Plan");
     }
+    return PlanFromProto(r);
+  }
+
+  static PlanResult PlanFromProto(const v1::PlanReply& r) {
     PlanResult p;
     p.target = rpc::FromProto(r.target());
     for (const v1::Point2& q : r.path()) p.path.push_back(rpc::FromProto(q));

@@ -37,9 +37,9 @@ class LocalMapping final : public MappingPort {
                          int height, double origin_x, double origin_y) override {
     return core_->CreateMap(session, backend, width, height, origin_x, origin_y);
   }
-  absl::StatusOr<MapCounts> Integrate(const std::string& session,
-                                      const std::vector<Scan>& scans) override {
-    return core_->Integrate(session, scans);
+  absl::StatusOr<MapCounts> Integrate(const std::string& session, const std::vector<Scan>& scans,
+                                      BeliefDelta* changes) override {
+    return core_->Integrate(session, scans, changes);
   }
   absl::StatusOr<Grid> Belief(const std::string& session) override {
     return core_->Belief(session);
@@ -61,8 +61,12 @@ class LocalGraph final : public GraphPort {
     return core_->CreateGraph(session, planner, seed, std::move(ground_truth));
   }
   absl::StatusOr<GraphUpdate> Update(const std::string& session, const Grid& belief,
-                                     const Point2& robot) override {
-    return core_->Update(session, belief, robot);
+                                     const Point2& robot, bool plan) override {
+    return core_->Update(session, belief, robot, plan);
+  }
+  absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& session, const BeliefDelta& delta,
+                                          const Point2& robot, bool plan) override {
+    return core_->UpdateDelta(session, delta, robot, plan);
   }
   absl::StatusOr<PlanResult> Plan(const std::string& session) override {
     return core_->Plan(session);

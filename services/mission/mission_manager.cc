@@ -61,6 +61,7 @@ struct MissionManager::Mission {
   std::optional<double> coverage_distance;
   int coverage_step = 0;
   int world_free_cells = 0;
+  int preference_version = 0;  // bumped by SetPreference: a precomputed plan is then stale
   std::optional<Grid> final_belief;
   std::vector<RenderNode> final_nodes;
   std::string png;
@@ -259,17 +260,21 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   if (!sense.ok()) return sense.status();
   // The original applies the start scan twice; harmless, kept so trajectories match the benchmark.
   absl::StatusOr<MapCounts> counts = Retry(m, "mapping", [&] {
-    return ports_.mapping->Integrate(id, {sense->scan, sense->scan});
+    return ports_.mapping->Integrate(id, {sense->scan, sense->scan}, nullptr);
   });
   if (!counts.ok()) return counts.status();
   Point2 pose = sense->pose;
-  auto update_graph = [&]() -> absl::StatusOr<GraphUpdate> {
+  // The graph keeps its own copy of the belief: the first update carries the whole grid, later
+  // ones only the cells the scans changed (and plan the next move in the same call). After a
+  // retried Integrate the changes may be incomplete, so the whole grid goes again.
+  auto full_update = [&]() -> absl::StatusOr<GraphUpdate> {
     absl::StatusOr<Grid> belief = Retry(m, "mapping", [&] { return ports_.mapping->Belief(id); });
     if (!belief.ok()) return belief.status();
-    return Retry(m, "graph", [&] { return ports_.graph->Update(id, *belief, pose); });
+    return Retry(m, "graph", [&] { return ports_.graph->Update(id, *belief, pose, true); });
   };
-  absl::StatusOr<GraphUpdate> update = update_graph();
+  absl::StatusOr<GraphUpdate> update = full_update();
   if (!update.ok()) return update.status();
+  int plan_preference_version = 0;
 
   {
     std::lock_guard<std::mutex> l(m.mu);
@@ -315,16 +320,37 @@ absl::Status MissionManager::RunLoop(Mission& m) {
         return absl::OkStatus();
       }
     }
-    absl::StatusOr<PlanResult> plan = Retry(m, "graph", [&] { return ports_.graph->Plan(id); });
-    if (!plan.ok()) return plan.status();
+    // The plan came with the last update unless the preference changed since: then plan anew.
+    absl::StatusOr<PlanResult> plan = *update->plan;
+    int version;
+    {
+      std::lock_guard<std::mutex> l(m.mu);
+      version = m.preference_version;
+    }
+    if (version != plan_preference_version) {
+      plan = Retry(m, "graph", [&] { return ports_.graph->Plan(id); });
+      if (!plan.ok()) return plan.status();
+    }
+    plan_preference_version = version;
     absl::StatusOr<FollowResult> follow =
         Retry(m, "simulation", [&] { return ports_.simulation->Follow(id, plan->path); });
     if (!follow.ok()) return follow.status();
-    counts = Retry(m, "mapping", [&] { return ports_.mapping->Integrate(id, follow->scans); });
+    BeliefDelta changes;
+    int attempts = 0;
+    counts = Retry(m, "mapping", [&] {
+      ++attempts;
+      changes = {};
+      return ports_.mapping->Integrate(id, follow->scans, &changes);
+    });
     if (!counts.ok()) return counts.status();
     pose = follow->pose;
-    update = update_graph();
+    if (attempts > 1) {
+      update = full_update();
+    } else {
+      update = Retry(m, "graph", [&] { return ports_.graph->UpdateDelta(id, changes, pose, true); });
+    }
     if (!update.ok()) return update.status();
+    if (!update->plan) return absl::InternalError("graph.Update returned no plan");
 
     std::unique_lock<std::mutex> l(m.mu);
     MissionSnapshot& s = m.snap;
@@ -369,6 +395,7 @@ absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& i
                                                         MissionStateName((*m)->snap.state), ")"));
     }
     (*m)->snap.preference = text;
+    ++(*m)->preference_version;
     ack.applies_from_step = (*m)->snap.step + 1;
     ack.understood =
         text.empty() ? "no preference: plain exploration"

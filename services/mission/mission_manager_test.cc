@@ -17,12 +17,13 @@ class FlakyMapping final : public MappingPort {
                          double y) override {
     return inner_->CreateMap(s, b, w, h, x, y);
   }
-  absl::StatusOr<MapCounts> Integrate(const std::string& s, const std::vector<Scan>& scans) override {
+  absl::StatusOr<MapCounts> Integrate(const std::string& s, const std::vector<Scan>& scans,
+                                      BeliefDelta* changes) override {
     if (down_calls > 0) {
       --down_calls;
       return absl::UnavailableError("connection refused (test)");
     }
-    return inner_->Integrate(s, scans);
+    return inner_->Integrate(s, scans, changes);
   }
   absl::StatusOr<Grid> Belief(const std::string& s) override { return inner_->Belief(s); }
   absl::Status DropMap(const std::string& s) override { return inner_->DropMap(s); }

@@ -34,8 +34,10 @@ class MappingPort {
   virtual ~MappingPort() = default;
   virtual absl::Status CreateMap(const std::string& session, const std::string& backend, int width,
                                  int height, double origin_x, double origin_y) = 0;
+  // With `changes`, the cells of the belief that changed are appended to it.
   virtual absl::StatusOr<MapCounts> Integrate(const std::string& session,
-                                              const std::vector<Scan>& scans) = 0;
+                                              const std::vector<Scan>& scans,
+                                              BeliefDelta* changes) = 0;
   virtual absl::StatusOr<Grid> Belief(const std::string& session) = 0;
   virtual absl::Status DropMap(const std::string& session) = 0;
 };
@@ -46,7 +48,10 @@ class GraphPort {
   virtual absl::Status CreateGraph(const std::string& session, const std::string& planner,
                                    uint64_t seed, std::optional<Grid> ground_truth) = 0;
   virtual absl::StatusOr<GraphUpdate> Update(const std::string& session, const Grid& belief,
-                                             const Point2& robot) = 0;
+                                             const Point2& robot, bool plan) = 0;
+  virtual absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& session,
+                                                  const BeliefDelta& delta, const Point2& robot,
+                                                  bool plan) = 0;
   virtual absl::StatusOr<PlanResult> Plan(const std::string& session) = 0;
   virtual absl::StatusOr<GraphView> Graph(const std::string& session, bool sparse) = 0;
   virtual absl::Status DropGraph(const std::string& session) = 0;

@@ -1,0 +1,291 @@
+"""Sends the README's grpcurl commands, exactly as written, to a real `helm-all` server.
+
+The commands are the `grpcurl ` lines inside the README's fenced code blocks. They go through our
+own reflection client (reflection_client.py), since grpcurl itself is not installed. The server
+runs on free ports (the README's 50051..50056 are mapped onto them) with the shared DARE maps
+when ../shared/maps/dare_train exists; without them the mission on "1.png" fails at once, so
+SetPreference is FAILED_PRECONDITION and GetMission shows the failure (both asserted then). The
+binary comes from $HELM_BIN_DIR (default: <repo>/build/bin); the server tests skip when it is
+missing.
+
+Run: cd <repo> && /usr/bin/python3 -m pytest -q tests/python/test_readme_grpcurl.py
+"""
+
+import json
+import os
+import re
+import shlex
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import grpc
+import pytest
+
+HERE = Path(__file__).resolve().parent
+REPO = Path(__file__).resolve().parents[2]
+README = REPO / "README.md"
+BIN_DIR = Path(os.environ.get("HELM_BIN_DIR") or (REPO / "build" / "bin"))
+HELM_ALL = BIN_DIR / "helm-all"
+MAPS_DIR = Path(__file__).resolve().parents[3] / "shared" / "maps" / "dare_train"
+
+README_PORTS = [50051, 50052, 50053, 50054, 50055, 50056]  # mission, simulation, ... llm_gateway
+READY_TIMEOUT_S = 10.0
+WATCH_TIMEOUT_S = 5.0  # the README's watched mission runs ~30 s; read its first events only
+EXPECTED_COMMANDS = 7
+
+sys.path.insert(0, str(HERE))
+from reflection_client import (BodyParseError, ReflectionClient, RpcError,  # noqa: E402
+                               list_services)
+
+
+# -- the README's commands ------------------------------------------------------------------------
+def readme_grpcurl_lines(path=README):
+    """Every line inside a fenced code block that starts with 'grpcurl ', in order."""
+    lines, fenced = [], False
+    for line in path.read_text(encoding="utf-8").splitlines():
+        stripped = line.strip()
+        if stripped.startswith("```"):
+            fenced = not fenced
+            continue
+        if fenced and stripped.startswith("grpcurl "):
+            lines.append(stripped)
+    return lines
+
+
+def parse_grpcurl(line):
+    """'grpcurl -plaintext [-d BODY] HOST:PORT (list | METHOD)' -> dict."""
+    words = shlex.split(line)
+    assert words and words[0] == "grpcurl", line
+    plaintext, body, positional = False, None, []
+    i = 1
+    while i < len(words):
+        word = words[i]
+        if word in ("-plaintext", "--plaintext"):
+            plaintext = True
+        elif word in ("-d", "--d"):
+            if i + 1 >= len(words):
+                raise ValueError(f"-d without a body in: {line}")
+            body = words[i + 1]
+            i += 1
+        elif word.startswith("-"):
+            raise ValueError(f"unsupported grpcurl flag {word!r} in: {line}")
+        else:
+            positional.append(word)
+        i += 1
+    if len(positional) != 2:
+        raise ValueError(f"expected ADDRESS and (list | METHOD), got {positional} in: {line}")
+    address, target = positional
+    match = re.fullmatch(r"(.+):(\d+)", address)
+    if not match:
+        raise ValueError(f"address {address!r} is not host:port in: {line}")
+    return {"line": line, "plaintext": plaintext, "body": body, "host": match.group(1),
+            "port": int(match.group(2)), "target": target}
+
+
+COMMANDS_LINES = readme_grpcurl_lines()
+
+
+def test_readme_lists_the_grpcurl_commands():
+    assert len(COMMANDS_LINES) == EXPECTED_COMMANDS, COMMANDS_LINES
+    commands = [parse_grpcurl(line) for line in COMMANDS_LINES]
+    assert all(c["plaintext"] for c in commands)
+    assert all(c["port"] in README_PORTS for c in commands)
+    assert commands[0]["target"] == "list" and commands[0]["body"] is None
+    for c in commands[1:]:
+        assert c["target"].startswith("helm.v1.MissionService/"), c["line"]
+        json.loads(c["body"])  # every body is valid JSON as written
+
+
+# -- the server -----------------------------------------------------------------------------------
+def free_ports(n):
+    """n distinct ports that were free a moment ago (all bound at once, then released)."""
+    socks = []
+    try:
+        for _ in range(n):
+            s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+            s.bind(("127.0.0.1", 0))
+            socks.append(s)
+        return [s.getsockname()[1] for s in socks]
+    finally:
+        for s in socks:
+            s.close()
+
+
+def log_tail(path, n=40):
+    try:
+        return "\n".join(Path(path).read_text(errors="replace").splitlines()[-n:])
+    except OSError:
+        return "(no log)"
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    """helm-all on free ports; yields {README port: actual port}; SIGTERMs it afterwards."""
+    if not (HELM_ALL.is_file() and os.access(HELM_ALL, os.X_OK)):
+        pytest.skip(f"server binary {HELM_ALL} not found (build it, or set HELM_BIN_DIR)")
+    ports = free_ports(len(README_PORTS))
+    log_path = tmp_path_factory.mktemp("helm-all") / "helm-all.log"
+    cmd = [str(HELM_ALL), "--host", "127.0.0.1",
+           "--mission_port", str(ports[0]), "--simulation_port", str(ports[1]),
+           "--mapping_port", str(ports[2]), "--graph_port", str(ports[3]),
+           "--prompt_port", str(ports[4]), "--llm_gateway_port", str(ports[5]),
+           "--metrics_port", "-1"]
+    # Without the shared maps, StartMission on "1.png" still returns an id (the mission then
+    # fails to load its map), so the commands are sent all the same.
+    if MAPS_DIR.is_dir():
+        cmd += ["--maps_dir", str(MAPS_DIR)]
+    address = f"127.0.0.1:{ports[0]}"
+    with open(log_path, "wb") as log:
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, cwd=str(REPO))
+    try:
+        deadline = time.monotonic() + READY_TIMEOUT_S
+        while True:
+            if proc.poll() is not None:
+                pytest.fail(f"helm-all exited with {proc.returncode} before serving:\n"
+                            f"{' '.join(cmd)}\n{log_tail(log_path)}")
+            try:
+                list_services(address, timeout=0.5)
+                break
+            except RpcError:
+                if time.monotonic() > deadline:
+                    pytest.fail(f"helm-all not serving reflection at {address} after "
+                                f"{READY_TIMEOUT_S:g} s:\n{log_tail(log_path)}")
+                time.sleep(0.1)
+        yield {"ports": dict(zip(README_PORTS, ports)), "log": log_path}
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGTERM)
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+                pytest.fail(f"helm-all ignored SIGTERM for 10 s and was killed:\n"
+                            f"{log_tail(log_path)}")
+
+
+def local_address(command, server):
+    port = server["ports"].get(command["port"])
+    if port is None:
+        raise AssertionError(f"README port {command['port']} is none of {README_PORTS}: "
+                             f"{command['line']}")
+    return f"{command['host']}:{port}"
+
+
+def mission_address(server):
+    return f"127.0.0.1:{server['ports'][50051]}"
+
+
+@pytest.fixture(scope="module")
+def readme_results(server):
+    """Sends the README's commands in order; one outcome per command, in README order:
+    {"command", "services" | "responses" (parsed JSON), "error" (RpcError or None)}."""
+    outcomes = []
+    for line in COMMANDS_LINES:
+        command = parse_grpcurl(line)
+        outcome = {"command": command, "error": None}
+        with ReflectionClient(local_address(command, server), plaintext=command["plaintext"],
+                              stream_timeout=WATCH_TIMEOUT_S) as client:
+            if command["target"] == "list":
+                outcome["services"] = client.list_services()
+            else:
+                try:
+                    texts = client.invoke(command["target"], command["body"])
+                except RpcError as e:
+                    texts = e.responses
+                    outcome["error"] = e
+                outcome["responses"] = [json.loads(t) for t in texts]
+        outcomes.append(outcome)
+    return outcomes
+
+
+def outcomes_for(results, method):
+    return [r for r in results if r["command"]["target"] == f"helm.v1.MissionService/{method}"]
+
+
+def only_response(outcome, server):
+    assert outcome["error"] is None, (f"{outcome['command']['line']}\n-> {outcome['error']}\n"
+                                      f"{log_tail(server['log'])}")
+    assert len(outcome["responses"]) == 1, outcome
+    return outcome["responses"][0]
+
+
+# -- the README's commands against the server -----------------------------------------------------
+def test_list(readme_results):
+    (listed,) = [r for r in readme_results if r["command"]["target"] == "list"]
+    assert "helm.v1.MissionService" in listed["services"]
+    assert "grpc.health.v1.Health" in listed["services"]
+
+
+def test_start_mission_returns_ids_in_order(readme_results, server):
+    starts = outcomes_for(readme_results, "StartMission")
+    assert len(starts) == 2
+    assert [only_response(s, server).get("missionId") for s in starts] == ["m-0001", "m-0002"]
+
+
+def test_watch_mission_streams_events(readme_results):
+    (watch,) = outcomes_for(readme_results, "WatchMission")
+    error = watch["error"]
+    # The mission takes up to 300 moves at 100 ms: the stream is read for WATCH_TIMEOUT_S only;
+    # it either ended by itself or hit that deadline after delivering events.
+    if error is not None:
+        assert error.code == grpc.StatusCode.DEADLINE_EXCEEDED, str(error)
+    events = watch["responses"]
+    assert len(events) >= 1, f"no event within {WATCH_TIMEOUT_S:g} s ({error})"
+    assert all(e.get("missionId") == "m-0002" for e in events), events[:3]
+    if not MAPS_DIR.is_dir():  # 1.png cannot be loaded: the mission ends at once
+        assert error is None and events[-1].get("kind") == "KIND_FINISHED", events
+
+
+def test_set_preference(readme_results, server):
+    (setp,) = outcomes_for(readme_results, "SetPreference")
+    if not MAPS_DIR.is_dir():
+        # Without the shared maps the mission on 1.png has already failed: a preference can no
+        # longer be set, and the server says so.
+        error = setp["error"]
+        assert error is not None and error.code == grpc.StatusCode.FAILED_PRECONDITION, setp
+        assert "m-0002" in error.details, error.details
+        return
+    reply = only_response(setp, server)
+    assert reply.get("understood"), reply
+    assert "appliesFromStep" in reply, reply
+
+
+def test_get_mission_shows_the_new_preference(readme_results, server):
+    (get,) = outcomes_for(readme_results, "GetMission")
+    status = only_response(get, server)
+    assert status.get("missionId") == "m-0002", status
+    if not MAPS_DIR.is_dir():  # the mission failed loading its map; the preference never took
+        assert status.get("state") == "MISSION_STATE_FAILED", status
+        assert "1.png" in status.get("message", ""), status
+        return
+    assert status.get("preference") == "now the bottom-right corner", status
+
+
+def test_list_missions_lists_both(readme_results, server):
+    (lst,) = outcomes_for(readme_results, "ListMissions")
+    reply = only_response(lst, server)
+    ids = sorted(m.get("missionId") for m in reply.get("missions", []))
+    assert ids == ["m-0001", "m-0002"], reply
+
+
+# -- errors ---------------------------------------------------------------------------------------
+def test_unknown_field_is_a_clear_parse_error(server):
+    with ReflectionClient(mission_address(server)) as client:
+        with pytest.raises(BodyParseError) as caught:
+            client.invoke("helm.v1.MissionService/GetMission", '{"mission_idd": "x"}')
+    assert "mission_idd" in str(caught.value)
+    assert "helm.v1.MissionRef" in str(caught.value)
+
+
+def test_unknown_mission_is_not_found(server):
+    with ReflectionClient(mission_address(server)) as client:
+        with pytest.raises(RpcError) as caught:
+            client.invoke("helm.v1.MissionService/GetMission", '{"mission_id": "m-0042"}')
+    assert caught.value.code == grpc.StatusCode.NOT_FOUND
+    assert "m-0042" in caught.value.details

@@ -140,7 +140,15 @@ TEST_F(ServicesTest, MappingAndGraphValidateTheirInput) {
   v1::UpdateReply ur;
   s = graph_->Update(Ctx().get(), up, &ur);
   EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(s.error_message().find("belief"), std::string::npos);
+  EXPECT_NE(s.error_message().find("robot"), std::string::npos);
+  up.mutable_robot()->set_x(0);
+  s = graph_->Update(Ctx().get(), up, &ur);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("belief, delta"), std::string::npos) << s.error_message();
+  up.mutable_delta()->add_cell_index(0);
+  up.mutable_delta()->set_values(std::string(1, '\xff'));
+  s = graph_->Update(Ctx().get(), up, &ur);  // a delta before any full belief
+  EXPECT_EQ(s.error_code(), StatusCode::FAILED_PRECONDITION) << s.error_message();
 }
 
 // Drives `moves` decisions of `planner` through the three services and returns the poses.

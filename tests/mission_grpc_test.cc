@@ -57,12 +57,14 @@ class MissionGrpcTest : public ::testing::Test {
     c->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(seconds));
     return c;
   }
-  std::string Start(uint64_t seed, const std::string& planner, int max_moves = 0) {
+  std::string Start(uint64_t seed, const std::string& planner, int max_moves = 0,
+                    int step_interval_ms = 0) {
     v1::StartMissionRequest req;
     req.mutable_world()->set_generator_seed(seed);
     req.set_planner(planner);
     req.set_seed(7);
     req.mutable_limits()->set_max_moves(max_moves);
+    req.mutable_limits()->set_step_interval_ms(step_interval_ms);
     v1::StartMissionReply reply;
     grpc::Status s = stub_->StartMission(Ctx().get(), req, &reply);
     EXPECT_TRUE(s.ok()) << s.error_message();
@@ -207,7 +209,8 @@ TEST_F(MissionGrpcTest, WatchStreamsEveryStepAndTrajectoryMatchesInProcess) {
 }
 
 TEST_F(MissionGrpcTest, ServiceOutageDegradesThenTheMissionContinues) {
-  const std::string id = Start(12, "nearest");
+  // Paced at 10 ms a step so that the outage surely falls in the middle of the mission.
+  const std::string id = Start(12, "nearest", 0, 10);
   // Let it run a few steps, then take the graph endpoint away.
   for (int i = 0; i < 200 && Get(id).step() < 5; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));

@@ -99,7 +99,9 @@ TEST_F(MissionManagerTest, ValidatesInputAndState) {
   EXPECT_EQ(manager_.Get("m-9999").status().code(), absl::StatusCode::kNotFound);
   EXPECT_EQ(manager_.Pause("m-9999").status().code(), absl::StatusCode::kNotFound);
 
-  id = manager_.Start(Spec(2, "nearest"));
+  MissionSpec paced = Spec(2, "nearest");
+  paced.step_interval_ms = 10;  // slow enough that Pause lands mid-mission even under load
+  id = manager_.Start(paced);
   ASSERT_TRUE(id.ok());
   ASSERT_TRUE(manager_.Pause(*id).ok());
   // Wait until it is actually paused, then check the transitions.

@@ -226,7 +226,8 @@ def test_set_preference_on_live_mission(server):
     # A nearest mission on a dungeon ends within a second, faster than a script starts; so the
     # mission is started and paused in-process (it is then not ended), then the scripts act on it.
     with MissionClient(server, timeout_s=10) as client:
-        mission_id = client.start(generator_seed=3, planner="nearest", max_moves=400)
+        mission_id = client.start(generator_seed=3, planner="nearest", max_moves=400,
+                                  step_interval_ms=20)
         client.pause(mission_id)
         status = client.get(mission_id)
         assert status.max_moves == 400

@@ -20,6 +20,7 @@ find_package(gRPC CONFIG REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(prometheus-cpp CONFIG REQUIRED)
+find_package(octomap REQUIRED)
 set(HELM_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's Python (sees python3-grpcio)")
 
 # Warnings for our own targets only.

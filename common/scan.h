@@ -14,6 +14,12 @@ struct Scan {
   Cell origin;                  // the cell the scan was taken from
   std::vector<Cell> cells;      // each cell appears once
   std::vector<uint8_t> values;  // kFree / kOccupied, one per cell
+  // Per ray, for backends that integrate rays (OctoMap): the cell it aimed at (may lie outside
+  // the map), how many cells of its walk towards it were written, and whether the last of them
+  // is the obstacle it hit. Empty for scans that do not come from the LiDAR.
+  std::vector<Cell> ray_aims;
+  std::vector<uint32_t> ray_lengths;
+  std::vector<uint8_t> ray_hit;
 };
 
 // Cells of a belief that changed, as row-major indices with their new values. Lets a consumer

@@ -7,6 +7,10 @@ helm_add_test(services_test
   SOURCES services_test.cc
   LIBS simulation_service mapping_service graph_service mission_core)
 
+helm_add_test(mapping_backends_test
+  SOURCES mapping_backends_test.cc
+  LIBS mission_core)
+
 helm_add_test(mission_grpc_test
   SOURCES mission_grpc_test.cc
   LIBS mission_service simulation_service mapping_service graph_service)

@@ -40,6 +40,12 @@ void ToProto(const Scan& scan, int width, v1::Scan* out) {
   out->mutable_cell_index()->Reserve(scan.cells.size());
   for (const Cell& c : scan.cells) out->add_cell_index(static_cast<uint32_t>(c.r * width + c.c));
   out->set_values(reinterpret_cast<const char*>(scan.values.data()), scan.values.size());
+  for (const Cell& c : scan.ray_aims) {
+    out->add_ray_aim_col(c.c);
+    out->add_ray_aim_row(c.r);
+  }
+  out->mutable_ray_length()->Add(scan.ray_lengths.begin(), scan.ray_lengths.end());
+  out->set_ray_hit(reinterpret_cast<const char*>(scan.ray_hit.data()), scan.ray_hit.size());
 }
 
 absl::StatusOr<Scan> FromProto(const v1::Scan& s, int width, int height, const char* field) {
@@ -61,6 +67,20 @@ absl::StatusOr<Scan> FromProto(const v1::Scan& s, int width, int height, const c
     out.cells.push_back({static_cast<int>(idx % width), static_cast<int>(idx / width)});
   }
   out.values.assign(s.values().begin(), s.values().end());
+  const int rays = s.ray_aim_col_size();
+  if (s.ray_aim_row_size() != rays || s.ray_length_size() != rays ||
+      static_cast<int>(s.ray_hit().size()) != rays) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": ray_aim_col, ray_aim_row, ray_length and ray_hit differ in length"));
+  }
+  for (int k = 0; k < rays; ++k) {
+    if (s.ray_length(k) > 4u * (width + height)) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ".ray_length[", k, "]: too long"));
+    }
+    out.ray_aims.push_back({s.ray_aim_col(k), s.ray_aim_row(k)});
+  }
+  out.ray_lengths.assign(s.ray_length().begin(), s.ray_length().end());
+  out.ray_hit.assign(s.ray_hit().begin(), s.ray_hit().end());
   return out;
 }
 

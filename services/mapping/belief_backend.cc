@@ -3,6 +3,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "services/mapping/grid_belief.h"
+#include "services/mapping/octomap_backend.h"
 
 namespace helm {
 namespace {
@@ -25,13 +26,14 @@ class GridBackend final : public BeliefBackend {
 }  // namespace
 
 const std::vector<std::string>& BeliefBackendNames() {
-  static const std::vector<std::string> kNames = {"grid"};
+  static const std::vector<std::string> kNames = {"grid", "octomap"};
   return kNames;
 }
 
 absl::StatusOr<std::unique_ptr<BeliefBackend>> CreateBeliefBackend(const std::string& name,
                                                                    const Grid& frame) {
   if (name == "grid" || name.empty()) return std::make_unique<GridBackend>(frame);
+  if (name == "octomap") return CreateOctomapBackend(frame);
   return absl::InvalidArgumentError(absl::StrCat("backend: unknown mapping backend '", name,
                                                  "'; known: ", absl::StrJoin(BeliefBackendNames(), ", ")));
 }

@@ -1,5 +1,5 @@
 // The mapping backends behind one interface, chosen by name: "grid" (the protocol's exact 2D
-// semantics) and, later, "octomap".
+// semantics) and "octomap" (an OcTree with rays, projected to 2D).
 #ifndef HELM_SERVICES_MAPPING_BELIEF_BACKEND_H_
 #define HELM_SERVICES_MAPPING_BELIEF_BACKEND_H_
 

@@ -62,6 +62,7 @@ struct MissionManager::Mission {
   int coverage_step = 0;
   int world_free_cells = 0;
   int preference_version = 0;  // bumped by SetPreference: a precomputed plan is then stale
+  bool finished = false;       // the thread is done: final state, belief and nodes are kept
   std::optional<Grid> final_belief;
   std::vector<RenderNode> final_nodes;
   std::string png;
@@ -227,6 +228,11 @@ void MissionManager::Run(std::shared_ptr<Mission> m) {
   (void)ports_.graph->DropGraph(m->id);
   (void)ports_.mapping->DropMap(m->id);
   (void)ports_.simulation->DropWorld(m->id);
+  {
+    std::lock_guard<std::mutex> l(m->mu);
+    m->finished = true;
+    m->cv.notify_all();
+  }
   m->Notify();
 }
 
@@ -520,6 +526,16 @@ absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id) {
   return r;
 }
 
+absl::StatusOr<Grid> MissionManager::FinalBelief(const std::string& id) const {
+  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
+  if (!m.ok()) return m.status();
+  std::lock_guard<std::mutex> l((*m)->mu);
+  if (!(*m)->final_belief) {
+    return absl::FailedPreconditionError(absl::StrCat("mission '", id, "' has not ended yet"));
+  }
+  return *(*m)->final_belief;
+}
+
 absl::StatusOr<std::vector<MissionEvent>> MissionManager::Events(const std::string& id,
                                                                  size_t from, bool* ended) const {
   absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
@@ -554,7 +570,7 @@ bool MissionManager::WaitUntilEnded(const std::string& id, int timeout_ms) const
   if (!m.ok()) return false;
   std::unique_lock<std::mutex> l((*m)->mu);
   return (*m)->cv.wait_for(l, std::chrono::milliseconds(timeout_ms),
-                           [&] { return IsFinal((*m)->snap.state); });
+                           [&] { return (*m)->finished; });
 }
 
 }  // namespace helm

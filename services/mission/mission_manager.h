@@ -111,6 +111,8 @@ class MissionManager {
   absl::StatusOr<MissionSnapshot> Get(const std::string& id) const;
   std::vector<MissionSnapshot> List() const;
   absl::StatusOr<MissionReport> Report(const std::string& id);
+  // The belief as it was when the mission ended; FAILED_PRECONDITION before that.
+  absl::StatusOr<Grid> FinalBelief(const std::string& id) const;
 
   // Events from index `from`; `*ended` tells whether no more will come.
   absl::StatusOr<std::vector<MissionEvent>> Events(const std::string& id, size_t from,
@@ -119,7 +121,8 @@ class MissionManager {
   // mission ends; returns a token for Unsubscribe. NOT_FOUND for an unknown mission.
   absl::StatusOr<int> Subscribe(const std::string& id, std::function<void()> wake);
   void Unsubscribe(const std::string& id, int token);
-  // Blocks until the mission has ended or `timeout_ms` passed; true if it ended.
+  // Blocks until the mission has ended (and its final belief is kept) or `timeout_ms` passed;
+  // true if it ended.
   bool WaitUntilEnded(const std::string& id, int timeout_ms) const;
 
  private:

@@ -19,6 +19,7 @@ Scan CastScan(const Grid& gt, Cell origin, int range_cells) {
     const int y1 = static_cast<int>(std::nearbyint(y0 + std::sin(theta) * range_cells));
     const Cell end{x1, y1};
     bool hit = false;
+    uint32_t written = 0;
     WalkCells(origin, end, [&](int x, int y) {
       // §4 step 4: stop outside the map, after the first occupied cell, or at the end cell
       // (which is never written).
@@ -31,8 +32,14 @@ Scan CastScan(const Grid& gt, Cell origin, int range_cells) {
         scan.values.push_back(v);
       }
       hit = v == kOccupied;
+      ++written;
       return true;
     });
+    if (written > 0) {
+      scan.ray_aims.push_back(end);
+      scan.ray_lengths.push_back(written);
+      scan.ray_hit.push_back(hit ? 1 : 0);
+    }
   }
   return scan;
 }

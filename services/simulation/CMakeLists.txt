@@ -8,7 +8,7 @@ target_include_directories(simulation_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SO
 target_link_libraries(simulation_core PUBLIC helm_common PRIVATE helm_warnings)
 
 helm_add_test(simulation_test
-  SOURCES dungeon_generator_test.cc lidar_test.cc world_test.cc
+  SOURCES dungeon_generator_test.cc lidar_test.cc simulation_core_test.cc world_test.cc
   LIBS simulation_core)
 
 add_library(simulation_service simulation_service.cc)

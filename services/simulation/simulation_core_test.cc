@@ -1,0 +1,92 @@
+#include "services/simulation/simulation_core.h"
+
+#include <cmath>
+
+#include "gtest/gtest.h"
+
+namespace helm {
+namespace {
+
+WorldSpec Dungeon(uint64_t seed) {
+  WorldSpec w;
+  w.seed = seed;
+  return w;
+}
+
+// A free straight line of `n` lattice nodes from the start along +x or +y, whichever is longer.
+std::vector<Point2> StraightPath(const Grid& gt, double step) {
+  std::vector<Point2> best;
+  for (int axis = 0; axis < 2; ++axis) {
+    for (int sign : {-1, 1}) {
+      std::vector<Point2> path;
+      for (int k = 1; k <= 4; ++k) {
+        const Point2 p = axis == 0 ? Point2{sign * k * step, 0} : Point2{0, sign * k * step};
+        const Cell c = gt.CellOf(p);
+        bool clear = gt.Contains(c.c, c.r);
+        // every cell on the straight segment must be free
+        for (double t = 0; clear && t <= 1.0; t += 0.05) {
+          const Point2 q = axis == 0 ? Point2{sign * k * step * t, 0} : Point2{0, sign * k * step * t};
+          const Cell cq = gt.CellOf(q);
+          clear = gt.Contains(cq.c, cq.r) && gt.at(cq.c, cq.r) == kFree;
+        }
+        if (!clear) break;
+        path.push_back(p);
+      }
+      if (path.size() > best.size()) best = path;
+    }
+  }
+  return best;
+}
+
+TEST(SimulationCoreTest, GraphJumpSensesOnceOnArrival) {
+  SimulationCore core;
+  ASSERT_TRUE(core.CreateWorld("s", Dungeon(3), MotionMode::kGraphJump).ok());
+  const std::vector<Point2> line = StraightPath(*core.GroundTruth("s"), 4.0);
+  ASSERT_GE(line.size(), 2u);
+  absl::StatusOr<FollowResult> r = core.Follow("s", {line[0], line[1]});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->scans.size(), 1u);
+  EXPECT_EQ(r->pose, line[1]);
+  EXPECT_DOUBLE_EQ(r->travel_distance, Distance({0, 0}, line[1]));  // a straight jump
+  EXPECT_EQ(r->mission_time_s, 0.0);
+}
+
+TEST(SimulationCoreTest, ContinuousMotionDrivesAtTopSpeedAndSensesEveryHalfSecond) {
+  SimulationCore core;
+  ASSERT_TRUE(core.CreateWorld("c", Dungeon(3), MotionMode::kContinuous).ok());
+  const std::vector<Point2> line = StraightPath(*core.GroundTruth("c"), 4.0);
+  ASSERT_GE(line.size(), 2u);
+  const Point2 goal = line[1];  // 8 m straight: 4 s at 2 m/s
+  const double heading = std::atan2(goal.y, goal.x);
+  absl::StatusOr<FollowResult> r = core.Follow("c", {goal});
+  ASSERT_TRUE(r.ok()) << r.status();
+  const double turn_s = std::fabs(heading) / (M_PI / 2);  // from heading 0 at 90°/s
+  EXPECT_NEAR(r->mission_time_s, turn_s + 8.0 / 2.0, 1e-9);
+  EXPECT_DOUBLE_EQ(r->travel_distance, 8.0);
+  // Scans at 0.5, 1.0, …, 3.5 s of driving plus one on arrival.
+  EXPECT_EQ(r->scans.size(), 8u);
+  EXPECT_EQ(r->pose, goal);
+  absl::StatusOr<Coverage> cov = core.GetCoverage("c");
+  ASSERT_TRUE(cov.ok());
+  EXPECT_GT(cov->free_cells_seen, 0);
+  EXPECT_LE(cov->explored_ratio, 1.0);
+}
+
+TEST(SimulationCoreTest, RejectsBadInput) {
+  SimulationCore core;
+  EXPECT_EQ(core.CreateWorld("x", {}, MotionMode::kGraphJump).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(core.Sense("x").status().code(), absl::StatusCode::kNotFound);
+  ASSERT_TRUE(core.CreateWorld("x", Dungeon(1), MotionMode::kGraphJump).ok());
+  EXPECT_EQ(core.CreateWorld("x", Dungeon(1), MotionMode::kGraphJump).status().code(),
+            absl::StatusCode::kAlreadyExists);
+  EXPECT_EQ(core.Follow("x", {}).status().code(), absl::StatusCode::kInvalidArgument);
+  absl::StatusOr<FollowResult> into_wall = core.Follow("x", {{NAN, 0}});
+  EXPECT_EQ(into_wall.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(*core.Pose("x"), (Point2{0, 0}));  // nothing moved
+  EXPECT_TRUE(core.DropWorld("x"));
+  EXPECT_FALSE(core.DropWorld("x"));
+}
+
+}  // namespace
+}  // namespace helm

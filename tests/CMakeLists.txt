@@ -11,6 +11,14 @@ helm_add_test(mapping_backends_test
   SOURCES mapping_backends_test.cc
   LIBS mission_core)
 
+helm_add_test(process_restart_test
+  SOURCES process_restart_test.cc
+  LIBS mission_service simulation_service mapping_service)
+if(HELM_BUILD_TESTS)
+  target_compile_definitions(process_restart_test PRIVATE HELM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  add_dependencies(process_restart_test helm-graph)
+endif()
+
 helm_add_test(mission_grpc_test
   SOURCES mission_grpc_test.cc
   LIBS mission_service simulation_service mapping_service graph_service)

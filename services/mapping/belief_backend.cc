@@ -15,6 +15,7 @@ class GridBackend final : public BeliefBackend {
   int Integrate(const Scan& scan, BeliefDelta* changes) override {
     return belief_.Integrate(scan, changes);
   }
+  void Restore(const Grid& belief) override { belief_.Restore(belief); }
   Grid Belief() const override { return belief_.grid(); }
   int free_cells() const override { return belief_.free_cells(); }
   int occupied_cells() const override { return belief_.occupied_cells(); }

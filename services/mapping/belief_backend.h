@@ -23,6 +23,8 @@ class BeliefBackend {
   // Integrates one scan; returns the number of cells of Belief() that changed and appends them to
   // `changes` if given.
   virtual int Integrate(const Scan& scan, BeliefDelta* changes) = 0;
+  // Starts from a known belief (same size as the frame): recovery of a session after a restart.
+  virtual void Restore(const Grid& belief) = 0;
   // The belief as a 2D grid in the world frame (kFree / kOccupied / kUnknown).
   virtual Grid Belief() const = 0;
   virtual int free_cells() const = 0;

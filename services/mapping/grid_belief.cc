@@ -18,4 +18,10 @@ int GridBelief::Integrate(const Scan& scan, BeliefDelta* changes) {
   return changed;
 }
 
+void GridBelief::Restore(const Grid& belief) {
+  grid_ = belief;
+  free_ = grid_.Count(kFree);
+  occupied_ = grid_.Count(kOccupied);
+}
+
 }  // namespace helm

@@ -18,6 +18,9 @@ class GridBelief {
   // Returns the number of cells that changed; appends them to `changes` if given.
   int Integrate(const Scan& scan, BeliefDelta* changes = nullptr);
 
+  // Replaces the belief with `belief` (same size; recovery after a restart).
+  void Restore(const Grid& belief);
+
   const Grid& grid() const { return grid_; }
   int free_cells() const { return free_; }
   int occupied_cells() const { return occupied_; }

@@ -5,7 +5,8 @@
 namespace helm {
 
 absl::Status MappingCore::CreateMap(const std::string& session, const std::string& backend,
-                                    int width, int height, double origin_x, double origin_y) {
+                                    int width, int height, double origin_x, double origin_y,
+                                    const Grid* initial) {
   if (width <= 0 || height <= 0 || width > 100000 || height > 100000) {
     return absl::InvalidArgumentError(absl::StrCat("width, height: must be 1..100000 cells, got ",
                                                    width, "x", height));
@@ -13,6 +14,14 @@ absl::Status MappingCore::CreateMap(const std::string& session, const std::strin
   absl::StatusOr<std::unique_ptr<BeliefBackend>> b =
       CreateBeliefBackend(backend, Grid(width, height, kUnknown, origin_x, origin_y));
   if (!b.ok()) return b.status();
+  if (initial != nullptr) {
+    if (initial->width() != width || initial->height() != height) {
+      return absl::InvalidArgumentError(absl::StrCat("initial: a ", initial->width(), "x",
+                                                     initial->height(), " belief for a ", width,
+                                                     "x", height, " map"));
+    }
+    (*b)->Restore(*initial);
+  }
   return sessions_.Insert(session, Session{std::move(*b), width, height});
 }
 

@@ -22,8 +22,11 @@ class MappingCore {
  public:
   // INVALID_ARGUMENT for an unknown backend or a size outside 1..100000 cells per side;
   // ALREADY_EXISTS if the session has a map.
+  // With `initial`, the map starts from that belief (recovery after a restart); it must have the
+  // given size (INVALID_ARGUMENT otherwise).
   absl::Status CreateMap(const std::string& session, const std::string& backend, int width,
-                         int height, double origin_x, double origin_y);
+                         int height, double origin_x, double origin_y,
+                         const Grid* initial = nullptr);
   // INVALID_ARGUMENT if a scan cell lies outside the map (nothing is integrated then). With
   // `changes`, the changed cells are appended to it.
   absl::StatusOr<MapCounts> Integrate(const std::string& session, const std::vector<Scan>& scans,

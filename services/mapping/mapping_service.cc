@@ -1,5 +1,7 @@
 #include "services/mapping/mapping_service.h"
 
+#include <optional>
+
 #include "absl/strings/str_cat.h"
 #include "common/rpc/convert.h"
 #include "common/rpc/unary.h"
@@ -13,8 +15,15 @@ grpc::ServerUnaryReactor* MappingService::CreateMap(grpc::CallbackServerContext*
                                                     v1::MapInfo* resp) {
   return Unary(ctx, "CreateMap", [&]() -> absl::Status {
     const std::string backend = req->backend().empty() ? "grid" : req->backend();
+    std::optional<Grid> initial;
+    if (req->has_initial()) {
+      absl::StatusOr<Grid> g = rpc::FromProto(req->initial(), "initial");
+      if (!g.ok()) return g.status();
+      initial = std::move(*g);
+    }
     if (absl::Status s = core_->CreateMap(req->session_id(), backend, req->width(), req->height(),
-                                          req->origin_x(), req->origin_y());
+                                          req->origin_x(), req->origin_y(),
+                                          initial ? &*initial : nullptr);
         !s.ok()) {
       return s;
     }

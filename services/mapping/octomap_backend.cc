@@ -66,6 +66,18 @@ class OctomapBackend final : public BeliefBackend {
     return changed;
   }
 
+  void Restore(const Grid& belief) override {
+    Scan cells;
+    for (int r = 0; r < belief.height(); ++r) {
+      for (int c = 0; c < belief.width(); ++c) {
+        if (belief.at(c, r) == kUnknown) continue;
+        cells.cells.push_back({c, r});
+        cells.values.push_back(belief.at(c, r));
+      }
+    }
+    Integrate(cells, nullptr);
+  }
+
   Grid Belief() const override { return projection_; }
   int free_cells() const override { return free_; }
   int occupied_cells() const override { return occupied_; }

@@ -160,7 +160,8 @@ class RemoteMapping final : public MappingPort {
       : stub_(v1::MappingService::NewStub(ch)), deadline_ms_(deadline_ms) {}
 
   absl::Status CreateMap(const std::string& session, const std::string& backend, int width,
-                         int height, double origin_x, double origin_y) override {
+                         int height, double origin_x, double origin_y,
+                         const Grid* initial) override {
     v1::CreateMapRequest req;
     req.set_session_id(session);
     req.set_backend(backend);
@@ -168,6 +169,7 @@ class RemoteMapping final : public MappingPort {
     req.set_height(height);
     req.set_origin_x(origin_x);
     req.set_origin_y(origin_y);
+    if (initial) rpc::ToProto(*initial, req.mutable_initial());
     v1::MapInfo reply;
     Deadline d(deadline_ms_);
     grpc::Status s = stub_->CreateMap(d.get(), req, &reply);

@@ -34,8 +34,9 @@ class LocalMapping final : public MappingPort {
  public:
   explicit LocalMapping(MappingCore* core) : core_(core) {}
   absl::Status CreateMap(const std::string& session, const std::string& backend, int width,
-                         int height, double origin_x, double origin_y) override {
-    return core_->CreateMap(session, backend, width, height, origin_x, origin_y);
+                         int height, double origin_x, double origin_y,
+                         const Grid* initial) override {
+    return core_->CreateMap(session, backend, width, height, origin_x, origin_y, initial);
   }
   absl::StatusOr<MapCounts> Integrate(const std::string& session, const std::vector<Scan>& scans,
                                       BeliefDelta* changes) override {

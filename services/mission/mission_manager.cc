@@ -236,28 +236,114 @@ void MissionManager::Run(std::shared_ptr<Mission> m) {
   m->Notify();
 }
 
+namespace {
+
+// A service answered NOT_FOUND for the mission's session: it lost its state (it restarted).
+bool LostSession(const absl::Status& s) {
+  return s.code() == absl::StatusCode::kNotFound &&
+         s.message().find("unknown session") != absl::string_view::npos;
+}
+
+// What the mission keeps to rebuild a service's session by replay: everything is deterministic
+// given the moves, so a restarted simulation, mapping or graph service gets back exactly the
+// state it lost (a randomised planner restarts its random stream, nothing else differs).
+struct History {
+  WorldSummary world;
+  std::optional<Grid> ground_truth;
+  Grid initial_belief;                      // after the start scans
+  Grid belief;                              // the current belief (a mirror of mapping's)
+  std::vector<Point2> poses;                // poses[0] = start, poses[i] = after step i
+  std::vector<std::vector<Point2>> paths;   // paths[i - 1]: the path followed in step i
+  std::vector<BeliefDelta> deltas;          // deltas[i - 1]: the cells step i changed
+};
+
+BeliefDelta Diff(const Grid& before, const Grid& after) {
+  BeliefDelta d;
+  for (size_t i = 0; i < after.cells().size(); ++i) {
+    if (before.cells()[i] != after.cells()[i]) d.Add(static_cast<uint32_t>(i), after.cells()[i]);
+  }
+  return d;
+}
+
+}  // namespace
+
 absl::Status MissionManager::RunLoop(Mission& m) {
   const std::string& id = m.id;
   const MissionSpec& spec = m.spec;
+  History h;
+
+  auto note = [&](const std::string& text) {
+    {
+      std::lock_guard<std::mutex> l(m.mu);
+      m.AddLocked(MissionEvent::Kind::kStateChanged, text);
+    }
+    m.Notify();
+  };
+  // Rebuilds one service's session from the history.
+  auto recover = [&](const std::string& service) -> absl::Status {
+    note(absl::StrCat(service, " lost the mission's session (restarted?); rebuilding it from the ",
+                      h.paths.size(), " steps so far"));
+    if (service == "simulation") {
+      absl::StatusOr<WorldSummary> w = Retry(m, "simulation", [&] {
+        return ports_.simulation->CreateWorld(id, spec.world, spec.motion);
+      });
+      if (!w.ok()) return w.status();
+      for (const std::vector<Point2>& path : h.paths) {
+        absl::StatusOr<FollowResult> f =
+            Retry(m, "simulation", [&] { return ports_.simulation->Follow(id, path); });
+        if (!f.ok()) return f.status();
+      }
+      return absl::OkStatus();
+    }
+    if (service == "mapping") {
+      return Retry(m, "mapping", [&] {
+        return ports_.mapping->CreateMap(id, spec.mapping_backend, h.world.width, h.world.height,
+                                         h.world.origin_x, h.world.origin_y, &h.belief);
+      });
+    }
+    if (absl::Status st = Retry(m, "graph", [&] {
+          return ports_.graph->CreateGraph(id, spec.planner, spec.seed, h.ground_truth);
+        });
+        !st.ok()) {
+      return st;
+    }
+    absl::StatusOr<GraphUpdate> u = Retry(m, "graph", [&] {
+      return ports_.graph->Update(id, h.initial_belief, h.poses[0], false);
+    });
+    for (size_t i = 0; u.ok() && i < h.deltas.size(); ++i) {
+      u = Retry(m, "graph",
+                [&] { return ports_.graph->UpdateDelta(id, h.deltas[i], h.poses[i + 1], false); });
+    }
+    return u.status();
+  };
+  // A port call with retries while the service is unreachable, and one rebuild of its session
+  // if it comes back without it.
+  auto call = [&](const char* service, auto&& f) -> decltype(f()) {
+    auto r = Retry(m, service, f);
+    if (StatusOf(r).ok() || !LostSession(StatusOf(r)) || h.poses.empty()) return r;
+    if (absl::Status st = recover(service); !st.ok()) return st;
+    return Retry(m, service, f);
+  };
+
   absl::StatusOr<WorldSummary> world = Retry(m, "simulation", [&] {
     return ports_.simulation->CreateWorld(id, spec.world, spec.motion);
   });
   if (!world.ok()) return world.status();
+  h.world = *world;
   if (absl::Status s = Retry(m, "mapping", [&] {
         return ports_.mapping->CreateMap(id, spec.mapping_backend, world->width, world->height,
-                                         world->origin_x, world->origin_y);
+                                         world->origin_x, world->origin_y, nullptr);
       });
       !s.ok()) {
     return s;
   }
-  std::optional<Grid> gt;
   if (spec.planner == "optimal") {
     absl::StatusOr<Grid> g = Retry(m, "simulation", [&] { return ports_.simulation->GroundTruth(id); });
     if (!g.ok()) return g.status();
-    gt = std::move(*g);
+    h.ground_truth = std::move(*g);
   }
   if (absl::Status s = Retry(m, "graph", [&] {
-        return ports_.graph->CreateGraph(id, spec.planner, spec.seed, gt);
+        return ports_.graph->CreateGraph(id, spec.planner, spec.seed, h.ground_truth);
       });
       !s.ok()) {
     return s;
@@ -270,16 +356,16 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   });
   if (!counts.ok()) return counts.status();
   Point2 pose = sense->pose;
+  absl::StatusOr<Grid> initial = Retry(m, "mapping", [&] { return ports_.mapping->Belief(id); });
+  if (!initial.ok()) return initial.status();
+  h.initial_belief = *initial;
+  h.belief = std::move(*initial);
   // The graph keeps its own copy of the belief: the first update carries the whole grid, later
-  // ones only the cells the scans changed (and plan the next move in the same call). After a
-  // retried Integrate the changes may be incomplete, so the whole grid goes again.
-  auto full_update = [&]() -> absl::StatusOr<GraphUpdate> {
-    absl::StatusOr<Grid> belief = Retry(m, "mapping", [&] { return ports_.mapping->Belief(id); });
-    if (!belief.ok()) return belief.status();
-    return Retry(m, "graph", [&] { return ports_.graph->Update(id, *belief, pose, true); });
-  };
-  absl::StatusOr<GraphUpdate> update = full_update();
+  // ones only the cells the scans changed, and each plans the next move in the same call.
+  absl::StatusOr<GraphUpdate> update =
+      Retry(m, "graph", [&] { return ports_.graph->Update(id, h.initial_belief, pose, true); });
   if (!update.ok()) return update.status();
+  h.poses.push_back(pose);
   int plan_preference_version = 0;
 
   {
@@ -326,37 +412,48 @@ absl::Status MissionManager::RunLoop(Mission& m) {
         return absl::OkStatus();
       }
     }
-    // The plan came with the last update unless the preference changed since: then plan anew.
-    absl::StatusOr<PlanResult> plan = *update->plan;
+    // The plan came with the last update unless the preference changed since, or the graph was
+    // rebuilt without one: then plan anew.
+    absl::StatusOr<PlanResult> plan = absl::UnknownError("no plan");
     int version;
     {
       std::lock_guard<std::mutex> l(m.mu);
       version = m.preference_version;
     }
-    if (version != plan_preference_version) {
-      plan = Retry(m, "graph", [&] { return ports_.graph->Plan(id); });
+    if (update->plan && version == plan_preference_version) {
+      plan = *update->plan;
+    } else {
+      plan = call("graph", [&] { return ports_.graph->Plan(id); });
       if (!plan.ok()) return plan.status();
     }
     plan_preference_version = version;
     absl::StatusOr<FollowResult> follow =
-        Retry(m, "simulation", [&] { return ports_.simulation->Follow(id, plan->path); });
+        call("simulation", [&] { return ports_.simulation->Follow(id, plan->path); });
     if (!follow.ok()) return follow.status();
     BeliefDelta changes;
     int attempts = 0;
-    counts = Retry(m, "mapping", [&] {
+    counts = call("mapping", [&] {
       ++attempts;
       changes = {};
       return ports_.mapping->Integrate(id, follow->scans, &changes);
     });
     if (!counts.ok()) return counts.status();
-    pose = follow->pose;
     if (attempts > 1) {
-      update = full_update();
-    } else {
-      update = Retry(m, "graph", [&] { return ports_.graph->UpdateDelta(id, changes, pose, true); });
+      // A retried Integrate may have been applied before its reply was lost: read the belief
+      // back and send the graph exactly what changed since the mirror.
+      absl::StatusOr<Grid> belief = call("mapping", [&] { return ports_.mapping->Belief(id); });
+      if (!belief.ok()) return belief.status();
+      changes = Diff(h.belief, *belief);
     }
+    for (size_t k = 0; k < changes.index.size(); ++k) {
+      h.belief.mutable_cells()[changes.index[k]] = changes.value[k];
+    }
+    pose = follow->pose;
+    update = call("graph", [&] { return ports_.graph->UpdateDelta(id, changes, pose, true); });
     if (!update.ok()) return update.status();
-    if (!update->plan) return absl::InternalError("graph.Update returned no plan");
+    h.paths.push_back(plan->path);
+    h.deltas.push_back(std::move(changes));
+    h.poses.push_back(pose);
 
     std::unique_lock<std::mutex> l(m.mu);
     MissionSnapshot& s = m.snap;

@@ -14,8 +14,8 @@ class FlakyMapping final : public MappingPort {
  public:
   explicit FlakyMapping(MappingCore* core) : inner_(InProcessMapping(core)) {}
   absl::Status CreateMap(const std::string& s, const std::string& b, int w, int h, double x,
-                         double y) override {
-    return inner_->CreateMap(s, b, w, h, x, y);
+                         double y, const Grid* initial) override {
+    return inner_->CreateMap(s, b, w, h, x, y, initial);
   }
   absl::StatusOr<MapCounts> Integrate(const std::string& s, const std::vector<Scan>& scans,
                                       BeliefDelta* changes) override {
@@ -183,6 +183,141 @@ TEST_F(MissionManagerTest, SeveralMissionsRunConcurrently) {
     EXPECT_EQ(manager_.Get(id)->state, MissionState::kSucceeded);
   }
 }
+
+// Ports over the cores that, once, drop the mission's session in one service just before a call
+// — what a restart of that service looks like to the mission.
+class RestartingPorts {
+ public:
+  RestartingPorts(const std::string& service, int at_step) : service_(service), at_step_(at_step) {}
+  class GraphWrap final : public GraphPort {
+   public:
+    GraphWrap(RestartingPorts* o, GraphCore* c) : o_(o), c_(c), inner_(InProcessGraph(c)) {}
+    absl::Status CreateGraph(const std::string& s, const std::string& p, uint64_t seed,
+                             std::optional<Grid> gt) override {
+      return inner_->CreateGraph(s, p, seed, std::move(gt));
+    }
+    absl::StatusOr<GraphUpdate> Update(const std::string& s, const Grid& b, const Point2& r,
+                                       bool plan) override {
+      return inner_->Update(s, b, r, plan);
+    }
+    absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& s, const BeliefDelta& d,
+                                            const Point2& r, bool plan) override {
+      if (o_->Trigger("graph")) c_->DropGraph(s);
+      return inner_->UpdateDelta(s, d, r, plan);
+    }
+    absl::StatusOr<PlanResult> Plan(const std::string& s) override { return inner_->Plan(s); }
+    absl::StatusOr<GraphView> Graph(const std::string& s, bool sparse) override {
+      return inner_->Graph(s, sparse);
+    }
+    absl::Status DropGraph(const std::string& s) override { return inner_->DropGraph(s); }
+
+   private:
+    RestartingPorts* o_;
+    GraphCore* c_;
+    std::unique_ptr<GraphPort> inner_;
+  };
+  class MappingWrap final : public MappingPort {
+   public:
+    MappingWrap(RestartingPorts* o, MappingCore* c) : o_(o), c_(c), inner_(InProcessMapping(c)) {}
+    absl::Status CreateMap(const std::string& s, const std::string& b, int w, int h, double x,
+                           double y, const Grid* initial) override {
+      return inner_->CreateMap(s, b, w, h, x, y, initial);
+    }
+    absl::StatusOr<MapCounts> Integrate(const std::string& s, const std::vector<Scan>& scans,
+                                        BeliefDelta* changes) override {
+      if (o_->Trigger("mapping")) c_->DropMap(s);
+      return inner_->Integrate(s, scans, changes);
+    }
+    absl::StatusOr<Grid> Belief(const std::string& s) override { return inner_->Belief(s); }
+    absl::Status DropMap(const std::string& s) override { return inner_->DropMap(s); }
+
+   private:
+    RestartingPorts* o_;
+    MappingCore* c_;
+    std::unique_ptr<MappingPort> inner_;
+  };
+  class SimulationWrap final : public SimulationPort {
+   public:
+    SimulationWrap(RestartingPorts* o, SimulationCore* c) : o_(o), c_(c), inner_(InProcessSimulation(c)) {}
+    absl::StatusOr<WorldSummary> CreateWorld(const std::string& s, const WorldSpec& w,
+                                             MotionMode m) override {
+      return inner_->CreateWorld(s, w, m);
+    }
+    absl::StatusOr<SenseResult> Sense(const std::string& s) override { return inner_->Sense(s); }
+    absl::StatusOr<FollowResult> Follow(const std::string& s,
+                                        const std::vector<Point2>& path) override {
+      ++o_->follows_;
+      if (o_->Trigger("simulation")) c_->DropWorld(s);
+      return inner_->Follow(s, path);
+    }
+    absl::StatusOr<Grid> GroundTruth(const std::string& s) override { return inner_->GroundTruth(s); }
+    absl::Status DropWorld(const std::string& s) override { return inner_->DropWorld(s); }
+
+   private:
+    RestartingPorts* o_;
+    SimulationCore* c_;
+    std::unique_ptr<SimulationPort> inner_;
+  };
+
+  bool Trigger(const std::string& service) {
+    if (fired_ || service != service_ || follows_ < at_step_) return false;
+    fired_ = true;
+    return true;
+  }
+
+ private:
+  std::string service_;
+  int at_step_;
+  int follows_ = 0;
+  bool fired_ = false;
+};
+
+class SessionRecoveryTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SessionRecoveryTest, ALostSessionIsRebuiltByReplayAndTheMissionIsUnchanged) {
+  MissionSpec spec;
+  spec.world.seed = 8;
+  spec.planner = "nearest";  // deterministic: the trajectory must not change at all
+
+  // Reference run without any restart.
+  std::vector<Point2> reference;
+  {
+    SimulationCore sc;
+    MappingCore mc;
+    GraphCore gc;
+    auto s = InProcessSimulation(&sc);
+    auto m = InProcessMapping(&mc);
+    auto g = InProcessGraph(&gc);
+    MissionManager manager({s.get(), m.get(), g.get()});
+    absl::StatusOr<std::string> id = manager.Start(spec);
+    ASSERT_TRUE(id.ok());
+    ASSERT_TRUE(manager.WaitUntilEnded(*id, 60000));
+    reference = manager.Report(*id)->trajectory;
+  }
+  SimulationCore sc;
+  MappingCore mc;
+  GraphCore gc;
+  RestartingPorts restarts(GetParam(), 30);
+  RestartingPorts::SimulationWrap s(&restarts, &sc);
+  RestartingPorts::MappingWrap m(&restarts, &mc);
+  RestartingPorts::GraphWrap g(&restarts, &gc);
+  MissionManager manager({&s, &m, &g});
+  absl::StatusOr<std::string> id = manager.Start(spec);
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE(manager.WaitUntilEnded(*id, 60000));
+  EXPECT_EQ(manager.Get(*id)->state, MissionState::kSucceeded) << manager.Get(*id)->message;
+  EXPECT_EQ(manager.Report(*id)->trajectory, reference);
+  bool ended = false;
+  auto events = manager.Events(*id, 0, &ended);
+  bool rebuilt = false;
+  for (const MissionEvent& e : *events) {
+    rebuilt |= e.message.find(GetParam() + " lost the mission's session") != std::string::npos;
+  }
+  EXPECT_TRUE(rebuilt);
+}
+
+INSTANTIATE_TEST_SUITE_P(EachService, SessionRecoveryTest,
+                         ::testing::Values("simulation", "mapping", "graph"));
 
 }  // namespace
 }  // namespace helm

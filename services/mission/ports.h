@@ -32,8 +32,10 @@ class SimulationPort {
 class MappingPort {
  public:
   virtual ~MappingPort() = default;
+  // With `initial`, the map starts from that belief (session recovery).
   virtual absl::Status CreateMap(const std::string& session, const std::string& backend, int width,
-                                 int height, double origin_x, double origin_y) = 0;
+                                 int height, double origin_x, double origin_y,
+                                 const Grid* initial) = 0;
   // With `changes`, the cells of the belief that changed are appended to it.
   virtual absl::StatusOr<MapCounts> Integrate(const std::string& session,
                                               const std::vector<Scan>& scans,

@@ -22,8 +22,8 @@ absl::Status ApplyYamlMap(const YAML::Node& node, const std::string& where,
     const std::string key = kv.first.as<std::string>();
     if (kv.second.IsMap()) continue;  // a section; handled by the caller
     if (!defaults.count(key)) {
-      return absl::InvalidArgumentError(absl::StrCat(where, ": unknown key '", key, "' for ",
-                                                     program));
+      return absl::InvalidArgumentError(
+          absl::StrCat(where, ": unknown key '", key, "' for ", program));
     }
     if (!kv.second.IsScalar()) {
       return absl::InvalidArgumentError(
@@ -51,8 +51,8 @@ absl::StatusOr<Config> Config::Load(const std::string& program,
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (!absl::StartsWith(a, "--")) {
-      return absl::InvalidArgumentError(absl::StrCat("unexpected argument '", a,
-                                                     "'; flags look like --key=value"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("unexpected argument '", a, "'; flags look like --key=value"));
     }
     a = a.substr(2);
     std::string value;
@@ -115,8 +115,8 @@ absl::StatusOr<Config> Config::Load(const std::string& program,
     if (!defaults.count(key)) {
       std::string known;
       for (const auto& [k, v] : defaults) absl::StrAppend(&known, known.empty() ? "" : ", ", k);
-      return absl::InvalidArgumentError(absl::StrCat("unknown flag --", key, " for ", program,
-                                                     "; known: ", known, ", config"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("unknown flag --", key, " for ", program, "; known: ", known, ", config"));
     }
     c.values_[key] = value;
     c.sources_[key] = "flag";

@@ -66,7 +66,8 @@ class SessionMap {
  private:
   static absl::Status CheckId(const std::string& id) {
     if (id.empty()) return absl::InvalidArgumentError("session_id: must not be empty");
-    if (id.size() > 128) return absl::InvalidArgumentError("session_id: longer than 128 characters");
+    if (id.size() > 128)
+      return absl::InvalidArgumentError("session_id: longer than 128 characters");
     return absl::OkStatus();
   }
 

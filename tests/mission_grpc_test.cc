@@ -19,7 +19,8 @@ namespace {
 
 using grpc::StatusCode;
 
-std::unique_ptr<rpc::RpcServer> Serve(const std::string& name, grpc::Service* service, int port = 0) {
+std::unique_ptr<rpc::RpcServer> Serve(const std::string& name, grpc::Service* service,
+                                      int port = 0) {
   rpc::ServerOptions o{.name = name, .host = "127.0.0.1", .port = port, .metrics_port = -1};
   absl::StatusOr<std::unique_ptr<rpc::RpcServer>> s =
       rpc::RpcServer::Start(o, {service}, std::make_shared<rpc::Metrics>(name));

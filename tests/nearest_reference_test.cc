@@ -8,8 +8,8 @@
 
 #include "common/testing/shared_data.h"
 #include "gtest/gtest.h"
-#include "services/mission/episode.h"
 #include "services/graph/planner/planner.h"
+#include "services/mission/episode.h"
 #include "services/simulation/world.h"
 
 namespace helm {

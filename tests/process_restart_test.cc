@@ -23,8 +23,8 @@ int FreePort() {
   // Bind port 0 through a throwaway gRPC server and read the port back.
   SimulationCore core;
   SimulationService svc(&core);
-  auto s = rpc::RpcServer::Start({.name = "probe", .host = "127.0.0.1", .port = 0, .metrics_port = -1},
-                                 {&svc}, nullptr);
+  auto s = rpc::RpcServer::Start(
+      {.name = "probe", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {&svc}, nullptr);
   return s.ok() ? (*s)->port() : 0;
 }
 
@@ -53,9 +53,9 @@ TEST(ProcessRestartTest, KilledGraphServiceIsRebuiltAndTheMissionFinishes) {
   auto sim_server = rpc::RpcServer::Start(
       {.name = "simulation", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {&sim_service},
       nullptr);
-  auto map_server = rpc::RpcServer::Start(
-      {.name = "mapping", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {&map_service},
-      nullptr);
+  auto map_server =
+      rpc::RpcServer::Start({.name = "mapping", .host = "127.0.0.1", .port = 0, .metrics_port = -1},
+                            {&map_service}, nullptr);
   ASSERT_TRUE(sim_server.ok() && map_server.ok());
   auto channel = [](const std::string& a) {
     return grpc::CreateChannel(a, grpc::InsecureChannelCredentials());
@@ -82,7 +82,9 @@ TEST(ProcessRestartTest, KilledGraphServiceIsRebuiltAndTheMissionFinishes) {
   for (int i = 0; i < 300 && !degraded; ++i) {
     const MissionSnapshot s = *manager.Get(*id);
     degraded = s.state == MissionState::kDegraded;
-    if (degraded) EXPECT_NE(s.message.find("graph unreachable"), std::string::npos) << s.message;
+    if (degraded) {
+      EXPECT_NE(s.message.find("graph unreachable"), std::string::npos) << s.message;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_TRUE(degraded);

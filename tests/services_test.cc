@@ -197,8 +197,8 @@ TEST_F(ServicesTest, ExplorationOverGrpcMatchesInProcess) {
   ExplorationEnv env(*world);
   auto planner = CreatePlanner("tare_local", {.seed = 5});
   ASSERT_TRUE(planner.ok());
-  ASSERT_TRUE((*planner)->Reset({&world->ground_truth, env.belief().grid(), env.graph(),
-                                 env.robot(), 0})
+  ASSERT_TRUE((*planner)
+                  ->Reset({&world->ground_truth, env.belief().grid(), env.graph(), env.robot(), 0})
                   .ok());
   for (int step = 0; step < 25; ++step) {
     v1::PlanRequest pr;

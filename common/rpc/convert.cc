@@ -17,13 +17,12 @@ void ToProto(const Grid& grid, v1::Grid* out) {
 
 absl::StatusOr<Grid> FromProto(const v1::Grid& g, const char* field) {
   if (g.width() <= 0 || g.height() <= 0 || g.width() > 100000 || g.height() > 100000) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": width and height must be positive, got ",
-                                                   g.width(), "x", g.height()));
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ": width and height must be positive, got ", g.width(), "x", g.height()));
   }
   if (static_cast<int64_t>(g.cells().size()) != static_cast<int64_t>(g.width()) * g.height()) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ".cells: ", g.cells().size(),
-                                                   " bytes for a ", g.width(), "x", g.height(),
-                                                   " grid"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ".cells: ", g.cells().size(), " bytes for a ", g.width(), "x", g.height(), " grid"));
   }
   if (g.cell_size_m() != 0 && std::fabs(g.cell_size_m() - kCellSize) > 1e-9) {
     return absl::InvalidArgumentError(
@@ -50,9 +49,8 @@ void ToProto(const Scan& scan, int width, v1::Scan* out) {
 
 absl::StatusOr<Scan> FromProto(const v1::Scan& s, int width, int height, const char* field) {
   if (static_cast<int>(s.values().size()) != s.cell_index_size()) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": ", s.cell_index_size(),
-                                                   " cell indices but ", s.values().size(),
-                                                   " values"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ": ", s.cell_index_size(), " cell indices but ", s.values().size(), " values"));
   }
   Scan out;
   out.origin = {s.origin().col(), s.origin().row()};
@@ -60,9 +58,8 @@ absl::StatusOr<Scan> FromProto(const v1::Scan& s, int width, int height, const c
   const uint64_t n = static_cast<uint64_t>(width) * height;
   for (uint32_t idx : s.cell_index()) {
     if (idx >= n) {
-      return absl::InvalidArgumentError(absl::StrCat(field, ".cell_index: ", idx,
-                                                     " is outside the ", width, "x", height,
-                                                     " map"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          field, ".cell_index: ", idx, " is outside the ", width, "x", height, " map"));
     }
     out.cells.push_back({static_cast<int>(idx % width), static_cast<int>(idx / width)});
   }

@@ -1,7 +1,7 @@
 #include "common/rpc/server.h"
 
-#include <csignal>
 #include <chrono>
+#include <csignal>
 
 #include "absl/strings/str_cat.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
@@ -17,7 +17,8 @@ namespace {
 class MetricsInterceptor final : public grpc::experimental::Interceptor {
  public:
   MetricsInterceptor(std::string method, std::shared_ptr<Metrics> metrics)
-      : method_(std::move(method)), metrics_(std::move(metrics)),
+      : method_(std::move(method)),
+        metrics_(std::move(metrics)),
         start_(std::chrono::steady_clock::now()) {}
 
   void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
@@ -115,9 +116,9 @@ absl::StatusOr<std::unique_ptr<RpcServer>> RpcServer::Start(
   }
   s->server_->GetHealthCheckService()->SetServingStatus(true);
   spdlog::info("{} listening on {}:{} (metrics: {})", options.name, options.host, s->port_,
-               s->metrics_port_ >= 0 ? absl::StrCat("http://", options.host, ":", s->metrics_port_,
-                                                    "/metrics")
-                                     : std::string("off"));
+               s->metrics_port_ >= 0
+                   ? absl::StrCat("http://", options.host, ":", s->metrics_port_, "/metrics")
+                   : std::string("off"));
   return s;
 }
 

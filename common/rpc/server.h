@@ -38,19 +38,19 @@ class Metrics {
 };
 
 struct ServerOptions {
-  std::string name;                     // e.g. "simulation" (logs, metrics label)
-  std::string host = "127.0.0.1";       // listen address; loopback by default
-  int port = 0;                         // 0 = any free port (tests)
-  int metrics_port = -1;                // -1 = no metrics HTTP endpoint, 0 = any free port
+  std::string name;                // e.g. "simulation" (logs, metrics label)
+  std::string host = "127.0.0.1";  // listen address; loopback by default
+  int port = 0;                    // 0 = any free port (tests)
+  int metrics_port = -1;           // -1 = no metrics HTTP endpoint, 0 = any free port
 };
 
 class RpcServer {
  public:
   // Builds and starts the server with `services` (not owned; must outlive the server).
   // UNAVAILABLE naming the address when the port cannot be bound.
-  static absl::StatusOr<std::unique_ptr<RpcServer>> Start(const ServerOptions& options,
-                                                          const std::vector<grpc::Service*>& services,
-                                                          std::shared_ptr<Metrics> metrics);
+  static absl::StatusOr<std::unique_ptr<RpcServer>> Start(
+      const ServerOptions& options, const std::vector<grpc::Service*>& services,
+      std::shared_ptr<Metrics> metrics);
   ~RpcServer();
 
   int port() const { return port_; }

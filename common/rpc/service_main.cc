@@ -22,8 +22,10 @@ int RunServiceMain(const ServiceDefinition& def, int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      std::cout << "usage: " << program << " [--config FILE] [--key=value ...]\nkeys (env HELM_KEY):";
-      for (const auto& [k, v] : CommonDefaults(def)) std::cout << "\n  " << k << " (default '" << v << "')";
+      std::cout << "usage: " << program
+                << " [--config FILE] [--key=value ...]\nkeys (env HELM_KEY):";
+      for (const auto& [k, v] : CommonDefaults(def))
+        std::cout << "\n  " << k << " (default '" << v << "')";
       std::cout << "\n";
       return 0;
     }
@@ -40,7 +42,8 @@ int RunServiceMain(const ServiceDefinition& def, int argc, char** argv) {
   absl::StatusOr<int> port = config->GetInt("port", 0, 65535);
   absl::StatusOr<int> metrics_port = config->GetInt("metrics_port", -1, 65535);
   if (!port.ok() || !metrics_port.ok()) {
-    spdlog::critical("{}", std::string((!port.ok() ? port.status() : metrics_port.status()).message()));
+    spdlog::critical("{}",
+                     std::string((!port.ok() ? port.status() : metrics_port.status()).message()));
     return 2;
   }
   spdlog::info("configuration:\n{}", config->Dump());

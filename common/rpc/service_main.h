@@ -25,8 +25,8 @@ struct ServiceBundle {
 };
 
 struct ServiceDefinition {
-  std::string name;       // "simulation"
-  int default_port = 0;   // 50052
+  std::string name;      // "simulation"
+  int default_port = 0;  // 50052
   int default_metrics_port = -1;
   std::map<std::string, std::string> defaults;  // the service's own keys
   std::function<absl::StatusOr<ServiceBundle>(const Config&, Metrics&)> build;

@@ -11,9 +11,9 @@ grpc::Status ToGrpcStatus(const absl::Status& status) {
 
 absl::Status FromGrpcStatus(const grpc::Status& status, const std::string& what) {
   if (status.ok()) return absl::OkStatus();
-  return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
-                      what.empty() ? status.error_message()
-                                   : absl::StrCat(what, ": ", status.error_message()));
+  return absl::Status(
+      static_cast<absl::StatusCode>(status.error_code()),
+      what.empty() ? status.error_message() : absl::StrCat(what, ": ", status.error_message()));
 }
 
 }  // namespace helm::rpc

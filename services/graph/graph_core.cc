@@ -28,19 +28,19 @@ absl::StatusOr<GraphUpdate> GraphCore::Update(const std::string& session, Grid b
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
   Session& s = (*entry)->value;
-  if (s.updates > 0 && (belief.width() != s.belief.width() || belief.height() != s.belief.height() ||
-                        belief.origin_x() != s.belief.origin_x() ||
-                        belief.origin_y() != s.belief.origin_y())) {
+  if (s.updates > 0 &&
+      (belief.width() != s.belief.width() || belief.height() != s.belief.height() ||
+       belief.origin_x() != s.belief.origin_x() || belief.origin_y() != s.belief.origin_y())) {
     return absl::InvalidArgumentError("belief: its size or origin changed since the last update");
   }
-  if (s.ground_truth && (s.ground_truth->width() != belief.width() ||
-                         s.ground_truth->height() != belief.height())) {
+  if (s.ground_truth &&
+      (s.ground_truth->width() != belief.width() || s.ground_truth->height() != belief.height())) {
     return absl::InvalidArgumentError("belief: does not match the ground truth's size");
   }
   const Cell cell = belief.CellOf(robot);
   if (!std::isfinite(robot.x) || !std::isfinite(robot.y) || !belief.Contains(cell.c, cell.r)) {
-    return absl::InvalidArgumentError(absl::StrCat("robot: (", robot.x, ", ", robot.y,
-                                                   ") is outside the belief"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("robot: (", robot.x, ", ", robot.y, ") is outside the belief"));
   }
   s.belief = std::move(belief);
   return UpdateLocked(s, robot, plan);
@@ -63,15 +63,15 @@ absl::StatusOr<GraphUpdate> GraphCore::UpdateDelta(const std::string& session,
   const size_t n = s.belief.cells().size();
   for (uint32_t i : delta.index) {
     if (i >= n) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("delta.cell_index: ", i, " is outside the ", s.belief.width(), "x",
-                       s.belief.height(), " belief"));
+      return absl::InvalidArgumentError(absl::StrCat("delta.cell_index: ", i, " is outside the ",
+                                                     s.belief.width(), "x", s.belief.height(),
+                                                     " belief"));
     }
   }
   const Cell cell = s.belief.CellOf(robot);
   if (!std::isfinite(robot.x) || !std::isfinite(robot.y) || !s.belief.Contains(cell.c, cell.r)) {
-    return absl::InvalidArgumentError(absl::StrCat("robot: (", robot.x, ", ", robot.y,
-                                                   ") is outside the belief"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("robot: (", robot.x, ", ", robot.y, ") is outside the belief"));
   }
   auto& cells = s.belief.mutable_cells();
   for (size_t k = 0; k < delta.index.size(); ++k) cells[delta.index[k]] = delta.value[k];
@@ -174,8 +174,8 @@ absl::StatusOr<std::pair<std::vector<Point2>, double>> GraphCore::ShortestPath(
   const int b = store.Find(to);
   if (a < 0 || b < 0) {
     const Point2& p = a < 0 ? from : to;
-    return absl::NotFoundError(absl::StrCat(a < 0 ? "from" : "to", ": (", p.x, ", ", p.y,
-                                            ") is not a graph node"));
+    return absl::NotFoundError(
+        absl::StrCat(a < 0 ? "from" : "to", ": (", p.x, ", ", p.y, ") is not a graph node"));
   }
   const std::optional<Path> path = AStar(store.adjacency(), Positions(store), a, b);
   if (!path) return absl::FailedPreconditionError("from, to: no path joins them in the graph");

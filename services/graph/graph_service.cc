@@ -132,7 +132,8 @@ grpc::ServerUnaryReactor* GraphService::DropGraph(grpc::CallbackServerContext* c
                                                   const v1::GraphRequest* req,
                                                   v1::DropReply* resp) {
   return Unary(ctx, "DropGraph", [&]() -> absl::Status {
-    if (req->session_id().empty()) return absl::InvalidArgumentError("session_id: must not be empty");
+    if (req->session_id().empty())
+      return absl::InvalidArgumentError("session_id: must not be empty");
     resp->set_existed(core_->DropGraph(req->session_id()));
     return absl::OkStatus();
   });

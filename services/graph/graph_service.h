@@ -19,13 +19,12 @@ class GraphService final : public v1::GraphService::CallbackService {
   grpc::ServerUnaryReactor* Plan(grpc::CallbackServerContext* ctx, const v1::PlanRequest* req,
                                  v1::PlanReply* resp) override;
   grpc::ServerUnaryReactor* GetGraph(grpc::CallbackServerContext* ctx,
-                                     const v1::GetGraphRequest* req,
-                                     v1::GraphReply* resp) override;
+                                     const v1::GetGraphRequest* req, v1::GraphReply* resp) override;
   grpc::ServerUnaryReactor* ShortestPath(grpc::CallbackServerContext* ctx,
                                          const v1::ShortestPathRequest* req,
                                          v1::ShortestPathReply* resp) override;
-  grpc::ServerUnaryReactor* DropGraph(grpc::CallbackServerContext* ctx,
-                                      const v1::GraphRequest* req, v1::DropReply* resp) override;
+  grpc::ServerUnaryReactor* DropGraph(grpc::CallbackServerContext* ctx, const v1::GraphRequest* req,
+                                      v1::DropReply* resp) override;
 
  private:
   GraphCore* core_;

@@ -5,8 +5,8 @@
 
 int main(int argc, char** argv) {
   helm::rpc::ServiceDefinition def{"graph", 50054, 9104, {}, nullptr};
-  def.build = [](const helm::Config&, helm::rpc::Metrics&)
-      -> absl::StatusOr<helm::rpc::ServiceBundle> {
+  def.build = [](const helm::Config&,
+                 helm::rpc::Metrics&) -> absl::StatusOr<helm::rpc::ServiceBundle> {
     auto core = std::make_shared<helm::GraphCore>();
     auto service = std::make_shared<helm::GraphService>(core.get());
     return helm::rpc::ServiceBundle{{core, service}, {service.get()}};

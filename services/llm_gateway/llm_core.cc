@@ -21,8 +21,8 @@ DecideOutput LocalDecide(const DecideInput& in) {
     double score = c.utility / std::max(c.distance_m, 4.0);
     if (c.visited) score *= 0.5;
     absl::StrAppend(&reasoning, absl::StrFormat("(%.1f, %.1f) has utility %d at %.2f m%s; ",
-                                                c.position.x, c.position.y, c.utility,
-                                                c.distance_m, c.visited ? " (visited)" : ""));
+                                                c.position.x, c.position.y, c.utility, c.distance_m,
+                                                c.visited ? " (visited)" : ""));
     if (score > best_score) {
       best_score = score;
       best = static_cast<int>(i);
@@ -35,8 +35,9 @@ DecideOutput LocalDecide(const DecideInput& in) {
                                     "travelled, so the robot should move there.",
                                     c.position.x, c.position.y));
   } else {
-    absl::StrAppend(&reasoning, "No neighbour sees unexplored space; the nearest one keeps the "
-                                "robot moving towards the rest of the graph.");
+    absl::StrAppend(&reasoning,
+                    "No neighbour sees unexplored space; the nearest one keeps the "
+                    "robot moving towards the rest of the graph.");
   }
   if (!in.preference.empty()) {
     absl::StrAppend(&reasoning, " (The preference \"", in.preference,
@@ -44,8 +45,8 @@ DecideOutput LocalDecide(const DecideInput& in) {
   }
   out.choice = c.position;
   out.reasoning = reasoning;
-  out.raw_answer = absl::StrCat(reasoning, absl::StrFormat(" [%.1f, %.1f]", c.position.x,
-                                                           c.position.y));
+  out.raw_answer =
+      absl::StrCat(reasoning, absl::StrFormat(" [%.1f, %.1f]", c.position.x, c.position.y));
   for (const ChatTurn& m : in.messages) out.prompt_tokens += EstimateTokens(m.content);
   out.completion_tokens = EstimateTokens(out.raw_answer);
   out.latency_ms =

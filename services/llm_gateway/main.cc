@@ -4,13 +4,10 @@
 #include "services/llm_gateway/llm_service.h"
 
 int main(int argc, char** argv) {
-  helm::rpc::ServiceDefinition def{"llm_gateway",
-                                   50056,
-                                   9106,
-                                   {{"backend", "local"}, {"base_url", ""}, {"model", ""}},
-                                   nullptr};
-  def.build = [](const helm::Config& config, helm::rpc::Metrics&)
-      -> absl::StatusOr<helm::rpc::ServiceBundle> {
+  helm::rpc::ServiceDefinition def{
+      "llm_gateway", 50056, 9106, {{"backend", "local"}, {"base_url", ""}, {"model", ""}}, nullptr};
+  def.build = [](const helm::Config& config,
+                 helm::rpc::Metrics&) -> absl::StatusOr<helm::rpc::ServiceBundle> {
     absl::StatusOr<helm::LlmGateway> gateway = helm::LlmGateway::Create(config.Get("backend"));
     if (!gateway.ok()) return gateway.status();
     auto core = std::make_shared<helm::LlmGateway>(std::move(*gateway));

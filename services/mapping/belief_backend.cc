@@ -35,8 +35,9 @@ absl::StatusOr<std::unique_ptr<BeliefBackend>> CreateBeliefBackend(const std::st
                                                                    const Grid& frame) {
   if (name == "grid" || name.empty()) return std::make_unique<GridBackend>(frame);
   if (name == "octomap") return CreateOctomapBackend(frame);
-  return absl::InvalidArgumentError(absl::StrCat("backend: unknown mapping backend '", name,
-                                                 "'; known: ", absl::StrJoin(BeliefBackendNames(), ", ")));
+  return absl::InvalidArgumentError(
+      absl::StrCat("backend: unknown mapping backend '", name,
+                   "'; known: ", absl::StrJoin(BeliefBackendNames(), ", ")));
 }
 
 }  // namespace helm

@@ -4,8 +4,8 @@
 
 int main(int argc, char** argv) {
   helm::rpc::ServiceDefinition def{"mapping", 50053, 9103, {}, nullptr};
-  def.build = [](const helm::Config&, helm::rpc::Metrics&)
-      -> absl::StatusOr<helm::rpc::ServiceBundle> {
+  def.build = [](const helm::Config&,
+                 helm::rpc::Metrics&) -> absl::StatusOr<helm::rpc::ServiceBundle> {
     auto core = std::make_shared<helm::MappingCore>();
     auto service = std::make_shared<helm::MappingService>(core.get());
     return helm::rpc::ServiceBundle{{core, service}, {service.get()}};

@@ -8,8 +8,8 @@ absl::Status MappingCore::CreateMap(const std::string& session, const std::strin
                                     int width, int height, double origin_x, double origin_y,
                                     const Grid* initial) {
   if (width <= 0 || height <= 0 || width > 100000 || height > 100000) {
-    return absl::InvalidArgumentError(absl::StrCat("width, height: must be 1..100000 cells, got ",
-                                                   width, "x", height));
+    return absl::InvalidArgumentError(
+        absl::StrCat("width, height: must be 1..100000 cells, got ", width, "x", height));
   }
   absl::StatusOr<std::unique_ptr<BeliefBackend>> b =
       CreateBeliefBackend(backend, Grid(width, height, kUnknown, origin_x, origin_y));
@@ -36,8 +36,8 @@ absl::StatusOr<MapCounts> MappingCore::Integrate(const std::string& session,
     for (const Cell& c : scans[i].cells) {
       if (c.c < 0 || c.r < 0 || c.c >= s.width || c.r >= s.height) {
         return absl::InvalidArgumentError(absl::StrCat("scans[", i, "]: cell (", c.c, ", ", c.r,
-                                                       ") is outside the ", s.width, "x",
-                                                       s.height, " map"));
+                                                       ") is outside the ", s.width, "x", s.height,
+                                                       " map"));
       }
     }
   }

@@ -21,9 +21,9 @@ grpc::ServerUnaryReactor* MappingService::CreateMap(grpc::CallbackServerContext*
       if (!g.ok()) return g.status();
       initial = std::move(*g);
     }
-    if (absl::Status s = core_->CreateMap(req->session_id(), backend, req->width(), req->height(),
-                                          req->origin_x(), req->origin_y(),
-                                          initial ? &*initial : nullptr);
+    if (absl::Status s =
+            core_->CreateMap(req->session_id(), backend, req->width(), req->height(),
+                             req->origin_x(), req->origin_y(), initial ? &*initial : nullptr);
         !s.ok()) {
       return s;
     }
@@ -75,7 +75,8 @@ grpc::ServerUnaryReactor* MappingService::GetBelief(grpc::CallbackServerContext*
 grpc::ServerUnaryReactor* MappingService::DropMap(grpc::CallbackServerContext* ctx,
                                                   const v1::MapRequest* req, v1::DropReply* resp) {
   return Unary(ctx, "DropMap", [&]() -> absl::Status {
-    if (req->session_id().empty()) return absl::InvalidArgumentError("session_id: must not be empty");
+    if (req->session_id().empty())
+      return absl::InvalidArgumentError("session_id: must not be empty");
     resp->set_existed(core_->DropMap(req->session_id()));
     return absl::OkStatus();
   });

@@ -52,7 +52,8 @@ class OctomapBackend final : public BeliefBackend {
       const int r = static_cast<int>(key[1]) - kKeyOffset;
       if (!projection_.Contains(c, r)) continue;
       const octomap::OcTreeNode* node = tree_.search(key);
-      const uint8_t v = node == nullptr ? kUnknown : (tree_.isNodeOccupied(node) ? kOccupied : kFree);
+      const uint8_t v =
+          node == nullptr ? kUnknown : (tree_.isNodeOccupied(node) ? kOccupied : kFree);
       const uint8_t old = projection_.at(c, r);
       if (v == old) continue;
       if (old == kFree) --free_;
@@ -85,8 +86,8 @@ class OctomapBackend final : public BeliefBackend {
  private:
   static constexpr int kKeyOffset = 32768;  // OcTreeKey of coordinate 0 at 16 levels
   static octomap::point3d Centre(const Cell& c) {
-    return {static_cast<float>((c.c + 0.5) * kCellSize), static_cast<float>((c.r + 0.5) * kCellSize),
-            static_cast<float>(0.5 * kCellSize)};
+    return {static_cast<float>((c.c + 0.5) * kCellSize),
+            static_cast<float>((c.r + 0.5) * kCellSize), static_cast<float>(0.5 * kCellSize)};
   }
 
   octomap::OcTree tree_;

@@ -38,7 +38,8 @@ TEST(OctomapBackendTest, RaysCarveFreeSpaceAndMarkTheWallsTheyHit) {
   EXPECT_EQ(belief.Count(kOccupied), (*b)->occupied_cells());
   // The delta reproduces the belief from an all-unknown grid.
   Grid replay(gt.width(), gt.height(), kUnknown, gt.origin_x(), gt.origin_y());
-  for (size_t k = 0; k < delta.index.size(); ++k) replay.mutable_cells()[delta.index[k]] = delta.value[k];
+  for (size_t k = 0; k < delta.index.size(); ++k)
+    replay.mutable_cells()[delta.index[k]] = delta.value[k];
   EXPECT_EQ(replay.cells(), belief.cells());
   // Agreement with the exact grid backend on the cells both know.
   absl::StatusOr<std::unique_ptr<BeliefBackend>> g = CreateBeliefBackend("grid", gt);

@@ -15,7 +15,8 @@ absl::StatusOr<EpisodeResult> RunEpisode(const World& world, PlannerInterface& p
   ExplorationEnv env(world);
 
   auto context = [&]() {
-    return PlannerContext{&world.ground_truth, env.belief().grid(), env.graph(), env.robot(), env.step()};
+    return PlannerContext{&world.ground_truth, env.belief().grid(), env.graph(), env.robot(),
+                          env.step()};
   };
   auto record = [&](double ms, double step_ms, std::string reason) {
     StepRecord rec;

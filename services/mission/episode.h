@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "services/graph/planner/planner.h"
 #include "services/mission/environment.h"
 #include "services/mission/episode_render.h"
-#include "services/graph/planner/planner.h"
 
 namespace helm {
 

@@ -16,8 +16,8 @@ int main(int argc, char** argv) {
                                     {"deadline_ms", "10000"},
                                     {"retry_ms", "1000"}},
                                    nullptr};
-  def.build = [](const helm::Config& config, helm::rpc::Metrics&)
-      -> absl::StatusOr<helm::rpc::ServiceBundle> {
+  def.build = [](const helm::Config& config,
+                 helm::rpc::Metrics&) -> absl::StatusOr<helm::rpc::ServiceBundle> {
     absl::StatusOr<int> deadline = config.GetInt("deadline_ms", 10, 600000);
     if (!deadline.ok()) return deadline.status();
     absl::StatusOr<int> retry = config.GetInt("retry_ms", 10, 600000);
@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
     };
     std::shared_ptr<helm::SimulationPort> sim =
         helm::GrpcSimulation(channel("simulation_address"), *deadline);
-    std::shared_ptr<helm::MappingPort> map = helm::GrpcMapping(channel("mapping_address"), *deadline);
+    std::shared_ptr<helm::MappingPort> map =
+        helm::GrpcMapping(channel("mapping_address"), *deadline);
     std::shared_ptr<helm::GraphPort> graph = helm::GrpcGraph(channel("graph_address"), *deadline);
     auto manager = std::make_shared<helm::MissionManager>(
         helm::MissionPorts{sim.get(), map.get(), graph.get()},

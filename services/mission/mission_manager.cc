@@ -34,13 +34,20 @@ double Percentile(std::vector<double> v, double p) {
 
 const char* MissionStateName(MissionState s) {
   switch (s) {
-    case MissionState::kStarting: return "starting";
-    case MissionState::kRunning: return "running";
-    case MissionState::kPaused: return "paused";
-    case MissionState::kDegraded: return "degraded";
-    case MissionState::kSucceeded: return "succeeded";
-    case MissionState::kFailed: return "failed";
-    case MissionState::kStopped: return "stopped";
+    case MissionState::kStarting:
+      return "starting";
+    case MissionState::kRunning:
+      return "running";
+    case MissionState::kPaused:
+      return "paused";
+    case MissionState::kDegraded:
+      return "degraded";
+    case MissionState::kSucceeded:
+      return "succeeded";
+    case MissionState::kFailed:
+      return "failed";
+    case MissionState::kStopped:
+      return "stopped";
   }
   return "unknown";
 }
@@ -131,7 +138,8 @@ absl::StatusOr<std::shared_ptr<MissionManager::Mission>> MissionManager::Find(
   std::lock_guard<std::mutex> lock(mu_);
   auto it = missions_.find(id);
   if (it == missions_.end()) {
-    return absl::NotFoundError(absl::StrCat("unknown mission '", id, "' (ListMissions shows them)"));
+    return absl::NotFoundError(
+        absl::StrCat("unknown mission '", id, "' (ListMissions shows them)"));
   }
   return it->second;
 }
@@ -155,8 +163,8 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
     return absl::InvalidArgumentError("limits.done_remaining_cells: must not be negative");
   }
   if (spec.mapping_backend != "grid" && spec.mapping_backend != "octomap") {
-    return absl::InvalidArgumentError(absl::StrCat("mapping_backend: unknown backend '",
-                                                   spec.mapping_backend, "'; known: grid, octomap"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "mapping_backend: unknown backend '", spec.mapping_backend, "'; known: grid, octomap"));
   }
   auto m = std::make_shared<Mission>();
   {
@@ -190,8 +198,8 @@ auto MissionManager::Retry(Mission& m, const char* what, F&& f) -> decltype(f())
     }
     {
       std::unique_lock<std::mutex> l(m.mu);
-      m.SetStateLocked(MissionState::kDegraded, absl::StrCat(what, " unreachable: ", s.message(),
-                                                             "; retrying"));
+      m.SetStateLocked(MissionState::kDegraded,
+                       absl::StrCat(what, " unreachable: ", s.message(), "; retrying"));
       l.unlock();
       m.Notify();
       l.lock();
@@ -222,7 +230,8 @@ void MissionManager::Run(std::shared_ptr<Mission> m) {
     std::lock_guard<std::mutex> l(m->mu);
     if (belief.ok()) m->final_belief = std::move(*belief);
     if (graph.ok()) {
-      for (const NodeView& n : graph->nodes) m->final_nodes.push_back({n.position, n.utility, n.visited});
+      for (const NodeView& n : graph->nodes)
+        m->final_nodes.push_back({n.position, n.utility, n.visited});
     }
   }
   (void)ports_.graph->DropGraph(m->id);
@@ -250,11 +259,11 @@ bool LostSession(const absl::Status& s) {
 struct History {
   WorldSummary world;
   std::optional<Grid> ground_truth;
-  Grid initial_belief;                      // after the start scans
-  Grid belief;                              // the current belief (a mirror of mapping's)
-  std::vector<Point2> poses;                // poses[0] = start, poses[i] = after step i
-  std::vector<std::vector<Point2>> paths;   // paths[i - 1]: the path followed in step i
-  std::vector<BeliefDelta> deltas;          // deltas[i - 1]: the cells step i changed
+  Grid initial_belief;                     // after the start scans
+  Grid belief;                             // the current belief (a mirror of mapping's)
+  std::vector<Point2> poses;               // poses[0] = start, poses[i] = after step i
+  std::vector<std::vector<Point2>> paths;  // paths[i - 1]: the path followed in step i
+  std::vector<BeliefDelta> deltas;         // deltas[i - 1]: the cells step i changed
 };
 
 BeliefDelta Diff(const Grid& before, const Grid& after) {
@@ -301,15 +310,14 @@ absl::Status MissionManager::RunLoop(Mission& m) {
                                          h.world.origin_x, h.world.origin_y, &h.belief);
       });
     }
-    if (absl::Status st = Retry(m, "graph", [&] {
-          return ports_.graph->CreateGraph(id, spec.planner, spec.seed, h.ground_truth);
-        });
+    if (absl::Status st = Retry(
+            m, "graph",
+            [&] { return ports_.graph->CreateGraph(id, spec.planner, spec.seed, h.ground_truth); });
         !st.ok()) {
       return st;
     }
-    absl::StatusOr<GraphUpdate> u = Retry(m, "graph", [&] {
-      return ports_.graph->Update(id, h.initial_belief, h.poses[0], false);
-    });
+    absl::StatusOr<GraphUpdate> u = Retry(
+        m, "graph", [&] { return ports_.graph->Update(id, h.initial_belief, h.poses[0], false); });
     for (size_t i = 0; u.ok() && i < h.deltas.size(); ++i) {
       u = Retry(m, "graph",
                 [&] { return ports_.graph->UpdateDelta(id, h.deltas[i], h.poses[i + 1], false); });
@@ -325,30 +333,33 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     return Retry(m, service, f);
   };
 
-  absl::StatusOr<WorldSummary> world = Retry(m, "simulation", [&] {
-    return ports_.simulation->CreateWorld(id, spec.world, spec.motion);
-  });
+  absl::StatusOr<WorldSummary> world = Retry(
+      m, "simulation", [&] { return ports_.simulation->CreateWorld(id, spec.world, spec.motion); });
   if (!world.ok()) return world.status();
   h.world = *world;
-  if (absl::Status s = Retry(m, "mapping", [&] {
-        return ports_.mapping->CreateMap(id, spec.mapping_backend, world->width, world->height,
-                                         world->origin_x, world->origin_y, nullptr);
-      });
+  if (absl::Status s = Retry(m, "mapping",
+                             [&] {
+                               return ports_.mapping->CreateMap(
+                                   id, spec.mapping_backend, world->width, world->height,
+                                   world->origin_x, world->origin_y, nullptr);
+                             });
       !s.ok()) {
     return s;
   }
   if (spec.planner == "optimal") {
-    absl::StatusOr<Grid> g = Retry(m, "simulation", [&] { return ports_.simulation->GroundTruth(id); });
+    absl::StatusOr<Grid> g =
+        Retry(m, "simulation", [&] { return ports_.simulation->GroundTruth(id); });
     if (!g.ok()) return g.status();
     h.ground_truth = std::move(*g);
   }
-  if (absl::Status s = Retry(m, "graph", [&] {
-        return ports_.graph->CreateGraph(id, spec.planner, spec.seed, h.ground_truth);
-      });
+  if (absl::Status s = Retry(
+          m, "graph",
+          [&] { return ports_.graph->CreateGraph(id, spec.planner, spec.seed, h.ground_truth); });
       !s.ok()) {
     return s;
   }
-  absl::StatusOr<SenseResult> sense = Retry(m, "simulation", [&] { return ports_.simulation->Sense(id); });
+  absl::StatusOr<SenseResult> sense =
+      Retry(m, "simulation", [&] { return ports_.simulation->Sense(id); });
   if (!sense.ok()) return sense.status();
   // The original applies the start scan twice; harmless, kept so trajectories match the benchmark.
   absl::StatusOr<MapCounts> counts = Retry(m, "mapping", [&] {
@@ -494,8 +505,8 @@ absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& i
   {
     std::lock_guard<std::mutex> l((*m)->mu);
     if (IsFinal((*m)->snap.state)) {
-      return absl::FailedPreconditionError(absl::StrCat("mission '", id, "' has ended (",
-                                                        MissionStateName((*m)->snap.state), ")"));
+      return absl::FailedPreconditionError(
+          absl::StrCat("mission '", id, "' has ended (", MissionStateName((*m)->snap.state), ")"));
     }
     (*m)->snap.preference = text;
     ++(*m)->preference_version;
@@ -517,9 +528,10 @@ absl::StatusOr<MissionSnapshot> MissionManager::Pause(const std::string& id) {
   if (!m.ok()) return m.status();
   std::lock_guard<std::mutex> l((*m)->mu);
   const MissionState st = (*m)->snap.state;
-  if (st != MissionState::kRunning && st != MissionState::kStarting && st != MissionState::kDegraded) {
-    return absl::FailedPreconditionError(absl::StrCat("mission '", id, "' is ",
-                                                      MissionStateName(st), "; only a running mission can be paused"));
+  if (st != MissionState::kRunning && st != MissionState::kStarting &&
+      st != MissionState::kDegraded) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "mission '", id, "' is ", MissionStateName(st), "; only a running mission can be paused"));
   }
   (*m)->pause_requested = true;
   return (*m)->snap;
@@ -531,9 +543,9 @@ absl::StatusOr<MissionSnapshot> MissionManager::Resume(const std::string& id) {
   std::lock_guard<std::mutex> l((*m)->mu);
   const MissionState st = (*m)->snap.state;
   if (st != MissionState::kPaused && st != MissionState::kDegraded && !(*m)->pause_requested) {
-    return absl::FailedPreconditionError(absl::StrCat("mission '", id, "' is ",
-                                                      MissionStateName(st),
-                                                      "; only a paused or degraded mission can be resumed"));
+    return absl::FailedPreconditionError(
+        absl::StrCat("mission '", id, "' is ", MissionStateName(st),
+                     "; only a paused or degraded mission can be resumed"));
   }
   (*m)->pause_requested = false;
   (*m)->retry_now = true;
@@ -600,7 +612,8 @@ absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id) {
   const bool ended = IsFinal(r.status.state) && belief.has_value();
   if (!belief) {
     absl::StatusOr<Grid> b = ports_.mapping->Belief(id);
-    if (!b.ok()) return absl::UnavailableError(absl::StrCat("belief for the report: ", b.status().message()));
+    if (!b.ok())
+      return absl::UnavailableError(absl::StrCat("belief for the report: ", b.status().message()));
     belief = std::move(*b);
     absl::StatusOr<GraphView> g = ports_.graph->Graph(id, false);
     if (g.ok()) {
@@ -633,8 +646,8 @@ absl::StatusOr<Grid> MissionManager::FinalBelief(const std::string& id) const {
   return *(*m)->final_belief;
 }
 
-absl::StatusOr<std::vector<MissionEvent>> MissionManager::Events(const std::string& id,
-                                                                 size_t from, bool* ended) const {
+absl::StatusOr<std::vector<MissionEvent>> MissionManager::Events(const std::string& id, size_t from,
+                                                                 bool* ended) const {
   absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
   if (!m.ok()) return m.status();
   std::lock_guard<std::mutex> l((*m)->mu);

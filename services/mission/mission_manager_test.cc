@@ -238,7 +238,8 @@ class RestartingPorts {
   };
   class SimulationWrap final : public SimulationPort {
    public:
-    SimulationWrap(RestartingPorts* o, SimulationCore* c) : o_(o), c_(c), inner_(InProcessSimulation(c)) {}
+    SimulationWrap(RestartingPorts* o, SimulationCore* c)
+        : o_(o), c_(c), inner_(InProcessSimulation(c)) {}
     absl::StatusOr<WorldSummary> CreateWorld(const std::string& s, const WorldSpec& w,
                                              MotionMode m) override {
       return inner_->CreateWorld(s, w, m);
@@ -250,7 +251,9 @@ class RestartingPorts {
       if (o_->Trigger("simulation")) c_->DropWorld(s);
       return inner_->Follow(s, path);
     }
-    absl::StatusOr<Grid> GroundTruth(const std::string& s) override { return inner_->GroundTruth(s); }
+    absl::StatusOr<Grid> GroundTruth(const std::string& s) override {
+      return inner_->GroundTruth(s);
+    }
     absl::Status DropWorld(const std::string& s) override { return inner_->DropWorld(s); }
 
    private:

@@ -14,13 +14,20 @@ namespace {
 
 v1::MissionState ToProto(MissionState s) {
   switch (s) {
-    case MissionState::kStarting: return v1::MISSION_STATE_STARTING;
-    case MissionState::kRunning: return v1::MISSION_STATE_RUNNING;
-    case MissionState::kPaused: return v1::MISSION_STATE_PAUSED;
-    case MissionState::kDegraded: return v1::MISSION_STATE_DEGRADED;
-    case MissionState::kSucceeded: return v1::MISSION_STATE_SUCCEEDED;
-    case MissionState::kFailed: return v1::MISSION_STATE_FAILED;
-    case MissionState::kStopped: return v1::MISSION_STATE_STOPPED;
+    case MissionState::kStarting:
+      return v1::MISSION_STATE_STARTING;
+    case MissionState::kRunning:
+      return v1::MISSION_STATE_RUNNING;
+    case MissionState::kPaused:
+      return v1::MISSION_STATE_PAUSED;
+    case MissionState::kDegraded:
+      return v1::MISSION_STATE_DEGRADED;
+    case MissionState::kSucceeded:
+      return v1::MISSION_STATE_SUCCEEDED;
+    case MissionState::kFailed:
+      return v1::MISSION_STATE_FAILED;
+    case MissionState::kStopped:
+      return v1::MISSION_STATE_STOPPED;
   }
   return v1::MISSION_STATE_UNSPECIFIED;
 }
@@ -52,13 +59,21 @@ v1::MissionEvent ToProto(const std::string& id, const MissionEvent& e) {
   v1::MissionEvent out;
   out.set_mission_id(id);
   switch (e.kind) {
-    case MissionEvent::Kind::kStarted: out.set_kind(v1::MissionEvent::KIND_STARTED); break;
-    case MissionEvent::Kind::kStep: out.set_kind(v1::MissionEvent::KIND_STEP); break;
+    case MissionEvent::Kind::kStarted:
+      out.set_kind(v1::MissionEvent::KIND_STARTED);
+      break;
+    case MissionEvent::Kind::kStep:
+      out.set_kind(v1::MissionEvent::KIND_STEP);
+      break;
     case MissionEvent::Kind::kPreferenceChanged:
       out.set_kind(v1::MissionEvent::KIND_PREFERENCE_CHANGED);
       break;
-    case MissionEvent::Kind::kStateChanged: out.set_kind(v1::MissionEvent::KIND_STATE_CHANGED); break;
-    case MissionEvent::Kind::kFinished: out.set_kind(v1::MissionEvent::KIND_FINISHED); break;
+    case MissionEvent::Kind::kStateChanged:
+      out.set_kind(v1::MissionEvent::KIND_STATE_CHANGED);
+      break;
+    case MissionEvent::Kind::kFinished:
+      out.set_kind(v1::MissionEvent::KIND_FINISHED);
+      break;
   }
   out.set_step(e.step);
   out.set_state(ToProto(e.state));
@@ -211,16 +226,15 @@ grpc::ServerUnaryReactor* MissionService::SetPreference(grpc::CallbackServerCont
   });
 }
 
-#define HELM_MISSION_STATUS_RPC(Name, Call)                                               \
-  grpc::ServerUnaryReactor* MissionService::Name(grpc::CallbackServerContext* ctx,        \
-                                                 const v1::MissionRef* req,               \
-                                                 v1::MissionStatus* resp) {               \
-    return Unary(ctx, #Name, [&]() -> absl::Status {                                      \
-      absl::StatusOr<MissionSnapshot> s = manager_->Call(req->mission_id());              \
-      if (!s.ok()) return s.status();                                                     \
-      ToProto(*s, resp);                                                                  \
-      return absl::OkStatus();                                                            \
-    });                                                                                   \
+#define HELM_MISSION_STATUS_RPC(Name, Call)                                                   \
+  grpc::ServerUnaryReactor* MissionService::Name(                                             \
+      grpc::CallbackServerContext* ctx, const v1::MissionRef* req, v1::MissionStatus* resp) { \
+    return Unary(ctx, #Name, [&]() -> absl::Status {                                          \
+      absl::StatusOr<MissionSnapshot> s = manager_->Call(req->mission_id());                  \
+      if (!s.ok()) return s.status();                                                         \
+      ToProto(*s, resp);                                                                      \
+      return absl::OkStatus();                                                                \
+    });                                                                                       \
   }
 HELM_MISSION_STATUS_RPC(Pause, Pause)
 HELM_MISSION_STATUS_RPC(Resume, Resume)

@@ -29,7 +29,7 @@ class MissionService final : public v1::MissionService::CallbackService {
                                          const v1::ListMissionsRequest* req,
                                          v1::ListMissionsReply* resp) override;
   grpc::ServerWriteReactor<v1::MissionEvent>* WatchMission(grpc::CallbackServerContext* ctx,
-                                                          const v1::MissionRef* req) override;
+                                                           const v1::MissionRef* req) override;
   grpc::ServerUnaryReactor* GetReport(grpc::CallbackServerContext* ctx, const v1::MissionRef* req,
                                       v1::MissionReport* resp) override;
 

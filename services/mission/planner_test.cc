@@ -25,7 +25,8 @@ std::unique_ptr<PlannerInterface> MustCreate(const std::string& name, uint64_t s
 }
 
 PlannerContext ContextOf(const ExplorationEnv& env) {
-  return PlannerContext{&env.world().ground_truth, env.belief().grid(), env.graph(), env.robot(), env.step()};
+  return PlannerContext{&env.world().ground_truth, env.belief().grid(), env.graph(), env.robot(),
+                        env.step()};
 }
 
 // A closed rectangular room of `w` × `h` cells (one-cell walls, the grid border), start in the

@@ -3,14 +3,14 @@
 #include "services/prompt/prompt_service.h"
 
 int main(int argc, char** argv) {
-  helm::rpc::ServiceDefinition def{"prompt",
-                                   50055,
-                                   9105,
-                                   {{"template_dir", "services/prompt/templates"},
-                                    {"token_budget", "3000"}},
-                                   nullptr};
-  def.build = [](const helm::Config& config, helm::rpc::Metrics&)
-      -> absl::StatusOr<helm::rpc::ServiceBundle> {
+  helm::rpc::ServiceDefinition def{
+      "prompt",
+      50055,
+      9105,
+      {{"template_dir", "services/prompt/templates"}, {"token_budget", "3000"}},
+      nullptr};
+  def.build = [](const helm::Config& config,
+                 helm::rpc::Metrics&) -> absl::StatusOr<helm::rpc::ServiceBundle> {
     absl::StatusOr<int> budget = config.GetInt("token_budget", 100, 1000000);
     if (!budget.ok()) return budget.status();
     absl::StatusOr<helm::PromptComposer> composer =

@@ -42,9 +42,9 @@ absl::StatusOr<PromptTemplate> PromptTemplate::Parse(const std::string& text,
       }
       const std::string name = text.substr(i + 1, end - i - 1);
       if (!allowed.count(name)) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "template '", source, "': unknown placeholder {", name, "}; known: {",
-            absl::StrJoin(allowed, "}, {"), "}"));
+        return absl::InvalidArgumentError(
+            absl::StrCat("template '", source, "': unknown placeholder {", name, "}; known: {",
+                         absl::StrJoin(allowed, "}, {"), "}"));
       }
       if (!literal.empty()) t.parts_.push_back({false, std::move(literal)});
       literal.clear();
@@ -90,8 +90,8 @@ const std::set<std::string>& PromptComposer::DescriberPlaceholders() {
 }
 
 const std::set<std::string>& PromptComposer::QuestionerPlaceholders() {
-  static const std::set<std::string> k = {"graph_description", "preference", "step",
-                                          "explored_percent", "path_history", "visited_nodes",
+  static const std::set<std::string> k = {"graph_description", "preference",   "step",
+                                          "explored_percent",  "path_history", "visited_nodes",
                                           "candidates"};
   return k;
 }
@@ -178,9 +178,9 @@ absl::StatusOr<ComposedPrompt> PromptComposer::Compose(const PromptInput& in) co
   }
   std::string candidates;
   for (const PromptCandidate& c : out.candidates) {
-    absl::StrAppend(&candidates, absl::StrFormat("- %s: utility %d, %.2f m away%s\n",
-                                                 Coord(c.position), c.utility, c.distance_m,
-                                                 c.visited ? ", visited" : ""));
+    absl::StrAppend(&candidates,
+                    absl::StrFormat("- %s: utility %d, %.2f m away%s\n", Coord(c.position),
+                                    c.utility, c.distance_m, c.visited ? ", visited" : ""));
   }
 
   auto render = [&]() {
@@ -191,8 +191,8 @@ absl::StatusOr<ComposedPrompt> PromptComposer::Compose(const PromptInput& in) co
       if (!keep[i]) continue;
       id_of[i] = shown;
       const PromptNode& p = in.nodes[i];
-      absl::StrAppend(&nodes, absl::StrFormat(
-                                  "node %d: Coordinates: %s, utility: %d, visited: %s, "
+      absl::StrAppend(
+          &nodes, absl::StrFormat("node %d: Coordinates: %s, utility: %d, visited: %s, "
                                   "distance: %s,\n",
                                   shown++, Coord(p.position), p.utility, p.visited ? "yes" : "no",
                                   std::isfinite(dist[i]) ? absl::StrFormat("%.2f m", dist[i])
@@ -206,11 +206,11 @@ absl::StatusOr<ComposedPrompt> PromptComposer::Compose(const PromptInput& in) co
       absl::StrAppend(&edges, absl::StrFormat("(node %d, node %d), length: %.2f m,\n", id_of[a],
                                               id_of[b], e.length_m));
     }
-    const std::string description = describer_.Render(
-        {{"robot_x", absl::StrFormat("%.1f", in.robot.x)},
-         {"robot_y", absl::StrFormat("%.1f", in.robot.y)},
-         {"nodes", nodes},
-         {"edges", edges}});
+    const std::string description =
+        describer_.Render({{"robot_x", absl::StrFormat("%.1f", in.robot.x)},
+                           {"robot_y", absl::StrFormat("%.1f", in.robot.y)},
+                           {"nodes", nodes},
+                           {"edges", edges}});
     return questioner_.Render(
         {{"graph_description", description},
          {"preference", in.preference.empty() ? "None: explore efficiently." : in.preference},

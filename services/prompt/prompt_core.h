@@ -83,7 +83,8 @@ class PromptComposer {
   static absl::StatusOr<PromptComposer> FromDirectory(const std::string& template_dir,
                                                       int default_budget = kDefaultTokenBudget);
   PromptComposer(PromptTemplate describer, PromptTemplate questioner, int default_budget)
-      : describer_(std::move(describer)), questioner_(std::move(questioner)),
+      : describer_(std::move(describer)),
+        questioner_(std::move(questioner)),
         default_budget_(default_budget) {}
 
   // INVALID_ARGUMENT if the robot is not on a node, an edge names an unknown node, or the budget

@@ -12,8 +12,8 @@ PromptComposer LoadComposer(int budget = kDefaultTokenBudget) {
 }
 
 TEST(PromptTemplateTest, ChecksPlaceholdersAtLoad) {
-  absl::StatusOr<PromptTemplate> t = PromptTemplate::Parse("at {robot_x} {robot_z}", "t.txt",
-                                                           {"robot_x", "robot_y"});
+  absl::StatusOr<PromptTemplate> t =
+      PromptTemplate::Parse("at {robot_x} {robot_z}", "t.txt", {"robot_x", "robot_y"});
   ASSERT_FALSE(t.ok());
   EXPECT_EQ(t.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(t.status().message().find("{robot_z}"), std::string::npos) << t.status();

@@ -10,8 +10,7 @@ namespace helm {
 class PromptService final : public v1::PromptService::CallbackService {
  public:
   explicit PromptService(const PromptComposer* composer) : composer_(composer) {}  // not owned
-  grpc::ServerUnaryReactor* Compose(grpc::CallbackServerContext* ctx,
-                                    const v1::ComposeRequest* req,
+  grpc::ServerUnaryReactor* Compose(grpc::CallbackServerContext* ctx, const v1::ComposeRequest* req,
                                     v1::ComposeReply* resp) override;
 
  private:

@@ -4,8 +4,8 @@
 
 int main(int argc, char** argv) {
   helm::rpc::ServiceDefinition def{"simulation", 50052, 9102, {{"maps_dir", ""}}, nullptr};
-  def.build = [](const helm::Config& config, helm::rpc::Metrics&)
-      -> absl::StatusOr<helm::rpc::ServiceBundle> {
+  def.build = [](const helm::Config& config,
+                 helm::rpc::Metrics&) -> absl::StatusOr<helm::rpc::ServiceBundle> {
     auto core = std::make_shared<helm::SimulationCore>(
         helm::SimulationOptions{.maps_dir = config.Get("maps_dir"), .robot = {}});
     auto service = std::make_shared<helm::SimulationService>(core.get());

@@ -20,14 +20,14 @@ double WrapAngle(double a) {
 SimulationCore::SimulationCore(SimulationOptions options) : options_(std::move(options)) {}
 
 absl::StatusOr<WorldSummary> SimulationCore::CreateWorld(const std::string& session,
-                                                         const WorldSpec& spec,
-                                                         MotionMode motion) {
+                                                         const WorldSpec& spec, MotionMode motion) {
   absl::StatusOr<World> world;
   if (spec.seed.has_value()) {
     world = GenerateWorld(*spec.seed);
   } else if (!spec.map_path.empty()) {
     std::filesystem::path p(spec.map_path);
-    if (p.is_relative() && !options_.maps_dir.empty()) p = std::filesystem::path(options_.maps_dir) / p;
+    if (p.is_relative() && !options_.maps_dir.empty())
+      p = std::filesystem::path(options_.maps_dir) / p;
     world = LoadDareMap(p.string());
   } else {
     return absl::InvalidArgumentError("world: give a map_path or a generator_seed");
@@ -73,7 +73,7 @@ absl::StatusOr<SenseResult> SimulationCore::Sense(const std::string& session) {
 }
 
 absl::StatusOr<FollowResult> SimulationCore::Follow(const std::string& session,
-                                                   const std::vector<Point2>& path) {
+                                                    const std::vector<Point2>& path) {
   auto entry = sessions_.Find(session);
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
@@ -84,9 +84,9 @@ absl::StatusOr<FollowResult> SimulationCore::Follow(const std::string& session,
     const Cell c = gt.CellOf(path[i]);
     if (!std::isfinite(path[i].x) || !std::isfinite(path[i].y) || !gt.Contains(c.c, c.r) ||
         gt.at(c.c, c.r) != kFree) {
-      return absl::InvalidArgumentError(absl::StrCat("path[", i, "] (", path[i].x, ", ",
-                                                     path[i].y, ") is not a free cell of '",
-                                                     s.world.name, "'"));
+      return absl::InvalidArgumentError(absl::StrCat("path[", i, "] (", path[i].x, ", ", path[i].y,
+                                                     ") is not a free cell of '", s.world.name,
+                                                     "'"));
     }
   }
   FollowResult out;

@@ -23,13 +23,13 @@ enum class MotionMode {
 struct RobotModel {
   double max_speed_mps = 2.0;
   double max_turn_rate_radps = 1.5707963267948966;  // 90°/s, turning in place
-  double sense_period_s = 0.5;                       // continuous mode
+  double sense_period_s = 0.5;                      // continuous mode
 };
 
 // A world comes from a map file or the generator.
 struct WorldSpec {
-  std::string map_path;             // absolute, or relative to SimulationOptions::maps_dir
-  std::optional<uint64_t> seed;     // set for a generated dungeon
+  std::string map_path;          // absolute, or relative to SimulationOptions::maps_dir
+  std::optional<uint64_t> seed;  // set for a generated dungeon
 };
 
 struct SimulationOptions {

@@ -25,7 +25,8 @@ std::vector<Point2> StraightPath(const Grid& gt, double step) {
         bool clear = gt.Contains(c.c, c.r);
         // every cell on the straight segment must be free
         for (double t = 0; clear && t <= 1.0; t += 0.05) {
-          const Point2 q = axis == 0 ? Point2{sign * k * step * t, 0} : Point2{0, sign * k * step * t};
+          const Point2 q =
+              axis == 0 ? Point2{sign * k * step * t, 0} : Point2{0, sign * k * step * t};
           const Cell cq = gt.CellOf(q);
           clear = gt.Contains(cq.c, cq.r) && gt.at(cq.c, cq.r) == kFree;
         }

@@ -34,8 +34,8 @@ grpc::ServerUnaryReactor* SimulationService::CreateWorld(grpc::CallbackServerCon
       default:
         return absl::InvalidArgumentError("world: set map_path or generator_seed");
     }
-    absl::StatusOr<WorldSummary> w = core_->CreateWorld(req->session_id(), spec,
-                                                        FromProto(req->motion()));
+    absl::StatusOr<WorldSummary> w =
+        core_->CreateWorld(req->session_id(), spec, FromProto(req->motion()));
     if (!w.ok()) return w.status();
     resp->set_session_id(req->session_id());
     resp->set_name(w->name);
@@ -109,7 +109,8 @@ grpc::ServerUnaryReactor* SimulationService::DropWorld(grpc::CallbackServerConte
                                                        const v1::SessionRequest* req,
                                                        v1::DropReply* resp) {
   return Unary(ctx, "DropWorld", [&]() -> absl::Status {
-    if (req->session_id().empty()) return absl::InvalidArgumentError("session_id: must not be empty");
+    if (req->session_id().empty())
+      return absl::InvalidArgumentError("session_id: must not be empty");
     resp->set_existed(core_->DropWorld(req->session_id()));
     return absl::OkStatus();
   });

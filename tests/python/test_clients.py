@@ -9,48 +9,31 @@ Run: cd <repo> && /usr/bin/python3 -m pytest -q tests/python
 import json
 import os
 import re
-import signal
-import socket
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-import grpc
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 CLIENT_DIR = REPO / "clients" / "python"
-BIN_DIR = Path(os.environ.get("HELM_BIN_DIR") or (REPO / "build" / "bin"))
-HELM_ALL = BIN_DIR / "helm-all"
 HELM_MISSION = CLIENT_DIR / "helm_mission.py"
 SET_PREFERENCE = CLIENT_DIR / "set_preference.py"
 # Debian's interpreter sees python3-grpcio; fall back to the one running the tests.
 PYTHON = "/usr/bin/python3" if Path("/usr/bin/python3").exists() else sys.executable
 
-READY_TIMEOUT_S = 10.0
 SCRIPT_TIMEOUT_S = 30.0
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 sys.path.insert(0, str(CLIENT_DIR))
 from helm_client import MissionClient, MissionState  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from helm_server import free_ports, helm_all  # noqa: E402
+
 
 # -- helpers --------------------------------------------------------------------------------------
-def free_ports(n):
-    """n distinct ports that were free a moment ago (all bound at once, then released)."""
-    socks = []
-    try:
-        for _ in range(n):
-            s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-            s.bind(("127.0.0.1", 0))
-            socks.append(s)
-        return [s.getsockname()[1] for s in socks]
-    finally:
-        for s in socks:
-            s.close()
-
-
 def run_script(script, *args, address=None, timeout=SCRIPT_TIMEOUT_S):
     cmd = [PYTHON, str(script)]
     if address is not None:
@@ -66,60 +49,11 @@ def describe(proc):
     return f"rc={proc.returncode}\n--- stdout\n{proc.stdout}\n--- stderr\n{proc.stderr}"
 
 
-def log_tail(path, limit=4000):
-    try:
-        return Path(path).read_text(errors="replace")[-limit:]
-    except OSError:
-        return "(no log)"
-
-
-# -- the server -----------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
     """Starts helm-all on free ports; yields the mission service's address; SIGTERMs it after."""
-    if not (HELM_ALL.is_file() and os.access(HELM_ALL, os.X_OK)):
-        pytest.skip(f"server binary {HELM_ALL} not found (build it, or set HELM_BIN_DIR)")
-    mission, simulation, mapping, graph, prompt, llm = free_ports(6)
-    log_path = tmp_path_factory.mktemp("helm-all") / "helm-all.log"
-    cmd = [str(HELM_ALL), "--host", "127.0.0.1",
-           "--mission_port", str(mission), "--simulation_port", str(simulation),
-           "--mapping_port", str(mapping), "--graph_port", str(graph),
-           "--prompt_port", str(prompt), "--llm_gateway_port", str(llm),
-           "--metrics_port", "-1"]
-    address = f"127.0.0.1:{mission}"
-    with open(log_path, "wb") as log:
-        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, cwd=str(REPO))
-    try:
-        channel = grpc.insecure_channel(address)
-        try:
-            deadline = time.monotonic() + READY_TIMEOUT_S
-            while True:
-                if proc.poll() is not None:
-                    pytest.fail(f"helm-all exited with {proc.returncode} before serving:\n"
-                                f"{' '.join(cmd)}\n{log_tail(log_path)}")
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    pytest.fail(f"helm-all not ready at {address} after {READY_TIMEOUT_S:g} s:\n"
-                                f"{log_tail(log_path)}")
-                try:
-                    grpc.channel_ready_future(channel).result(timeout=min(0.5, left))
-                    break
-                except grpc.FutureTimeoutError:
-                    pass
-        finally:
-            channel.close()
-        yield address
-    finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGTERM)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
-                pytest.fail(f"helm-all ignored SIGTERM for 10 s and was killed:\n"
-                            f"{log_tail(log_path)}")
+    with helm_all(tmp_path_factory.mktemp("helm-all")) as ports:
+        yield f"127.0.0.1:{ports[0]}"
 
 
 @pytest.fixture(scope="module")

@@ -15,11 +15,7 @@ import json
 import os
 import re
 import shlex
-import signal
-import socket
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 import grpc
@@ -28,16 +24,14 @@ import pytest
 HERE = Path(__file__).resolve().parent
 REPO = Path(__file__).resolve().parents[2]
 README = REPO / "README.md"
-BIN_DIR = Path(os.environ.get("HELM_BIN_DIR") or (REPO / "build" / "bin"))
-HELM_ALL = BIN_DIR / "helm-all"
 MAPS_DIR = Path(__file__).resolve().parents[3] / "shared" / "maps" / "dare_train"
 
 README_PORTS = [50051, 50052, 50053, 50054, 50055, 50056]  # mission, simulation, ... llm_gateway
-READY_TIMEOUT_S = 10.0
 WATCH_TIMEOUT_S = 5.0  # the README's watched mission runs ~30 s; read its first events only
 EXPECTED_COMMANDS = 7
 
 sys.path.insert(0, str(HERE))
+from helm_server import helm_all, log_tail  # noqa: E402,F401
 from reflection_client import (BodyParseError, ReflectionClient, RpcError,  # noqa: E402
                                list_services)
 
@@ -101,72 +95,16 @@ def test_readme_lists_the_grpcurl_commands():
 
 
 # -- the server -----------------------------------------------------------------------------------
-def free_ports(n):
-    """n distinct ports that were free a moment ago (all bound at once, then released)."""
-    socks = []
-    try:
-        for _ in range(n):
-            s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-            s.bind(("127.0.0.1", 0))
-            socks.append(s)
-        return [s.getsockname()[1] for s in socks]
-    finally:
-        for s in socks:
-            s.close()
-
-
-def log_tail(path, n=40):
-    try:
-        return "\n".join(Path(path).read_text(errors="replace").splitlines()[-n:])
-    except OSError:
-        return "(no log)"
-
-
+# -- the server -----------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
     """helm-all on free ports; yields {README port: actual port}; SIGTERMs it afterwards."""
-    if not (HELM_ALL.is_file() and os.access(HELM_ALL, os.X_OK)):
-        pytest.skip(f"server binary {HELM_ALL} not found (build it, or set HELM_BIN_DIR)")
-    ports = free_ports(len(README_PORTS))
-    log_path = tmp_path_factory.mktemp("helm-all") / "helm-all.log"
-    cmd = [str(HELM_ALL), "--host", "127.0.0.1",
-           "--mission_port", str(ports[0]), "--simulation_port", str(ports[1]),
-           "--mapping_port", str(ports[2]), "--graph_port", str(ports[3]),
-           "--prompt_port", str(ports[4]), "--llm_gateway_port", str(ports[5]),
-           "--metrics_port", "-1"]
+    log_dir = tmp_path_factory.mktemp("helm-all")
     # Without the shared maps, StartMission on "1.png" still returns an id (the mission then
     # fails to load its map), so the commands are sent all the same.
-    if MAPS_DIR.is_dir():
-        cmd += ["--maps_dir", str(MAPS_DIR)]
-    address = f"127.0.0.1:{ports[0]}"
-    with open(log_path, "wb") as log:
-        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, cwd=str(REPO))
-    try:
-        deadline = time.monotonic() + READY_TIMEOUT_S
-        while True:
-            if proc.poll() is not None:
-                pytest.fail(f"helm-all exited with {proc.returncode} before serving:\n"
-                            f"{' '.join(cmd)}\n{log_tail(log_path)}")
-            try:
-                list_services(address, timeout=0.5)
-                break
-            except RpcError:
-                if time.monotonic() > deadline:
-                    pytest.fail(f"helm-all not serving reflection at {address} after "
-                                f"{READY_TIMEOUT_S:g} s:\n{log_tail(log_path)}")
-                time.sleep(0.1)
-        yield {"ports": dict(zip(README_PORTS, ports)), "log": log_path}
-    finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGTERM)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
-                pytest.fail(f"helm-all ignored SIGTERM for 10 s and was killed:\n"
-                            f"{log_tail(log_path)}")
+    extra = ["--maps_dir", str(MAPS_DIR)] if MAPS_DIR.is_dir() else []
+    with helm_all(log_dir, extra) as ports:
+        yield {"ports": dict(zip(README_PORTS, ports)), "log": log_dir / "helm-all.log"}
 
 
 def local_address(command, server):

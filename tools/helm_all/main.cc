@@ -17,10 +17,12 @@ int main(int argc, char** argv) {
   using namespace helm;
   rpc::BlockTerminationSignals();
   const std::map<std::string, std::string> defaults = {
-      {"host", "127.0.0.1"},         {"mission_port", "50051"}, {"simulation_port", "50052"},
-      {"mapping_port", "50053"},     {"graph_port", "50054"},   {"prompt_port", "50055"},
-      {"llm_gateway_port", "50056"}, {"metrics_port", "9100"},  {"log_level", "info"},
-      {"maps_dir", ""},              {"retry_ms", "1000"},      {"template_dir", "services/prompt/templates"},
+      {"host", "127.0.0.1"},         {"mission_port", "50051"},
+      {"simulation_port", "50052"},  {"mapping_port", "50053"},
+      {"graph_port", "50054"},       {"prompt_port", "50055"},
+      {"llm_gateway_port", "50056"}, {"metrics_port", "9100"},
+      {"log_level", "info"},         {"maps_dir", ""},
+      {"retry_ms", "1000"},          {"template_dir", "services/prompt/templates"},
       {"llm_backend", "local"}};
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
@@ -56,10 +58,11 @@ int main(int argc, char** argv) {
   std::unique_ptr<SimulationPort> sim = InProcessSimulation(&sim_core);
   std::unique_ptr<MappingPort> map = InProcessMapping(&map_core);
   std::unique_ptr<GraphPort> graph = InProcessGraph(&graph_core);
-  auto manager = std::make_unique<MissionManager>(
-      MissionPorts{sim.get(), map.get(), graph.get()},
-      MissionManagerOptions{.retry_ms = ports["retry_ms"]});
-  absl::StatusOr<PromptComposer> composer = PromptComposer::FromDirectory(config->Get("template_dir"));
+  auto manager =
+      std::make_unique<MissionManager>(MissionPorts{sim.get(), map.get(), graph.get()},
+                                       MissionManagerOptions{.retry_ms = ports["retry_ms"]});
+  absl::StatusOr<PromptComposer> composer =
+      PromptComposer::FromDirectory(config->Get("template_dir"));
   if (!composer.ok()) {
     spdlog::critical("{}", std::string(composer.status().message()));
     return 2;
@@ -87,7 +90,9 @@ int main(int argc, char** argv) {
       {"prompt", ports["prompt_port"], &prompt_service},
       {"llm_gateway", ports["llm_gateway_port"], &llm_service}};
   for (const auto& [name, port, service] : plan) {
-    rpc::ServerOptions options{.name = name, .host = host, .port = port,
+    rpc::ServerOptions options{.name = name,
+                               .host = host,
+                               .port = port,
                                .metrics_port = servers.empty() ? ports["metrics_port"] : -1};
     absl::StatusOr<std::unique_ptr<rpc::RpcServer>> s =
         rpc::RpcServer::Start(options, {service}, metrics);

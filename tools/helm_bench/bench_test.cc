@@ -23,9 +23,9 @@
 #include "common/pyfloat.h"
 #include "common/testing/shared_data.h"
 #include "gtest/gtest.h"
+#include "services/graph/planner/planner.h"
 #include "services/mission/environment.h"
 #include "services/mission/episode.h"
-#include "services/graph/planner/planner.h"
 #include "services/simulation/world.h"
 
 namespace helm::bench {

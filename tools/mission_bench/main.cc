@@ -93,11 +93,12 @@ int main(int argc, char** argv) {
     GraphService graph_service(&graph_core);
     auto metrics = std::make_shared<rpc::Metrics>("bench");
     std::vector<std::unique_ptr<rpc::RpcServer>> servers;
-    for (grpc::Service* s : std::vector<grpc::Service*>{&sim_service, &map_service, &graph_service}) {
-      absl::StatusOr<std::unique_ptr<rpc::RpcServer>> server =
-          rpc::RpcServer::Start({.name = "bench", .host = "127.0.0.1", .port = 0, .metrics_port = -1},
-                                {s}, metrics);
-      if (!server.ok()) return cli::Fail("helm-mission-bench", std::string(server.status().message()), 1);
+    for (grpc::Service* s :
+         std::vector<grpc::Service*>{&sim_service, &map_service, &graph_service}) {
+      absl::StatusOr<std::unique_ptr<rpc::RpcServer>> server = rpc::RpcServer::Start(
+          {.name = "bench", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {s}, metrics);
+      if (!server.ok())
+        return cli::Fail("helm-mission-bench", std::string(server.status().message()), 1);
       servers.push_back(std::move(*server));
     }
     auto channel = [&](int i) {

@@ -5,8 +5,8 @@
 #include <memory>
 #include <vector>
 
-#include "services/graph/shortest_path.h"
 #include "services/graph/planner/planner.h"
+#include "services/graph/shortest_path.h"
 
 namespace helm::planner_internal {
 

@@ -46,9 +46,12 @@ RUN useradd --system --uid 10001 --user-group --home-dir /var/lib/helm --create-
       --shell /usr/sbin/nologin helm
 
 COPY --from=build /src/build/bin/helm-* /usr/local/bin/
+# The prompt templates (the prompt service and helm-all read them at start).
+COPY --from=build /src/services/prompt/templates/ /usr/share/helm/templates/
 
 # Services listen on all interfaces inside a container (their own default is 127.0.0.1).
-ENV HELM_HOST=0.0.0.0
+ENV HELM_HOST=0.0.0.0 \
+    HELM_TEMPLATE_DIR=/usr/share/helm/templates
 
 WORKDIR /var/lib/helm
 USER helm

@@ -25,7 +25,9 @@ set(HELM_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's Python (sees python3-g
 
 # Warnings for our own targets only.
 add_library(helm_warnings INTERFACE)
-target_compile_options(helm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-sign-compare)
+# Designated initializers that leave trailing members at their defaults are idiomatic C++20.
+target_compile_options(helm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-sign-compare
+                                               -Wno-missing-field-initializers)
 
 if(HELM_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -1,6 +1,11 @@
 // The simulation, mapping and graph services over real gRPC (loopback, port 0): input
 // validation with the right status codes, and a short exploration driven through the three
 // services that matches the in-process environment step for step.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <memory>
 
 #include "common/rpc/convert.h"
@@ -220,6 +225,54 @@ TEST_F(ServicesTest, ExplorationOverGrpcMatchesInProcess) {
     ASSERT_EQ(follow.pose().y(), env.robot().y) << "step " << step;
     ASSERT_DOUBLE_EQ(follow.travel_distance_m(), env.travel_distance());
   }
+}
+
+// GET http://127.0.0.1:port/path with a plain socket; returns the whole response.
+std::string HttpGet(int port, const std::string& path) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::string out;
+  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0) {
+    const std::string req = "GET " + path + " HTTP/1.0\r\nHost: localhost\r\nConnection: close\r\n\r\n";
+    if (write(fd, req.data(), req.size()) == static_cast<ssize_t>(req.size())) {
+      char buf[4096];
+      for (ssize_t n; (n = read(fd, buf, sizeof(buf))) > 0;) out.append(buf, n);
+    }
+  }
+  close(fd);
+  return out;
+}
+
+TEST(ServerMetricsTest, MetricsEndpointCountsRequestsAndErrorsPerMethod) {
+  SimulationCore core;
+  SimulationService service(&core);
+  absl::StatusOr<std::unique_ptr<rpc::RpcServer>> server = rpc::RpcServer::Start(
+      {.name = "simulation", .host = "127.0.0.1", .port = 0, .metrics_port = 0}, {&service},
+      std::make_shared<rpc::Metrics>("simulation"));
+  ASSERT_TRUE(server.ok()) << server.status();
+  ASSERT_GT((*server)->metrics_port(), 0);
+  auto stub = v1::SimulationService::NewStub(
+      grpc::CreateChannel((*server)->address(), grpc::InsecureChannelCredentials()));
+  v1::SessionRequest req;
+  req.set_session_id("nobody");
+  v1::SenseReply reply;
+  for (int i = 0; i < 3; ++i) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+    EXPECT_EQ(stub->Sense(&ctx, req, &reply).error_code(), StatusCode::NOT_FOUND);
+  }
+  const std::string page = HttpGet((*server)->metrics_port(), "/metrics");
+  EXPECT_NE(page.find("200 OK"), std::string::npos) << page.substr(0, 200);
+  EXPECT_NE(page.find("helm_rpc_requests_total{code=\"5\",method=\"/helm.v1.SimulationService/Sense\",service=\"simulation\"} 3"),
+            std::string::npos)
+      << page;
+  EXPECT_NE(page.find("helm_rpc_errors_total{method=\"/helm.v1.SimulationService/Sense\",service=\"simulation\"} 3"),
+            std::string::npos);
+  EXPECT_NE(page.find("helm_rpc_latency_seconds_count{method=\"/helm.v1.SimulationService/Sense\",service=\"simulation\"} 3"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -71,12 +71,31 @@ Metrics::Metrics(const std::string& service)
 }
 
 void Metrics::RecordRpc(const std::string& method, int code, double seconds) {
-  requests_->Add({{"service", service_}, {"method", method}, {"code", std::to_string(code)}})
-      .Increment();
-  if (code != 0) errors_->Add({{"service", service_}, {"method", method}}).Increment();
   static const prometheus::Histogram::BucketBoundaries kBuckets = {
       0.0001, 0.0005, 0.001, 0.005, 0.01, 0.05, 0.1, 0.5, 1, 5};
-  latency_->Add({{"service", service_}, {"method", method}}, kBuckets).Observe(seconds);
+  prometheus::Histogram* latency;
+  prometheus::Counter* requests;
+  prometheus::Counter* errors = nullptr;
+  {
+    // Family::Add hashes the labels on every call; the per-method metrics are looked up once.
+    std::lock_guard<std::mutex> lock(mu_);
+    MethodMetrics& m = methods_[method];
+    if (m.latency == nullptr) {
+      m.latency = &latency_->Add({{"service", service_}, {"method", method}}, kBuckets);
+      m.errors = &errors_->Add({{"service", service_}, {"method", method}});
+    }
+    prometheus::Counter*& r = m.requests[code];
+    if (r == nullptr) {
+      r = &requests_->Add(
+          {{"service", service_}, {"method", method}, {"code", std::to_string(code)}});
+    }
+    latency = m.latency;
+    requests = r;
+    if (code != 0) errors = m.errors;
+  }
+  requests->Increment();
+  if (errors) errors->Increment();
+  latency->Observe(seconds);
 }
 
 absl::StatusOr<std::unique_ptr<RpcServer>> RpcServer::Start(

@@ -5,7 +5,9 @@
 #ifndef HELM_COMMON_RPC_SERVER_H_
 #define HELM_COMMON_RPC_SERVER_H_
 
+#include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -30,7 +32,14 @@ class Metrics {
   const std::string& service() const { return service_; }
 
  private:
+  struct MethodMetrics {
+    prometheus::Histogram* latency = nullptr;
+    prometheus::Counter* errors = nullptr;
+    std::map<int, prometheus::Counter*> requests;  // by status code
+  };
   std::string service_;
+  std::mutex mu_;  // guards methods_ (the metric objects themselves are thread-safe)
+  std::map<std::string, MethodMetrics> methods_;
   std::shared_ptr<prometheus::Registry> registry_;
   prometheus::Family<prometheus::Counter>* requests_;
   prometheus::Family<prometheus::Counter>* errors_;

@@ -2,6 +2,7 @@
 // the configured addresses.
 #include "common/rpc/service_main.h"
 #include "services/mission/grpc_ports.h"
+#include "services/mission/mission_metrics.h"
 #include "services/mission/mission_service.h"
 
 int main(int argc, char** argv) {
@@ -17,7 +18,7 @@ int main(int argc, char** argv) {
                                     {"retry_ms", "1000"}},
                                    nullptr};
   def.build = [](const helm::Config& config,
-                 helm::rpc::Metrics&) -> absl::StatusOr<helm::rpc::ServiceBundle> {
+                 helm::rpc::Metrics& metrics) -> absl::StatusOr<helm::rpc::ServiceBundle> {
     absl::StatusOr<int> deadline = config.GetInt("deadline_ms", 10, 600000);
     if (!deadline.ok()) return deadline.status();
     absl::StatusOr<int> retry = config.GetInt("retry_ms", 10, 600000);
@@ -32,7 +33,8 @@ int main(int argc, char** argv) {
     std::shared_ptr<helm::GraphPort> graph = helm::GrpcGraph(channel("graph_address"), *deadline);
     auto manager = std::make_shared<helm::MissionManager>(
         helm::MissionPorts{sim.get(), map.get(), graph.get()},
-        helm::MissionManagerOptions{.retry_ms = *retry});
+        helm::MissionManagerOptions{.retry_ms = *retry,
+                                    .on_event = helm::MissionMetrics(metrics.registry())});
     auto service = std::make_shared<helm::MissionService>(manager.get());
     // Destruction runs in reverse: service, manager (joins missions), then the ports.
     return helm::rpc::ServiceBundle{{sim, map, graph, manager, service}, {service.get()}};

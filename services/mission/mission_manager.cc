@@ -103,12 +103,18 @@ struct MissionManager::Mission {
   void Notify() {
     std::lock_guard<std::recursive_mutex> lock(notify_mu);
     std::vector<std::function<void()>> fns;
+    std::vector<MissionEvent> fresh;
     {
       std::lock_guard<std::mutex> l(mu);
       for (auto& [t, f] : listeners) fns.push_back(f);
+      if (on_event) fresh.assign(events.begin() + reported, events.end());
+      reported = events.size();
     }
+    for (const MissionEvent& e : fresh) on_event(id, e);
     for (auto& f : fns) f();
   }
+  std::function<void(const std::string&, const MissionEvent&)> on_event;
+  size_t reported = 0;  // events already passed to on_event
 };
 
 MissionManager::MissionManager(MissionPorts ports, MissionManagerOptions options)
@@ -173,6 +179,7 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
     missions_[m->id] = m;
   }
   m->spec = spec;
+  m->on_event = options_.on_event;
   m->snap.id = m->id;
   m->snap.planner = spec.planner;
   m->snap.preference = spec.preference;

@@ -91,6 +91,8 @@ struct MissionReport {
 
 struct MissionManagerOptions {
   int retry_ms = 500;  // wait between retries while a service is unreachable
+  // Called on the mission's thread for every event (metrics, logs); must be thread-safe.
+  std::function<void(const std::string& mission_id, const MissionEvent& event)> on_event;
 };
 
 class MissionManager {

@@ -294,8 +294,11 @@ TEST(DungeonGeneratorTest, MapsAreTheSameOnEveryPlatform) {
 }
 
 TEST(DungeonGeneratorTest, DifferentSeedsGiveDifferentMaps) {
-  std::set<std::vector<uint8_t>> distinct;
-  for (uint64_t seed = 0; seed < 16; ++seed) distinct.insert(GenerateDungeon(seed).pixels);
+  std::set<std::string> distinct;  // (a set of vectors trips a GCC 12 -Wstringop-overread)
+  for (uint64_t seed = 0; seed < 16; ++seed) {
+    const std::vector<uint8_t> px = GenerateDungeon(seed).pixels;
+    distinct.insert(std::string(px.begin(), px.end()));
+  }
   EXPECT_EQ(distinct.size(), 16u);
 }
 

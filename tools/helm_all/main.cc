@@ -8,6 +8,7 @@
 #include "services/graph/graph_service.h"
 #include "services/llm_gateway/llm_service.h"
 #include "services/mapping/mapping_service.h"
+#include "services/mission/mission_metrics.h"
 #include "services/mission/mission_service.h"
 #include "services/prompt/prompt_service.h"
 #include "services/simulation/simulation_service.h"
@@ -58,9 +59,11 @@ int main(int argc, char** argv) {
   std::unique_ptr<SimulationPort> sim = InProcessSimulation(&sim_core);
   std::unique_ptr<MappingPort> map = InProcessMapping(&map_core);
   std::unique_ptr<GraphPort> graph = InProcessGraph(&graph_core);
-  auto manager =
-      std::make_unique<MissionManager>(MissionPorts{sim.get(), map.get(), graph.get()},
-                                       MissionManagerOptions{.retry_ms = ports["retry_ms"]});
+  auto metrics = std::make_shared<rpc::Metrics>("all");
+  auto manager = std::make_unique<MissionManager>(
+      MissionPorts{sim.get(), map.get(), graph.get()},
+      MissionManagerOptions{.retry_ms = ports["retry_ms"],
+                            .on_event = MissionMetrics(metrics->registry())});
   absl::StatusOr<PromptComposer> composer =
       PromptComposer::FromDirectory(config->Get("template_dir"));
   if (!composer.ok()) {
@@ -79,7 +82,6 @@ int main(int argc, char** argv) {
   GraphService graph_service(&graph_core);
   MissionService mission_service(manager.get());
 
-  auto metrics = std::make_shared<rpc::Metrics>("all");
   std::vector<std::unique_ptr<rpc::RpcServer>> servers;
   const std::string host = config->Get("host");
   const std::vector<std::tuple<std::string, int, grpc::Service*>> plan = {

@@ -73,6 +73,7 @@ up() {
     else
       local extra=()
       [ "$name" = simulation ] && [ -d ../shared/maps/dare_train ] && extra=(--maps_dir ../shared/maps/dare_train)
+      [ "$name" = mission ] && extra=(--state_dir "$RUN_DIR/state")
       "$BUILD_DIR/bin/$bin" --port "$port" "${extra[@]}" >"$RUN_DIR/$name.log" 2>&1 &
       echo $! >"$RUN_DIR/$name.pid"
       log "$name started (pid $!, port $port, log $RUN_DIR/$name.log)"

@@ -19,6 +19,10 @@ if(HELM_BUILD_TESTS)
   add_dependencies(process_restart_test helm-graph)
 endif()
 
+helm_add_test(mission_archive_test
+  SOURCES mission_archive_test.cc
+  LIBS mission_service)
+
 helm_add_test(mission_grpc_test
   SOURCES mission_grpc_test.cc
   LIBS mission_service simulation_service mapping_service graph_service)

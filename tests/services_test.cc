@@ -236,7 +236,8 @@ std::string HttpGet(int port, const std::string& path) {
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   std::string out;
   if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0) {
-    const std::string req = "GET " + path + " HTTP/1.0\r\nHost: localhost\r\nConnection: close\r\n\r\n";
+    const std::string req =
+        "GET " + path + " HTTP/1.0\r\nHost: localhost\r\nConnection: close\r\n\r\n";
     if (write(fd, req.data(), req.size()) == static_cast<ssize_t>(req.size())) {
       char buf[4096];
       for (ssize_t n; (n = read(fd, buf, sizeof(buf))) > 0;) out.append(buf, n);
@@ -266,12 +267,15 @@ TEST(ServerMetricsTest, MetricsEndpointCountsRequestsAndErrorsPerMethod) {
   }
   const std::string page = HttpGet((*server)->metrics_port(), "/metrics");
   EXPECT_NE(page.find("200 OK"), std::string::npos) << page.substr(0, 200);
-  EXPECT_NE(page.find("helm_rpc_requests_total{code=\"5\",method=\"/helm.v1.SimulationService/Sense\",service=\"simulation\"} 3"),
+  EXPECT_NE(page.find("helm_rpc_requests_total{code=\"5\",method=\"/helm.v1.SimulationService/"
+                      "Sense\",service=\"simulation\"} 3"),
             std::string::npos)
       << page;
-  EXPECT_NE(page.find("helm_rpc_errors_total{method=\"/helm.v1.SimulationService/Sense\",service=\"simulation\"} 3"),
+  EXPECT_NE(page.find("helm_rpc_errors_total{method=\"/helm.v1.SimulationService/"
+                      "Sense\",service=\"simulation\"} 3"),
             std::string::npos);
-  EXPECT_NE(page.find("helm_rpc_latency_seconds_count{method=\"/helm.v1.SimulationService/Sense\",service=\"simulation\"} 3"),
+  EXPECT_NE(page.find("helm_rpc_latency_seconds_count{method=\"/helm.v1.SimulationService/"
+                      "Sense\",service=\"simulation\"} 3"),
             std::string::npos);
 }
 

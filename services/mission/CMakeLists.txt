@@ -15,7 +15,7 @@ helm_add_test(mission_test
           mission_manager_test.cc
   LIBS mission_core)
 
-add_library(mission_service grpc_ports.cc mission_metrics.cc mission_service.cc)
+add_library(mission_service grpc_ports.cc mission_archive.cc mission_metrics.cc mission_service.cc)
 target_link_libraries(mission_service PUBLIC mission_core helm_rpc PRIVATE helm_warnings)
 add_executable(helm-mission main.cc)
 target_link_libraries(helm-mission PRIVATE mission_service helm_warnings)

@@ -1,9 +1,12 @@
 // helm-mission: the orchestrator over gRPC (default port 50051); it reaches the other services at
-// the configured addresses.
+// the configured addresses. With state_dir set, finished missions are kept on disk and served
+// again after a restart.
 #include "common/rpc/service_main.h"
 #include "services/mission/grpc_ports.h"
+#include "services/mission/mission_archive.h"
 #include "services/mission/mission_metrics.h"
 #include "services/mission/mission_service.h"
+#include "spdlog/spdlog.h"
 
 int main(int argc, char** argv) {
   helm::rpc::ServiceDefinition def{"mission",
@@ -15,7 +18,8 @@ int main(int argc, char** argv) {
                                     {"prompt_address", "127.0.0.1:50055"},
                                     {"llm_gateway_address", "127.0.0.1:50056"},
                                     {"deadline_ms", "10000"},
-                                    {"retry_ms", "1000"}},
+                                    {"retry_ms", "1000"},
+                                    {"state_dir", ""}},
                                    nullptr};
   def.build = [](const helm::Config& config,
                  helm::rpc::Metrics& metrics) -> absl::StatusOr<helm::rpc::ServiceBundle> {
@@ -23,6 +27,22 @@ int main(int argc, char** argv) {
     if (!deadline.ok()) return deadline.status();
     absl::StatusOr<int> retry = config.GetInt("retry_ms", 10, 600000);
     if (!retry.ok()) return retry.status();
+    std::unique_ptr<helm::MissionArchive> archive;
+    std::vector<helm::v1::MissionReport> archived;
+    int first = 1;
+    if (!config.Get("state_dir").empty()) {
+      absl::StatusOr<helm::MissionArchive> a = helm::MissionArchive::Open(config.Get("state_dir"));
+      if (!a.ok()) return a.status();
+      std::vector<std::string> skipped;
+      archived = a->LoadAll(&skipped);
+      for (const std::string& f : skipped) spdlog::warn("skipping unreadable mission record {}", f);
+      for (const auto& r : archived) {
+        first = std::max(first, helm::MissionNumber(r.status().mission_id()) + 1);
+      }
+      spdlog::info("{} finished missions restored from {}", archived.size(), a->dir());
+      archive = std::make_unique<helm::MissionArchive>(std::move(*a));
+    }
+    auto sink = std::make_shared<helm::ReportRecorder>(std::move(archive));
     auto channel = [&](const char* key) {
       return grpc::CreateChannel(config.Get(key), grpc::InsecureChannelCredentials());
     };
@@ -31,13 +51,21 @@ int main(int argc, char** argv) {
     std::shared_ptr<helm::MappingPort> map =
         helm::GrpcMapping(channel("mapping_address"), *deadline);
     std::shared_ptr<helm::GraphPort> graph = helm::GrpcGraph(channel("graph_address"), *deadline);
+    auto record = helm::MissionMetrics(metrics.registry());
     auto manager = std::make_shared<helm::MissionManager>(
         helm::MissionPorts{sim.get(), map.get(), graph.get()},
-        helm::MissionManagerOptions{.retry_ms = *retry,
-                                    .on_event = helm::MissionMetrics(metrics.registry())});
-    auto service = std::make_shared<helm::MissionService>(manager.get());
-    // Destruction runs in reverse: service, manager (joins missions), then the ports.
-    return helm::rpc::ServiceBundle{{sim, map, graph, manager, service}, {service.get()}};
+        helm::MissionManagerOptions{
+            .retry_ms = *retry,
+            .on_event =
+                [record, sink](const std::string& id, const helm::MissionEvent& e) {
+                  record(id, e);
+                  sink->OnEvent(id, e);
+                },
+            .first_mission_number = first});
+    sink->set_manager(manager.get());
+    auto service = std::make_shared<helm::MissionService>(manager.get(), std::move(archived));
+    // Released in reverse: service, manager (joins missions), sink, then the ports.
+    return helm::rpc::ServiceBundle{{sim, map, graph, sink, manager, service}, {service.get()}};
   };
   return helm::rpc::RunServiceMain(def, argc, argv);
 }

@@ -118,7 +118,7 @@ struct MissionManager::Mission {
 };
 
 MissionManager::MissionManager(MissionPorts ports, MissionManagerOptions options)
-    : ports_(ports), options_(options) {}
+    : ports_(ports), options_(options), next_id_(std::max(1, options.first_mission_number)) {}
 
 MissionManager::~MissionManager() {
   std::vector<std::shared_ptr<Mission>> all;

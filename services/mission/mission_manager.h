@@ -93,6 +93,7 @@ struct MissionManagerOptions {
   int retry_ms = 500;  // wait between retries while a service is unreachable
   // Called on the mission's thread for every event (metrics, logs); must be thread-safe.
   std::function<void(const std::string& mission_id, const MissionEvent& event)> on_event;
+  int first_mission_number = 1;  // ids are m-0001, m-0002, …; a restarted service continues
 };
 
 class MissionManager {
@@ -141,7 +142,7 @@ class MissionManager {
   MissionManagerOptions options_;
   mutable std::mutex mu_;
   std::map<std::string, std::shared_ptr<Mission>> missions_;
-  int next_id_ = 1;
+  int next_id_;
 };
 
 }  // namespace helm

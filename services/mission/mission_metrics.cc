@@ -32,7 +32,7 @@ std::function<void(const std::string&, const MissionEvent&)> MissionMetrics(
                     .Help("Missions that ended, by final state")
                     .Register(registry);
   return [&decision, &steps, &explored, &distance, &ended](const std::string& id,
-                                                          const MissionEvent& e) {
+                                                           const MissionEvent& e) {
     if (e.kind == MissionEvent::Kind::kStep) {
       decision.Observe(e.decision.decision_ms / 1000.0);
       steps.Increment();

@@ -2,6 +2,7 @@
 
 #include <mutex>
 
+#include "absl/strings/str_cat.h"
 #include "common/rpc/convert.h"
 #include "common/rpc/status.h"
 #include "common/rpc/unary.h"
@@ -164,7 +165,44 @@ class WatchReactor final : public grpc::ServerWriteReactor<v1::MissionEvent> {
   v1::MissionEvent current_;
 };
 
+// A stream that ends at once with `status`.
+class RefusedWatch final : public grpc::ServerWriteReactor<v1::MissionEvent> {
+ public:
+  explicit RefusedWatch(const grpc::Status& status) { Finish(status); }
+  void OnDone() override { delete this; }
+};
+
 }  // namespace
+
+void ToProto(const MissionReport& r, v1::MissionReport* resp) {
+  ToProto(r.status, resp->mutable_status());
+  for (const Point2& p : r.trajectory) *resp->add_trajectory() = rpc::ToProto(p);
+  resp->set_coverage_done_distance_m(r.coverage_done_distance.value_or(0.0));
+  resp->set_coverage_done_step(r.coverage_done_step);
+  resp->set_decision_ms_p50(r.decision_ms_p50);
+  resp->set_decision_ms_p99(r.decision_ms_p99);
+  resp->set_png(r.png);
+}
+
+MissionService::MissionService(MissionManager* manager, std::vector<v1::MissionReport> archived)
+    : manager_(manager) {
+  for (v1::MissionReport& r : archived) {
+    const std::string id = r.status().mission_id();
+    archived_[id] = std::move(r);
+  }
+}
+
+const v1::MissionReport* MissionService::Archived(const std::string& id) const {
+  auto it = archived_.find(id);
+  return it == archived_.end() ? nullptr : &it->second;
+}
+
+absl::Status MissionService::ArchivedRefusal(const std::string& id) const {
+  return absl::FailedPreconditionError(
+      absl::StrCat("mission '", id,
+                   "' ended before the mission service restarted; GetMission and GetReport "
+                   "have its record"));
+}
 
 grpc::ServerUnaryReactor* MissionService::StartMission(grpc::CallbackServerContext* ctx,
                                                        const v1::StartMissionRequest* req,
@@ -219,6 +257,10 @@ grpc::ServerUnaryReactor* MissionService::SetPreference(grpc::CallbackServerCont
       return absl::InvalidArgumentError("text: longer than 4000 characters");
     }
     absl::StatusOr<PreferenceAck> ack = manager_->SetPreference(req->mission_id(), req->text());
+    if (!ack.ok() && ack.status().code() == absl::StatusCode::kNotFound &&
+        Archived(req->mission_id())) {
+      return ArchivedRefusal(req->mission_id());
+    }
     if (!ack.ok()) return ack.status();
     resp->set_understood(ack->understood);
     resp->set_applies_from_step(ack->applies_from_step);
@@ -226,33 +268,68 @@ grpc::ServerUnaryReactor* MissionService::SetPreference(grpc::CallbackServerCont
   });
 }
 
-#define HELM_MISSION_STATUS_RPC(Name, Call)                                                   \
-  grpc::ServerUnaryReactor* MissionService::Name(                                             \
-      grpc::CallbackServerContext* ctx, const v1::MissionRef* req, v1::MissionStatus* resp) { \
-    return Unary(ctx, #Name, [&]() -> absl::Status {                                          \
-      absl::StatusOr<MissionSnapshot> s = manager_->Call(req->mission_id());                  \
-      if (!s.ok()) return s.status();                                                         \
-      ToProto(*s, resp);                                                                      \
-      return absl::OkStatus();                                                                \
-    });                                                                                       \
-  }
-HELM_MISSION_STATUS_RPC(Pause, Pause)
-HELM_MISSION_STATUS_RPC(Resume, Resume)
-HELM_MISSION_STATUS_RPC(Stop, Stop)
-HELM_MISSION_STATUS_RPC(GetMission, Get)
-#undef HELM_MISSION_STATUS_RPC
+// Pause, Resume, Stop and GetMission: a manager call that answers a status. Archived missions
+// (ended before a restart) answer GetMission from their record and refuse the others.
+grpc::ServerUnaryReactor* MissionService::StatusCall(
+    grpc::CallbackServerContext* ctx, const char* name, const v1::MissionRef* req,
+    v1::MissionStatus* resp, bool read_only,
+    const std::function<absl::StatusOr<MissionSnapshot>(const std::string&)>& call) {
+  return Unary(ctx, name, [&]() -> absl::Status {
+    absl::StatusOr<MissionSnapshot> s = call(req->mission_id());
+    if (!s.ok() && s.status().code() == absl::StatusCode::kNotFound) {
+      if (const v1::MissionReport* a = Archived(req->mission_id())) {
+        if (!read_only) return ArchivedRefusal(req->mission_id());
+        *resp = a->status();
+        return absl::OkStatus();
+      }
+    }
+    if (!s.ok()) return s.status();
+    ToProto(*s, resp);
+    return absl::OkStatus();
+  });
+}
+
+grpc::ServerUnaryReactor* MissionService::Pause(grpc::CallbackServerContext* ctx,
+                                                const v1::MissionRef* req,
+                                                v1::MissionStatus* resp) {
+  return StatusCall(ctx, "Pause", req, resp, false,
+                    [this](const std::string& id) { return manager_->Pause(id); });
+}
+grpc::ServerUnaryReactor* MissionService::Resume(grpc::CallbackServerContext* ctx,
+                                                 const v1::MissionRef* req,
+                                                 v1::MissionStatus* resp) {
+  return StatusCall(ctx, "Resume", req, resp, false,
+                    [this](const std::string& id) { return manager_->Resume(id); });
+}
+grpc::ServerUnaryReactor* MissionService::Stop(grpc::CallbackServerContext* ctx,
+                                               const v1::MissionRef* req, v1::MissionStatus* resp) {
+  return StatusCall(ctx, "Stop", req, resp, false,
+                    [this](const std::string& id) { return manager_->Stop(id); });
+}
+grpc::ServerUnaryReactor* MissionService::GetMission(grpc::CallbackServerContext* ctx,
+                                                     const v1::MissionRef* req,
+                                                     v1::MissionStatus* resp) {
+  return StatusCall(ctx, "GetMission", req, resp, true,
+                    [this](const std::string& id) { return manager_->Get(id); });
+}
 
 grpc::ServerUnaryReactor* MissionService::ListMissions(grpc::CallbackServerContext* ctx,
                                                        const v1::ListMissionsRequest*,
                                                        v1::ListMissionsReply* resp) {
   return Unary(ctx, "ListMissions", [&]() -> absl::Status {
-    for (const MissionSnapshot& s : manager_->List()) ToProto(s, resp->add_missions());
+    for (const auto& [id, r] : archived_) *resp->add_missions() = r.status();
+    for (const MissionSnapshot& s : manager_->List()) {
+      if (!archived_.count(s.id)) ToProto(s, resp->add_missions());
+    }
     return absl::OkStatus();
   });
 }
 
 grpc::ServerWriteReactor<v1::MissionEvent>* MissionService::WatchMission(
     grpc::CallbackServerContext*, const v1::MissionRef* req) {
+  if (Archived(req->mission_id()) && !manager_->Get(req->mission_id()).ok()) {
+    return new RefusedWatch(rpc::ToGrpcStatus(ArchivedRefusal(req->mission_id())));
+  }
   return new WatchReactor(manager_, req->mission_id());
 }
 
@@ -261,14 +338,14 @@ grpc::ServerUnaryReactor* MissionService::GetReport(grpc::CallbackServerContext*
                                                     v1::MissionReport* resp) {
   return Unary(ctx, "GetReport", [&]() -> absl::Status {
     absl::StatusOr<MissionReport> r = manager_->Report(req->mission_id());
+    if (!r.ok() && r.status().code() == absl::StatusCode::kNotFound) {
+      if (const v1::MissionReport* a = Archived(req->mission_id())) {
+        *resp = *a;
+        return absl::OkStatus();
+      }
+    }
     if (!r.ok()) return r.status();
-    ToProto(r->status, resp->mutable_status());
-    for (const Point2& p : r->trajectory) *resp->add_trajectory() = rpc::ToProto(p);
-    resp->set_coverage_done_distance_m(r->coverage_done_distance.value_or(0.0));
-    resp->set_coverage_done_step(r->coverage_done_step);
-    resp->set_decision_ms_p50(r->decision_ms_p50);
-    resp->set_decision_ms_p99(r->decision_ms_p99);
-    resp->set_png(r->png);
+    ToProto(*r, resp);
     return absl::OkStatus();
   });
 }

@@ -2,14 +2,24 @@
 #ifndef HELM_SERVICES_MISSION_MISSION_SERVICE_H_
 #define HELM_SERVICES_MISSION_MISSION_SERVICE_H_
 
+#include <functional>
+#include <map>
+#include <mutex>
+
 #include "helm/v1/mission.grpc.pb.h"
 #include "services/mission/mission_manager.h"
 
 namespace helm {
 
+// The wire form of a report (also what MissionArchive stores).
+void ToProto(const MissionReport& report, v1::MissionReport* out);
+
 class MissionService final : public v1::MissionService::CallbackService {
  public:
-  explicit MissionService(MissionManager* manager) : manager_(manager) {}  // not owned
+  // `manager` is not owned. `archived`: missions that ended before a restart (from
+  // MissionArchive); Get/List/GetReport serve them, the state-changing calls refuse them with
+  // FAILED_PRECONDITION.
+  explicit MissionService(MissionManager* manager, std::vector<v1::MissionReport> archived = {});
 
   grpc::ServerUnaryReactor* StartMission(grpc::CallbackServerContext* ctx,
                                          const v1::StartMissionRequest* req,
@@ -34,7 +44,16 @@ class MissionService final : public v1::MissionService::CallbackService {
                                       v1::MissionReport* resp) override;
 
  private:
+  grpc::ServerUnaryReactor* StatusCall(
+      grpc::CallbackServerContext* ctx, const char* name, const v1::MissionRef* req,
+      v1::MissionStatus* resp, bool read_only,
+      const std::function<absl::StatusOr<MissionSnapshot>(const std::string&)>& call);
+  // The archived record of `id`, or null.
+  const v1::MissionReport* Archived(const std::string& id) const;
+  absl::Status ArchivedRefusal(const std::string& id) const;
+
   MissionManager* manager_;
+  std::map<std::string, v1::MissionReport> archived_;  // immutable after construction
 };
 
 }  // namespace helm

@@ -1,0 +1,87 @@
+#include "services/mission/mission_archive.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "services/mission/mission_service.h"
+#include "spdlog/spdlog.h"
+
+namespace helm {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr char kSuffix[] = ".report.pb";
+}  // namespace
+
+absl::StatusOr<MissionArchive> MissionArchive::Open(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) {
+    return absl::UnavailableError(
+        absl::StrCat("cannot use '", dir, "' as the mission state folder: ", ec.message()));
+  }
+  return MissionArchive(dir);
+}
+
+absl::Status MissionArchive::Save(const v1::MissionReport& report) const {
+  const std::string id = report.status().mission_id();
+  if (id.empty() || id.find('/') != std::string::npos || id.find("..") != std::string::npos) {
+    return absl::InvalidArgumentError(absl::StrCat("mission id '", id, "' is not a file name"));
+  }
+  const fs::path final_path = fs::path(dir_) / (id + kSuffix);
+  const fs::path tmp = fs::path(dir_) / (id + kSuffix + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out || !report.SerializeToOstream(&out)) {
+      return absl::UnavailableError(absl::StrCat("cannot write '", tmp.string(), "'"));
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, final_path, ec);
+  if (ec) {
+    return absl::UnavailableError(
+        absl::StrCat("cannot write '", final_path.string(), "': ", ec.message()));
+  }
+  return absl::OkStatus();
+}
+
+std::vector<v1::MissionReport> MissionArchive::LoadAll(std::vector<std::string>* skipped) const {
+  std::vector<v1::MissionReport> out;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (!absl::EndsWith(name, kSuffix)) continue;
+    std::ifstream in(it->path(), std::ios::binary);
+    v1::MissionReport r;
+    if (!in || !r.ParseFromIstream(&in) || r.status().mission_id().empty()) {
+      if (skipped) skipped->push_back(it->path().string());
+      continue;
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+void ReportRecorder::OnEvent(const std::string& id, const MissionEvent& e) const {
+  if (e.kind != MissionEvent::Kind::kFinished || !archive_ || manager_ == nullptr) return;
+  absl::StatusOr<MissionReport> r = manager_->Report(id);
+  if (!r.ok()) {
+    spdlog::warn("report of {} not archived: {}", id, r.status().ToString());
+    return;
+  }
+  v1::MissionReport proto;
+  ToProto(*r, &proto);
+  if (absl::Status s = archive_->Save(proto); !s.ok()) spdlog::warn("{}", s.ToString());
+}
+
+int MissionNumber(const std::string& id) {
+  int n = 0;
+  if (!absl::StartsWith(id, "m-") || !absl::SimpleAtoi(id.substr(2), &n)) return 0;
+  return n;
+}
+
+}  // namespace helm

@@ -1,0 +1,51 @@
+// Finished missions kept on disk, so that a restart of the mission service loses nothing it
+// reported: one file per mission (`<id>.report.pb`, a serialized helm.v1.MissionReport), written
+// atomically (temporary file + rename). Part of the adapter layer (it stores the wire format).
+#ifndef HELM_SERVICES_MISSION_MISSION_ARCHIVE_H_
+#define HELM_SERVICES_MISSION_MISSION_ARCHIVE_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "helm/v1/mission.pb.h"
+#include "services/mission/mission_manager.h"
+
+namespace helm {
+
+class MissionArchive {
+ public:
+  // Creates `dir` if needed. UNAVAILABLE naming the folder if it cannot be created.
+  static absl::StatusOr<MissionArchive> Open(const std::string& dir);
+
+  // UNAVAILABLE naming the file on a write error.
+  absl::Status Save(const v1::MissionReport& report) const;
+  // Every stored report; unreadable files are skipped with a warning in `skipped`.
+  std::vector<v1::MissionReport> LoadAll(std::vector<std::string>* skipped = nullptr) const;
+  const std::string& dir() const { return dir_; }
+
+ private:
+  explicit MissionArchive(std::string dir) : dir_(std::move(dir)) {}
+  std::string dir_;
+};
+
+// The number in an id "m-0042" (42), or 0 if it has another form.
+int MissionNumber(const std::string& mission_id);
+
+// Saves each mission's report into an archive when the mission ends: hook OnEvent into
+// MissionManagerOptions::on_event, then set_manager once the manager exists. The manager must not
+// outlive the recorder's use (release the recorder after the manager). Thread-safe.
+class ReportRecorder {
+ public:
+  explicit ReportRecorder(std::unique_ptr<MissionArchive> archive) : archive_(std::move(archive)) {}
+  void set_manager(MissionManager* manager) { manager_ = manager; }
+  void OnEvent(const std::string& id, const MissionEvent& event) const;
+
+ private:
+  std::unique_ptr<MissionArchive> archive_;
+  MissionManager* manager_ = nullptr;
+};
+
+}  // namespace helm
+
+#endif  // HELM_SERVICES_MISSION_MISSION_ARCHIVE_H_

@@ -1,0 +1,132 @@
+// A restarted mission service loses nothing it reported: finished missions are archived on disk
+// and served again (GetMission, ListMissions, GetReport); state-changing calls refuse them with
+// FAILED_PRECONDITION; new missions continue the numbering.
+#include <filesystem>
+#include <fstream>
+
+#include "common/rpc/server.h"
+#include "gtest/gtest.h"
+#include "services/mission/mission_archive.h"
+#include "services/mission/mission_service.h"
+
+namespace helm {
+namespace {
+
+struct Stack {
+  explicit Stack(const std::string& dir) {
+    absl::StatusOr<MissionArchive> a = MissionArchive::Open(dir);
+    EXPECT_TRUE(a.ok()) << a.status();
+    archived = a->LoadAll();
+    int first = 1;
+    for (const auto& r : archived) first = std::max(first, MissionNumber(r.status().mission_id()) + 1);
+    recorder = std::make_unique<ReportRecorder>(std::make_unique<MissionArchive>(std::move(*a)));
+    manager = std::make_unique<MissionManager>(
+        MissionPorts{sim.get(), map.get(), graph.get()},
+        MissionManagerOptions{.on_event = [this](const std::string& id,
+                                                 const MissionEvent& e) { recorder->OnEvent(id, e); },
+                              .first_mission_number = first});
+    recorder->set_manager(manager.get());
+    service = std::make_unique<MissionService>(manager.get(), archived);
+    server = std::move(*rpc::RpcServer::Start(
+        {.name = "mission", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {service.get()},
+        nullptr));
+    stub = v1::MissionService::NewStub(
+        grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials()));
+  }
+  ~Stack() {
+    server.reset();
+    service.reset();
+    manager.reset();
+  }
+  SimulationCore sim_core;
+  MappingCore map_core;
+  GraphCore graph_core;
+  std::unique_ptr<SimulationPort> sim = InProcessSimulation(&sim_core);
+  std::unique_ptr<MappingPort> map = InProcessMapping(&map_core);
+  std::unique_ptr<GraphPort> graph = InProcessGraph(&graph_core);
+  std::vector<v1::MissionReport> archived;
+  std::unique_ptr<ReportRecorder> recorder;
+  std::unique_ptr<MissionManager> manager;
+  std::unique_ptr<MissionService> service;
+  std::unique_ptr<rpc::RpcServer> server;
+  std::unique_ptr<v1::MissionService::Stub> stub;
+};
+
+std::unique_ptr<grpc::ClientContext> Ctx() {
+  auto c = std::make_unique<grpc::ClientContext>();
+  c->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  return c;
+}
+
+TEST(MissionArchiveTest, FinishedMissionsSurviveARestart) {
+  const std::string dir = ::testing::TempDir() + "/helm_archive_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  std::string id;
+  v1::MissionReport before;
+  {
+    Stack a(dir);
+    v1::StartMissionRequest req;
+    req.mutable_world()->set_generator_seed(4);
+    req.set_planner("greedy");
+    v1::StartMissionReply reply;
+    ASSERT_TRUE(a.stub->StartMission(Ctx().get(), req, &reply).ok());
+    id = reply.mission_id();
+    ASSERT_TRUE(a.manager->WaitUntilEnded(id, 60000));
+    v1::MissionRef ref;
+    ref.set_mission_id(id);
+    ASSERT_TRUE(a.stub->GetReport(Ctx().get(), ref, &before).ok());
+  }
+  ASSERT_TRUE(std::filesystem::exists(dir + "/" + id + ".report.pb"));
+  Stack b(dir);  // a new process, as far as the mission service is concerned
+  v1::MissionRef ref;
+  ref.set_mission_id(id);
+  v1::MissionStatus st;
+  grpc::Status got = b.stub->GetMission(Ctx().get(), ref, &st);
+  ASSERT_TRUE(got.ok()) << got.error_code() << " " << got.error_message();
+  EXPECT_EQ(st.state(), v1::MISSION_STATE_SUCCEEDED);
+  EXPECT_EQ(st.step(), before.status().step());
+  v1::MissionReport after;
+  ASSERT_TRUE(b.stub->GetReport(Ctx().get(), ref, &after).ok());
+  EXPECT_EQ(after.png(), before.png());
+  EXPECT_EQ(after.trajectory_size(), before.trajectory_size());
+  v1::ListMissionsReply list;
+  ASSERT_TRUE(b.stub->ListMissions(Ctx().get(), {}, &list).ok());
+  ASSERT_EQ(list.missions_size(), 1);
+  grpc::Status s = b.stub->Stop(Ctx().get(), ref, &st);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(s.error_message().find("restarted"), std::string::npos) << s.error_message();
+  v1::SetPreferenceRequest pref;
+  pref.set_mission_id(id);
+  pref.set_text("x");
+  v1::SetPreferenceReply pr;
+  EXPECT_EQ(b.stub->SetPreference(Ctx().get(), pref, &pr).error_code(),
+            grpc::StatusCode::FAILED_PRECONDITION);
+  v1::StartMissionRequest req;
+  req.mutable_world()->set_generator_seed(5);
+  req.set_planner("nearest");
+  v1::StartMissionReply reply;
+  ASSERT_TRUE(b.stub->StartMission(Ctx().get(), req, &reply).ok());
+  EXPECT_EQ(MissionNumber(reply.mission_id()), MissionNumber(id) + 1);
+  b.manager->WaitUntilEnded(reply.mission_id(), 60000);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(MissionArchiveTest, UnreadableRecordsAreSkippedAndNamed) {
+  const std::string dir = ::testing::TempDir() + "/helm_archive_bad_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  absl::StatusOr<MissionArchive> a = MissionArchive::Open(dir);
+  ASSERT_TRUE(a.ok());
+  { std::ofstream(dir + "/m-0007.report.pb") << "not a protobuf"; }
+  std::vector<std::string> skipped;
+  EXPECT_TRUE(a->LoadAll(&skipped).empty());
+  ASSERT_EQ(skipped.size(), 1u);
+  EXPECT_NE(skipped[0].find("m-0007"), std::string::npos);
+  EXPECT_EQ(MissionArchive::Open("/proc/no/such/dir").status().code(),
+            absl::StatusCode::kUnavailable);
+  EXPECT_EQ(MissionNumber("m-0042"), 42);
+  EXPECT_EQ(MissionNumber("x-1"), 0);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace helm

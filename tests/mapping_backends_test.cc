@@ -4,29 +4,19 @@
 #include "common/testing/shared_data.h"
 #include "gtest/gtest.h"
 #include "services/mission/mission_manager.h"
+#include "services/mission/testing/local_stack.h"
 
 namespace helm {
 namespace {
 
 Grid Explore(const WorldSpec& world, const std::string& backend, MissionSnapshot* snap) {
-  SimulationCore sim_core;
-  MappingCore map_core;
-  GraphCore graph_core;
-  auto sim = InProcessSimulation(&sim_core);
-  auto map = InProcessMapping(&map_core);
-  auto graph = InProcessGraph(&graph_core);
-  MissionManager manager({sim.get(), map.get(), graph.get()});
   MissionSpec spec;
   spec.world = world;
   spec.planner = "nearest";
   spec.mapping_backend = backend;
-  absl::StatusOr<std::string> id = manager.Start(spec);
-  EXPECT_TRUE(id.ok());
-  EXPECT_TRUE(manager.WaitUntilEnded(*id, 120000));
-  *snap = *manager.Get(*id);
-  absl::StatusOr<Grid> belief = manager.FinalBelief(*id);
-  EXPECT_TRUE(belief.ok()) << belief.status();
-  return belief.ok() ? *belief : Grid();
+  test_support::LocalRun run = test_support::RunLocalMission(spec);
+  *snap = run.status;
+  return std::move(run.final_belief);
 }
 
 void ExpectBackendsAgree(const WorldSpec& world) {

@@ -12,6 +12,7 @@
 #include "services/mapping/mapping_service.h"
 #include "services/mission/grpc_ports.h"
 #include "services/mission/mission_service.h"
+#include "services/mission/testing/local_stack.h"
 #include "services/simulation/simulation_service.h"
 
 namespace helm {
@@ -186,22 +187,12 @@ TEST_F(MissionGrpcTest, WatchStreamsEveryStepAndTrajectoryMatchesInProcess) {
   EXPECT_EQ(report.png().substr(1, 3), "PNG");
 
   // The same mission through in-process ports.
-  SimulationCore sc;
-  MappingCore mc;
-  GraphCore gc;
-  auto s = InProcessSimulation(&sc);
-  auto m = InProcessMapping(&mc);
-  auto g = InProcessGraph(&gc);
-  MissionManager local({s.get(), m.get(), g.get()});
   MissionSpec spec;
   spec.world.seed = 9;
   spec.planner = "tare_local";
   spec.seed = 7;
-  absl::StatusOr<std::string> lid = local.Start(spec);
-  ASSERT_TRUE(lid.ok());
-  ASSERT_TRUE(local.WaitUntilEnded(*lid, 60000));
-  absl::StatusOr<MissionReport> lr = local.Report(*lid);
-  ASSERT_TRUE(lr.ok());
+  const test_support::LocalRun local = test_support::RunLocalMission(spec);
+  const MissionReport* lr = &local.report;
   ASSERT_EQ(static_cast<int>(lr->trajectory.size()), report.trajectory_size());
   for (int i = 0; i < report.trajectory_size(); ++i) {
     ASSERT_EQ(lr->trajectory[i].x, report.trajectory(i).x()) << "step " << i;

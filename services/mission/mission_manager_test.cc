@@ -5,6 +5,7 @@
 #include "gtest/gtest.h"
 #include "services/graph/planner/planner.h"
 #include "services/mission/episode.h"
+#include "services/mission/testing/local_stack.h"
 
 namespace helm {
 namespace {
@@ -283,20 +284,7 @@ TEST_P(SessionRecoveryTest, ALostSessionIsRebuiltByReplayAndTheMissionIsUnchange
   spec.planner = "nearest";  // deterministic: the trajectory must not change at all
 
   // Reference run without any restart.
-  std::vector<Point2> reference;
-  {
-    SimulationCore sc;
-    MappingCore mc;
-    GraphCore gc;
-    auto s = InProcessSimulation(&sc);
-    auto m = InProcessMapping(&mc);
-    auto g = InProcessGraph(&gc);
-    MissionManager manager({s.get(), m.get(), g.get()});
-    absl::StatusOr<std::string> id = manager.Start(spec);
-    ASSERT_TRUE(id.ok());
-    ASSERT_TRUE(manager.WaitUntilEnded(*id, 60000));
-    reference = manager.Report(*id)->trajectory;
-  }
+  const std::vector<Point2> reference = test_support::RunLocalMission(spec).report.trajectory;
   SimulationCore sc;
   MappingCore mc;
   GraphCore gc;

@@ -1,0 +1,50 @@
+// Test helper: the three service cores behind in-process ports with a mission manager, and a
+// one-call "run this mission to its end" for comparisons. Header-only; for tests.
+#ifndef HELM_SERVICES_MISSION_TESTING_LOCAL_STACK_H_
+#define HELM_SERVICES_MISSION_TESTING_LOCAL_STACK_H_
+
+#include <memory>
+
+#include "gtest/gtest.h"
+#include "services/mission/mission_manager.h"
+
+namespace helm::test_support {
+
+struct LocalStack {
+  explicit LocalStack(MissionManagerOptions options = {})
+      : manager({sim.get(), map.get(), graph.get()}, std::move(options)) {}
+  SimulationCore sim_core;
+  MappingCore map_core;
+  GraphCore graph_core;
+  std::unique_ptr<SimulationPort> sim = InProcessSimulation(&sim_core);
+  std::unique_ptr<MappingPort> map = InProcessMapping(&map_core);
+  std::unique_ptr<GraphPort> graph = InProcessGraph(&graph_core);
+  MissionManager manager;
+};
+
+struct LocalRun {
+  MissionSnapshot status;
+  MissionReport report;
+  Grid final_belief;
+};
+
+// Runs `spec` in-process to its end (at most `timeout_ms`); test assertions on failure.
+inline LocalRun RunLocalMission(const MissionSpec& spec, int timeout_ms = 120000) {
+  LocalStack stack;
+  LocalRun run;
+  absl::StatusOr<std::string> id = stack.manager.Start(spec);
+  EXPECT_TRUE(id.ok()) << id.status();
+  if (!id.ok()) return run;
+  EXPECT_TRUE(stack.manager.WaitUntilEnded(*id, timeout_ms));
+  run.status = *stack.manager.Get(*id);
+  absl::StatusOr<MissionReport> report = stack.manager.Report(*id);
+  EXPECT_TRUE(report.ok()) << report.status();
+  if (report.ok()) run.report = std::move(*report);
+  absl::StatusOr<Grid> belief = stack.manager.FinalBelief(*id);
+  if (belief.ok()) run.final_belief = std::move(*belief);
+  return run;
+}
+
+}  // namespace helm::test_support
+
+#endif  // HELM_SERVICES_MISSION_TESTING_LOCAL_STACK_H_

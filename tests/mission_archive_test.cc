@@ -8,6 +8,7 @@
 #include "gtest/gtest.h"
 #include "services/mission/mission_archive.h"
 #include "services/mission/mission_service.h"
+#include "services/mission/testing/local_stack.h"
 
 namespace helm {
 namespace {
@@ -20,13 +21,13 @@ struct Stack {
     int first = 1;
     for (const auto& r : archived) first = std::max(first, MissionNumber(r.status().mission_id()) + 1);
     recorder = std::make_unique<ReportRecorder>(std::make_unique<MissionArchive>(std::move(*a)));
-    manager = std::make_unique<MissionManager>(
-        MissionPorts{sim.get(), map.get(), graph.get()},
-        MissionManagerOptions{.on_event = [this](const std::string& id,
-                                                 const MissionEvent& e) { recorder->OnEvent(id, e); },
-                              .first_mission_number = first});
-    recorder->set_manager(manager.get());
-    service = std::make_unique<MissionService>(manager.get(), archived);
+    local = std::make_unique<test_support::LocalStack>(MissionManagerOptions{
+        .on_event = [this](const std::string& id,
+                           const MissionEvent& e) { recorder->OnEvent(id, e); },
+        .first_mission_number = first});
+    manager = &local->manager;
+    recorder->set_manager(manager);
+    service = std::make_unique<MissionService>(manager, archived);
     server = std::move(*rpc::RpcServer::Start(
         {.name = "mission", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {service.get()},
         nullptr));
@@ -36,17 +37,12 @@ struct Stack {
   ~Stack() {
     server.reset();
     service.reset();
-    manager.reset();
+    local.reset();
   }
-  SimulationCore sim_core;
-  MappingCore map_core;
-  GraphCore graph_core;
-  std::unique_ptr<SimulationPort> sim = InProcessSimulation(&sim_core);
-  std::unique_ptr<MappingPort> map = InProcessMapping(&map_core);
-  std::unique_ptr<GraphPort> graph = InProcessGraph(&graph_core);
   std::vector<v1::MissionReport> archived;
   std::unique_ptr<ReportRecorder> recorder;
-  std::unique_ptr<MissionManager> manager;
+  std::unique_ptr<test_support::LocalStack> local;
+  MissionManager* manager = nullptr;
   std::unique_ptr<MissionService> service;
   std::unique_ptr<rpc::RpcServer> server;
   std::unique_ptr<v1::MissionService::Stub> stub;

@@ -63,6 +63,7 @@ class ServicesTest : public ::testing::Test {
   std::unique_ptr<v1::SimulationService::Stub> sim_;
   std::unique_ptr<v1::MappingService::Stub> map_;
   std::unique_ptr<v1::GraphService::Stub> graph_;
+  int counted_ = 0;
 };
 
 TEST_F(ServicesTest, SimulationValidatesItsInput) {
@@ -189,7 +190,13 @@ TEST_F(ServicesTest, ExplorationOverGrpcMatchesInProcess) {
     ASSERT_TRUE(map_->GetBelief(Ctx().get(), mr, up.mutable_belief()).ok());
     *up.mutable_robot() = pose;
     v1::UpdateReply ur;
+    up.set_count_global_frontiers(counted_ == 0);  // asked for once, then the cheap path
     ASSERT_TRUE(graph_->Update(Ctx().get(), up, &ur).ok());
+    if (counted_++ == 0) {
+      EXPECT_GE(ur.global_frontiers(), ur.window_frontiers());
+    } else {
+      EXPECT_EQ(ur.global_frontiers(), -1);
+    }
   };
   v1::SessionRequest sr;
   sr.set_session_id("e");

@@ -227,7 +227,7 @@ def cmd_watch(client, args):
         out.flush()
 
     stream = client.watch(args.mission_id,
-                          timeout_s=args.stream_timeout if args.stream_timeout > 0 else None)
+                          timeout_s=args.stream_timeout if args.stream_timeout > 0 else 86400.0)
     try:
         for ev in stream:
             if ev.kind == MissionEvent.KIND_STEP:
@@ -363,8 +363,8 @@ def build_parser():
     p.add_argument("--plain", action="store_true", help="no progress bar even on a terminal")
     p.add_argument("--every", metavar="N", type=non_negative_int, default=1,
                    help="print every Nth decision (default: 1 = all)")
-    p.add_argument("--stream-timeout", metavar="SECONDS", type=float, default=0.0,
-                   help="deadline of the whole event stream; 0 = none (default)")
+    p.add_argument("--stream-timeout", metavar="SECONDS", type=float, default=86400.0,
+                   help="deadline of the whole event stream (default: 86400 = one day)")
 
     p = add("status", cmd_status, "show a mission's status")
     p.add_argument("--json", action="store_true", help="print the MissionStatus as JSON")

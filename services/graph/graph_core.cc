@@ -23,7 +23,8 @@ absl::Status GraphCore::CreateGraph(const std::string& session, const std::strin
 }
 
 absl::StatusOr<GraphUpdate> GraphCore::Update(const std::string& session, Grid belief,
-                                              const Point2& robot, bool plan) {
+                                              const Point2& robot, bool plan,
+                                              bool count_global_frontiers) {
   auto entry = sessions_.Find(session);
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
@@ -43,12 +44,12 @@ absl::StatusOr<GraphUpdate> GraphCore::Update(const std::string& session, Grid b
         absl::StrCat("robot: (", robot.x, ", ", robot.y, ") is outside the belief"));
   }
   s.belief = std::move(belief);
-  return UpdateLocked(s, robot, plan);
+  return UpdateLocked(s, robot, plan, count_global_frontiers);
 }
 
 absl::StatusOr<GraphUpdate> GraphCore::UpdateDelta(const std::string& session,
                                                    const BeliefDelta& delta, const Point2& robot,
-                                                   bool plan) {
+                                                   bool plan, bool count_global_frontiers) {
   auto entry = sessions_.Find(session);
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
@@ -75,10 +76,11 @@ absl::StatusOr<GraphUpdate> GraphCore::UpdateDelta(const std::string& session,
   }
   auto& cells = s.belief.mutable_cells();
   for (size_t k = 0; k < delta.index.size(); ++k) cells[delta.index[k]] = delta.value[k];
-  return UpdateLocked(s, robot, plan);
+  return UpdateLocked(s, robot, plan, count_global_frontiers);
 }
 
-absl::StatusOr<GraphUpdate> GraphCore::UpdateLocked(Session& s, const Point2& robot, bool plan) {
+absl::StatusOr<GraphUpdate> GraphCore::UpdateLocked(Session& s, const Point2& robot, bool plan,
+                                                    bool count_global_frontiers) {
   if (s.updates > 0) ++s.step;
   s.robot = robot;
   s.graph.Update(s.belief, robot);
@@ -96,7 +98,7 @@ absl::StatusOr<GraphUpdate> GraphCore::UpdateLocked(Session& s, const Point2& ro
   out.window_width = w.grid.width();
   out.window_height = w.grid.height();
   out.window_frontiers = static_cast<int>(s.graph.window_frontiers().size());
-  out.global_frontiers = static_cast<int>(Frontiers(s.belief).size());
+  if (count_global_frontiers) out.global_frontiers = static_cast<int>(Frontiers(s.belief).size());
   out.utility_done = out.totals.utility_sum == 0;
   if (plan) {
     absl::StatusOr<PlanResult> p = PlanLocked(s);

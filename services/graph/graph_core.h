@@ -32,7 +32,7 @@ struct GraphUpdate {
   int window_width = 0;
   int window_height = 0;
   int window_frontiers = 0;
-  int global_frontiers = 0;
+  int global_frontiers = -1;  // -1 unless asked for (a whole-belief pass per step)
   bool utility_done = false;
   std::optional<PlanResult> plan;  // when the update was asked to plan
 };
@@ -65,11 +65,12 @@ class GraphCore {
   // One update after the robot arrived at `robot`, optionally followed by the planner's next
   // move. INVALID_ARGUMENT if the robot is outside the belief or the belief's size changed.
   absl::StatusOr<GraphUpdate> Update(const std::string& session, Grid belief, const Point2& robot,
-                                     bool plan = false);
+                                     bool plan = false, bool count_global_frontiers = false);
   // The same with only the cells that changed since the previous update. FAILED_PRECONDITION
   // before a full update; INVALID_ARGUMENT for an index outside the belief or mismatched values.
   absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& session, const BeliefDelta& delta,
-                                          const Point2& robot, bool plan = false);
+                                          const Point2& robot, bool plan = false,
+                                          bool count_global_frontiers = false);
   // FAILED_PRECONDITION before the first Update.
   absl::StatusOr<PlanResult> Plan(const std::string& session);
   absl::StatusOr<GraphView> Graph(const std::string& session, bool sparse);
@@ -89,7 +90,8 @@ class GraphCore {
     int updates = 0;
     int step = 0;
   };
-  absl::StatusOr<GraphUpdate> UpdateLocked(Session& s, const Point2& robot, bool plan);
+  absl::StatusOr<GraphUpdate> UpdateLocked(Session& s, const Point2& robot, bool plan,
+                                           bool count_global_frontiers);
   absl::StatusOr<PlanResult> PlanLocked(Session& s);
   SessionMap<Session> sessions_{"graph", "GraphService.CreateGraph"};
 };

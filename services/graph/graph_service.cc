@@ -41,12 +41,13 @@ grpc::ServerUnaryReactor* GraphService::Update(grpc::CallbackServerContext* ctx,
       absl::StatusOr<Grid> belief = rpc::FromProto(req->belief(), "belief");
       if (!belief.ok()) return belief.status();
       u = core_->Update(req->session_id(), std::move(*belief), rpc::FromProto(req->robot()),
-                        req->plan());
+                        req->plan(), req->count_global_frontiers());
     } else {
       BeliefDelta delta;
       delta.index.assign(req->delta().cell_index().begin(), req->delta().cell_index().end());
       delta.value.assign(req->delta().values().begin(), req->delta().values().end());
-      u = core_->UpdateDelta(req->session_id(), delta, rpc::FromProto(req->robot()), req->plan());
+      u = core_->UpdateDelta(req->session_id(), delta, rpc::FromProto(req->robot()), req->plan(),
+                             req->count_global_frontiers());
     }
     if (!u.ok()) return u.status();
     v1::GraphTotals* t = resp->mutable_totals();

@@ -212,10 +212,10 @@ class MissionClient:
     def report(self, mission_id):
         return self._call(self._stub.GetReport, self._ref(mission_id))
 
-    def watch(self, mission_id, timeout_s=None):
+    def watch(self, mission_id, timeout_s=86400.0):
         """Iterates the mission's MissionEvents: the history first, then live, until it ends.
 
-        ``timeout_s`` is the deadline of the whole stream; None (the default) means none.
+        ``timeout_s`` is the deadline of the whole stream (default one day; None means none).
         Errors are raised as HelmError while iterating. Closing the iterator cancels the stream.
         """
         call = self._stub.WatchMission(self._ref(mission_id), timeout=timeout_s)

@@ -29,6 +29,13 @@ std::unique_ptr<rpc::RpcServer> Serve(const std::string& name, grpc::Service* se
   return s.ok() ? std::move(*s) : nullptr;
 }
 
+// The trajectory of a finished mission, from its report.
+std::vector<Point2> Trajectory(const v1::MissionReport& report) {
+  std::vector<Point2> out;
+  for (const v1::Point2& p : report.trajectory()) out.push_back({p.x(), p.y()});
+  return out;
+}
+
 std::shared_ptr<grpc::Channel> Channel(const rpc::RpcServer& s) {
   return grpc::CreateChannel(s.address(), grpc::InsecureChannelCredentials());
 }
@@ -40,6 +47,7 @@ class MissionGrpcTest : public ::testing::Test {
     map_server_ = Serve("mapping", &map_service_);
     graph_server_ = Serve("graph", &graph_service_);
     graph_port_ = graph_server_->port();
+    map_port_ = map_server_->port();
     sim_ = GrpcSimulation(Channel(*sim_server_), 5000);
     map_ = GrpcMapping(Channel(*map_server_), 5000);
     graph_ = GrpcGraph(Channel(*graph_server_), 2000);
@@ -60,8 +68,9 @@ class MissionGrpcTest : public ::testing::Test {
     return c;
   }
   std::string Start(uint64_t seed, const std::string& planner, int max_moves = 0,
-                    int step_interval_ms = 0) {
+                    int step_interval_ms = 0, const std::string& backend = "") {
     v1::StartMissionRequest req;
+    req.set_mapping_backend(backend);
     req.mutable_world()->set_generator_seed(seed);
     req.set_planner(planner);
     req.set_seed(7);
@@ -99,6 +108,7 @@ class MissionGrpcTest : public ::testing::Test {
   GraphService graph_service_{&graph_core_};
   std::unique_ptr<rpc::RpcServer> sim_server_, map_server_, graph_server_, mission_server_;
   int graph_port_ = 0;
+  int map_port_ = 0;
   std::unique_ptr<SimulationPort> sim_;
   std::unique_ptr<MappingPort> map_;
   std::unique_ptr<GraphPort> graph_;
@@ -227,6 +237,61 @@ TEST_F(MissionGrpcTest, ServiceOutageDegradesThenTheMissionContinues) {
   ASSERT_NE(graph_server_, nullptr);
   ASSERT_TRUE(WaitFinal(id, 120));
   EXPECT_EQ(Get(id).state(), v1::MISSION_STATE_SUCCEEDED) << Get(id).message();
+}
+
+TEST_F(MissionGrpcTest, MappingOutageDuringTheOverlappedIntegrateIsRecovered) {
+  // With the grid backend the graph is updated while mapping integrates the same scans; when
+  // mapping is away, the step waits for it (degraded), and the trajectory does not change.
+  const std::string id = Start(12, "nearest", 0, 10);
+  for (int i = 0; i < 200 && Get(id).step() < 5; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  map_server_->Shutdown(0);
+  map_server_.reset();
+  bool degraded = false;
+  for (int i = 0; i < 200 && !degraded; ++i) {
+    const v1::MissionStatus st = Get(id);
+    if (st.state() == v1::MISSION_STATE_DEGRADED) {
+      degraded = true;
+      EXPECT_NE(st.message().find("mapping unreachable"), std::string::npos) << st.message();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(degraded) << "state " << Get(id).state();
+  map_server_ = Serve("mapping", &map_service_, map_port_);
+  ASSERT_NE(map_server_, nullptr);
+  ASSERT_TRUE(WaitFinal(id, 120));
+  EXPECT_EQ(Get(id).state(), v1::MISSION_STATE_SUCCEEDED) << Get(id).message();
+
+  v1::MissionRef ref;
+  ref.set_mission_id(id);
+  v1::MissionReport report;
+  ASSERT_TRUE(stub_->GetReport(Ctx().get(), ref, &report).ok());
+  MissionSpec spec;
+  spec.world.seed = 12;
+  spec.planner = "nearest";
+  spec.seed = 7;
+  EXPECT_EQ(Trajectory(report), test_support::RunLocalMission(spec).report.trajectory);
+}
+
+TEST_F(MissionGrpcTest, OctomapMissionGetsRaysAndMatchesInProcess) {
+  // The octomap backend reads the scans' rays (the grid backend's scans travel without them):
+  // the mission explores over gRPC exactly as in-process.
+  const std::string id = Start(4, "nearest", 0, 0, "octomap");
+  ASSERT_TRUE(WaitFinal(id, 120));
+  EXPECT_EQ(Get(id).state(), v1::MISSION_STATE_SUCCEEDED) << Get(id).message();
+  v1::MissionRef ref;
+  ref.set_mission_id(id);
+  v1::MissionReport report;
+  ASSERT_TRUE(stub_->GetReport(Ctx().get(), ref, &report).ok());
+  MissionSpec spec;
+  spec.world.seed = 4;
+  spec.planner = "nearest";
+  spec.seed = 7;
+  spec.mapping_backend = "octomap";
+  const test_support::LocalRun local = test_support::RunLocalMission(spec);
+  EXPECT_EQ(local.status.state, MissionState::kSucceeded) << local.status.message;
+  EXPECT_EQ(Trajectory(report), local.report.trajectory);
 }
 
 }  // namespace

@@ -104,6 +104,35 @@ TEST_F(ServicesTest, SimulationValidatesItsInput) {
   EXPECT_NE(s.error_message().find("path[0]"), std::string::npos) << s.error_message();
 }
 
+TEST_F(ServicesTest, FollowCanOmitTheRays) {
+  // Two worlds from the same seed, the same move; one reply without the per-ray fields.
+  v1::FollowReply with, without;
+  for (const char* session : {"rays", "norays"}) {
+    v1::CreateWorldRequest cw;
+    cw.set_session_id(session);
+    cw.mutable_world()->set_generator_seed(3);
+    v1::WorldInfo info;
+    ASSERT_TRUE(sim_->CreateWorld(Ctx().get(), cw, &info).ok());
+    v1::FollowRequest fr;
+    fr.set_session_id(session);
+    *fr.add_path() = info.start();
+    fr.set_omit_rays(std::string(session) == "norays");
+    ASSERT_TRUE(sim_->Follow(Ctx().get(), fr, fr.omit_rays() ? &without : &with).ok());
+  }
+  ASSERT_EQ(with.scans_size(), 1);
+  ASSERT_EQ(without.scans_size(), 1);
+  EXPECT_GT(with.scans(0).ray_length_size(), 0);
+  EXPECT_EQ(without.scans(0).ray_length_size(), 0);
+  EXPECT_EQ(without.scans(0).ray_aim_col_size(), 0);
+  EXPECT_TRUE(without.scans(0).ray_hit().empty());
+  EXPECT_EQ(
+      std::vector<uint32_t>(without.scans(0).cell_index().begin(),
+                            without.scans(0).cell_index().end()),
+      std::vector<uint32_t>(with.scans(0).cell_index().begin(), with.scans(0).cell_index().end()));
+  EXPECT_EQ(without.scans(0).values(), with.scans(0).values());
+  EXPECT_LT(without.ByteSizeLong(), with.ByteSizeLong() * 3 / 4);
+}
+
 TEST_F(ServicesTest, MappingAndGraphValidateTheirInput) {
   v1::CreateMapRequest cm;
   cm.set_session_id("m");
@@ -222,6 +251,9 @@ TEST_F(ServicesTest, ExplorationOverGrpcMatchesInProcess) {
     *fr.mutable_path() = plan.path();
     v1::FollowReply follow;
     ASSERT_TRUE(sim_->Follow(Ctx().get(), fr, &follow).ok());
+    ASSERT_GT(follow.scans_size(), 0);
+    EXPECT_EQ(follow.scans(0).ray_aim_col_size(), follow.scans(0).ray_length_size());
+    EXPECT_GT(follow.scans(0).ray_length_size(), 0) << "rays are sent unless omitted";
     integrate_and_update({follow.scans().begin(), follow.scans().end()}, follow.pose());
 
     absl::StatusOr<Decision> d = (*planner)->Decide(

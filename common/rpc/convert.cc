@@ -33,12 +33,15 @@ absl::StatusOr<Grid> FromProto(const v1::Grid& g, const char* field) {
   return out;
 }
 
-void ToProto(const Scan& scan, int width, v1::Scan* out) {
+void ToProto(const Scan& scan, int width, v1::Scan* out, bool rays) {
   out->mutable_origin()->set_col(scan.origin.c);
   out->mutable_origin()->set_row(scan.origin.r);
   out->mutable_cell_index()->Reserve(scan.cells.size());
   for (const Cell& c : scan.cells) out->add_cell_index(static_cast<uint32_t>(c.r * width + c.c));
   out->set_values(reinterpret_cast<const char*>(scan.values.data()), scan.values.size());
+  if (!rays) return;
+  out->mutable_ray_aim_col()->Reserve(scan.ray_aims.size());
+  out->mutable_ray_aim_row()->Reserve(scan.ray_aims.size());
   for (const Cell& c : scan.ray_aims) {
     out->add_ray_aim_col(c.c);
     out->add_ray_aim_row(c.r);
@@ -70,6 +73,7 @@ absl::StatusOr<Scan> FromProto(const v1::Scan& s, int width, int height, const c
     return absl::InvalidArgumentError(
         absl::StrCat(field, ": ray_aim_col, ray_aim_row, ray_length and ray_hit differ in length"));
   }
+  out.ray_aims.reserve(rays);
   for (int k = 0; k < rays; ++k) {
     if (s.ray_length(k) > 4u * (width + height)) {
       return absl::InvalidArgumentError(absl::StrCat(field, ".ray_length[", k, "]: too long"));

@@ -22,8 +22,8 @@ void ToProto(const Grid& grid, v1::Grid* out);
 // or the cell size is not 0.4 m.
 absl::StatusOr<Grid> FromProto(const v1::Grid& grid, const char* field);
 
-// Scans carry cell indices of a grid `width` cells wide.
-void ToProto(const Scan& scan, int width, v1::Scan* out);
+// Scans carry cell indices of a grid `width` cells wide; without `rays`, only the cells.
+void ToProto(const Scan& scan, int width, v1::Scan* out, bool rays = true);
 // INVALID_ARGUMENT naming `field` for indices outside a width × height grid or mismatched values.
 absl::StatusOr<Scan> FromProto(const v1::Scan& scan, int width, int height, const char* field);
 

@@ -31,6 +31,14 @@ const std::vector<std::string>& BeliefBackendNames() {
   return kNames;
 }
 
+absl::StatusOr<BeliefBackendTraits> TraitsOfBeliefBackend(const std::string& name) {
+  if (name == "grid" || name.empty()) return BeliefBackendTraits{false, true};
+  if (name == "octomap") return BeliefBackendTraits{true, false};
+  return absl::InvalidArgumentError(
+      absl::StrCat("backend: unknown mapping backend '", name,
+                   "'; known: ", absl::StrJoin(BeliefBackendNames(), ", ")));
+}
+
 absl::StatusOr<std::unique_ptr<BeliefBackend>> CreateBeliefBackend(const std::string& name,
                                                                    const Grid& frame) {
   if (name == "grid" || name.empty()) return std::make_unique<GridBackend>(frame);

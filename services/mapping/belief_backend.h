@@ -37,6 +37,17 @@ class BeliefBackend {
 // The names CreateBeliefBackend accepts.
 const std::vector<std::string>& BeliefBackendNames();
 
+// What a client of the mapping service may rely on for a backend.
+struct BeliefBackendTraits {
+  // It reads the per-ray fields of a scan (without them it cannot integrate).
+  bool needs_rays = false;
+  // Its belief changes by IntegrateFirstSeen exactly (grid_belief.h): a client holding a copy of
+  // the belief can compute a scan's change itself instead of waiting for it.
+  bool first_seen_rule = false;
+};
+// INVALID_ARGUMENT (as CreateBeliefBackend) for an unknown name.
+absl::StatusOr<BeliefBackendTraits> TraitsOfBeliefBackend(const std::string& name);
+
 // An all-unknown belief with the size and frame of `frame`. INVALID_ARGUMENT naming the backend
 // if it is unknown (listing the known ones).
 absl::StatusOr<std::unique_ptr<BeliefBackend>> CreateBeliefBackend(const std::string& name,

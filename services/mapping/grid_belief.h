@@ -8,6 +8,14 @@
 
 namespace helm {
 
+// The protocol's belief rule, on any grid: every cell the scan saw that is still UNKNOWN takes the
+// value seen; known cells never change; cells outside the grid are skipped. Returns the number of
+// cells that changed, appends them to `changes` and counts the new free / occupied cells into
+// `free_cells` / `occupied_cells` (each only if given). A consumer holding a copy of a `grid`
+// belief can apply a scan with it and get exactly the change the mapping service makes.
+int IntegrateFirstSeen(const Scan& scan, Grid* belief, BeliefDelta* changes = nullptr,
+                       int* free_cells = nullptr, int* occupied_cells = nullptr);
+
 class GridBelief {
  public:
   // An all-UNKNOWN belief with the size and world frame of `frame`.

@@ -106,10 +106,11 @@ class RemoteSimulation final : public SimulationPort {
     return SenseResult{std::move(*scan), rpc::FromProto(reply.pose()), size.c};
   }
 
-  absl::StatusOr<FollowResult> Follow(const std::string& session,
-                                      const std::vector<Point2>& path) override {
+  absl::StatusOr<FollowResult> Follow(const std::string& session, const std::vector<Point2>& path,
+                                      bool rays) override {
     v1::FollowRequest req;
     req.set_session_id(session);
+    req.set_omit_rays(!rays);
     for (const Point2& p : path) *req.add_path() = rpc::ToProto(p);
     v1::FollowReply reply;
     Deadline d(deadline_ms_);
@@ -179,16 +180,48 @@ class RemoteMapping final : public MappingPort {
 
   absl::StatusOr<MapCounts> Integrate(const std::string& session, const std::vector<Scan>& scans,
                                       BeliefDelta* changes) override {
-    v1::IntegrateRequest req;
-    req.set_session_id(session);
-    req.set_return_changes(changes != nullptr);
-    const Cell size = sizes_.Get(session);
-    for (const Scan& s : scans) rpc::ToProto(s, size.c, req.add_scans());
+    v1::IntegrateRequest req = IntegrateRequest(session, scans, changes != nullptr);
     v1::IntegrateReply reply;
     Deadline d(deadline_ms_);
-    if (grpc::Status s = stub_->Integrate(d.get(), req, &reply); !s.ok()) {
-      return FromGrpcStatus(s, "mapping.Integrate");
-    }
+    return IntegrateResult(stub_->Integrate(d.get(), req, &reply), reply, changes);
+  }
+
+  // The call goes out on gRPC's own threads; the reply completes the future there.
+  std::future<absl::StatusOr<MapCounts>> StartIntegrate(const std::string& session,
+                                                        const std::vector<Scan>& scans,
+                                                        BeliefDelta* changes) override {
+    struct Call {
+      grpc::ClientContext ctx;
+      v1::IntegrateRequest req;
+      v1::IntegrateReply reply;
+      std::promise<absl::StatusOr<MapCounts>> done;
+    };
+    auto call = std::make_shared<Call>();
+    call->req = IntegrateRequest(session, scans, changes != nullptr);
+    call->ctx.set_deadline(std::chrono::system_clock::now() +
+                           std::chrono::milliseconds(deadline_ms_));
+    std::future<absl::StatusOr<MapCounts>> result = call->done.get_future();
+    stub_->async()->Integrate(&call->ctx, &call->req, &call->reply,
+                              [call, changes](grpc::Status s) {
+                                call->done.set_value(IntegrateResult(s, call->reply, changes));
+                              });
+    return result;
+  }
+
+  v1::IntegrateRequest IntegrateRequest(const std::string& session, const std::vector<Scan>& scans,
+                                        bool return_changes) {
+    v1::IntegrateRequest req;
+    req.set_session_id(session);
+    req.set_return_changes(return_changes);
+    const Cell size = sizes_.Get(session);
+    for (const Scan& s : scans) rpc::ToProto(s, size.c, req.add_scans(), !s.ray_aims.empty());
+    return req;
+  }
+
+  static absl::StatusOr<MapCounts> IntegrateResult(const grpc::Status& s,
+                                                   const v1::IntegrateReply& reply,
+                                                   BeliefDelta* changes) {
+    if (!s.ok()) return FromGrpcStatus(s, "mapping.Integrate");
     if (changes) {
       if (static_cast<int>(reply.changes().values().size()) != reply.changes().cell_index_size()) {
         return absl::InternalError("mapping.Integrate: malformed changes in the reply");

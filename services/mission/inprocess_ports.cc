@@ -14,9 +14,17 @@ class LocalSimulation final : public SimulationPort {
   absl::StatusOr<SenseResult> Sense(const std::string& session) override {
     return core_->Sense(session);
   }
-  absl::StatusOr<FollowResult> Follow(const std::string& session,
-                                      const std::vector<Point2>& path) override {
-    return core_->Follow(session, path);
+  absl::StatusOr<FollowResult> Follow(const std::string& session, const std::vector<Point2>& path,
+                                      bool rays) override {
+    absl::StatusOr<FollowResult> r = core_->Follow(session, path);
+    if (r.ok() && !rays) {
+      for (Scan& s : r->scans) {
+        s.ray_aims.clear();
+        s.ray_lengths.clear();
+        s.ray_hit.clear();
+      }
+    }
+    return r;
   }
   absl::StatusOr<Grid> GroundTruth(const std::string& session) override {
     return core_->GroundTruth(session);

@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <future>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/image.h"
 #include "services/graph/planner/planner.h"
+#include "services/mapping/belief_backend.h"
+#include "services/mapping/grid_belief.h"
 #include "services/mission/episode_render.h"
 
 namespace helm {
@@ -287,6 +290,8 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   const std::string& id = m.id;
   const MissionSpec& spec = m.spec;
   History h;
+  absl::StatusOr<BeliefBackendTraits> backend = TraitsOfBeliefBackend(spec.mapping_backend);
+  if (!backend.ok()) return backend.status();
 
   auto note = [&](const std::string& text) {
     {
@@ -306,7 +311,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       if (!w.ok()) return w.status();
       for (const std::vector<Point2>& path : h.paths) {
         absl::StatusOr<FollowResult> f =
-            Retry(m, "simulation", [&] { return ports_.simulation->Follow(id, path); });
+            Retry(m, "simulation", [&] { return ports_.simulation->Follow(id, path, false); });
         if (!f.ok()) return f.status();
       }
       return absl::OkStatus();
@@ -445,29 +450,59 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       if (!plan.ok()) return plan.status();
     }
     plan_preference_version = version;
-    absl::StatusOr<FollowResult> follow =
-        call("simulation", [&] { return ports_.simulation->Follow(id, plan->path); });
-    if (!follow.ok()) return follow.status();
-    BeliefDelta changes;
-    int attempts = 0;
-    counts = call("mapping", [&] {
-      ++attempts;
-      changes = {};
-      return ports_.mapping->Integrate(id, follow->scans, &changes);
+    absl::StatusOr<FollowResult> follow = call("simulation", [&] {
+      return ports_.simulation->Follow(id, plan->path, backend->needs_rays);
     });
-    if (!counts.ok()) return counts.status();
-    if (attempts > 1) {
-      // A retried Integrate may have been applied before its reply was lost: read the belief
-      // back and send the graph exactly what changed since the mirror.
-      absl::StatusOr<Grid> belief = call("mapping", [&] { return ports_.mapping->Belief(id); });
-      if (!belief.ok()) return belief.status();
-      changes = Diff(h.belief, *belief);
-    }
-    for (size_t k = 0; k < changes.index.size(); ++k) {
-      h.belief.mutable_cells()[changes.index[k]] = changes.value[k];
-    }
+    if (!follow.ok()) return follow.status();
     pose = follow->pose;
-    update = call("graph", [&] { return ports_.graph->UpdateDelta(id, changes, pose, true); });
+    BeliefDelta changes;
+    if (backend->first_seen_rule) {
+      // The graph need not wait for the mapping service: with this backend a scan changes the
+      // belief by the grid rule, which the mission applies to its own copy. Mapping integrates
+      // the same scans meanwhile, and its answer must confirm the change.
+      for (const Scan& scan : follow->scans) IntegrateFirstSeen(scan, &h.belief, &changes);
+      BeliefDelta confirmed;
+      std::future<absl::StatusOr<MapCounts>> integrating =
+          ports_.mapping->StartIntegrate(id, follow->scans, &confirmed);
+      update = call("graph", [&] { return ports_.graph->UpdateDelta(id, changes, pose, true); });
+      counts = integrating.get();
+      if (!counts.ok() || confirmed.index != changes.index || confirmed.value != changes.value) {
+        // The first try failed (the service is down or lost the session) or its reply was lost:
+        // integrate again (applied twice, the scans change nothing more) and compare the whole
+        // belief with the copy.
+        if (!counts.ok()) {
+          counts = call("mapping",
+                        [&] { return ports_.mapping->Integrate(id, follow->scans, nullptr); });
+          if (!counts.ok()) return counts.status();
+        }
+        absl::StatusOr<Grid> belief = call("mapping", [&] { return ports_.mapping->Belief(id); });
+        if (!belief.ok()) return belief.status();
+        if (BeliefDelta fix = Diff(h.belief, *belief); !fix.index.empty()) {
+          return absl::InternalError(absl::StrCat(
+              "mapping's belief differs from the grid rule in ", fix.index.size(),
+              " cells after step ", h.paths.size() + 1, " (backend '", spec.mapping_backend, "')"));
+        }
+      }
+    } else {
+      int attempts = 0;
+      counts = call("mapping", [&] {
+        ++attempts;
+        changes = {};
+        return ports_.mapping->Integrate(id, follow->scans, &changes);
+      });
+      if (!counts.ok()) return counts.status();
+      if (attempts > 1) {
+        // A retried Integrate may have been applied before its reply was lost: read the belief
+        // back and send the graph exactly what changed since the copy.
+        absl::StatusOr<Grid> belief = call("mapping", [&] { return ports_.mapping->Belief(id); });
+        if (!belief.ok()) return belief.status();
+        changes = Diff(h.belief, *belief);
+      }
+      for (size_t k = 0; k < changes.index.size(); ++k) {
+        h.belief.mutable_cells()[changes.index[k]] = changes.value[k];
+      }
+      update = call("graph", [&] { return ports_.graph->UpdateDelta(id, changes, pose, true); });
+    }
     if (!update.ok()) return update.status();
     h.paths.push_back(plan->path);
     h.deltas.push_back(std::move(changes));

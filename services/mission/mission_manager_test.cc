@@ -24,11 +24,13 @@ class FlakyMapping final : public MappingPort {
       --down_calls;
       return absl::UnavailableError("connection refused (test)");
     }
+    for (const Scan& scan : scans) ++(scan.ray_aims.empty() ? scans_without_rays : scans_with_rays);
     return inner_->Integrate(s, scans, changes);
   }
   absl::StatusOr<Grid> Belief(const std::string& s) override { return inner_->Belief(s); }
   absl::Status DropMap(const std::string& s) override { return inner_->DropMap(s); }
   std::atomic<int> down_calls{0};
+  std::atomic<int> scans_with_rays{0}, scans_without_rays{0};
 
  private:
   std::unique_ptr<MappingPort> inner_;
@@ -84,6 +86,27 @@ TEST_F(MissionManagerTest, MissionSucceedsAndMatchesTheBenchmarkEpisode) {
   EXPECT_DOUBLE_EQ(s->travel_distance, episode->coverage_done->distance);
   ASSERT_TRUE(report->coverage_done_distance.has_value());
   EXPECT_EQ(report->png.substr(1, 3), "PNG");
+}
+
+TEST_F(MissionManagerTest, ScansCarryRaysOnlyForABackendThatReadsThem) {
+  for (const std::string backend : {"grid", "octomap"}) {
+    map_.scans_with_rays = 0;
+    map_.scans_without_rays = 0;
+    MissionSpec spec = Spec(5, "nearest");
+    spec.mapping_backend = backend;
+    absl::StatusOr<std::string> id = manager_.Start(spec);
+    ASSERT_TRUE(id.ok()) << id.status();
+    ASSERT_TRUE(manager_.WaitUntilEnded(*id, 60000));
+    EXPECT_EQ(manager_.Get(*id)->state, MissionState::kSucceeded) << manager_.Get(*id)->message;
+    const int steps = manager_.Get(*id)->step;
+    if (backend == "grid") {
+      EXPECT_EQ(map_.scans_with_rays, 2) << "only the start scan (integrated twice)";
+      EXPECT_EQ(map_.scans_without_rays, steps);
+    } else {
+      EXPECT_EQ(map_.scans_with_rays, steps + 2);
+      EXPECT_EQ(map_.scans_without_rays, 0);
+    }
+  }
 }
 
 TEST_F(MissionManagerTest, ValidatesInputAndState) {
@@ -246,11 +269,11 @@ class RestartingPorts {
       return inner_->CreateWorld(s, w, m);
     }
     absl::StatusOr<SenseResult> Sense(const std::string& s) override { return inner_->Sense(s); }
-    absl::StatusOr<FollowResult> Follow(const std::string& s,
-                                        const std::vector<Point2>& path) override {
+    absl::StatusOr<FollowResult> Follow(const std::string& s, const std::vector<Point2>& path,
+                                        bool rays) override {
       ++o_->follows_;
       if (o_->Trigger("simulation")) c_->DropWorld(s);
-      return inner_->Follow(s, path);
+      return inner_->Follow(s, path, rays);
     }
     absl::StatusOr<Grid> GroundTruth(const std::string& s) override {
       return inner_->GroundTruth(s);

@@ -5,6 +5,7 @@
 #ifndef HELM_SERVICES_MISSION_PORTS_H_
 #define HELM_SERVICES_MISSION_PORTS_H_
 
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,8 +24,9 @@ class SimulationPort {
   virtual absl::StatusOr<WorldSummary> CreateWorld(const std::string& session,
                                                    const WorldSpec& spec, MotionMode motion) = 0;
   virtual absl::StatusOr<SenseResult> Sense(const std::string& session) = 0;
+  // With `rays` false, the scans come without their per-ray fields (see Scan).
   virtual absl::StatusOr<FollowResult> Follow(const std::string& session,
-                                              const std::vector<Point2>& path) = 0;
+                                              const std::vector<Point2>& path, bool rays) = 0;
   virtual absl::StatusOr<Grid> GroundTruth(const std::string& session) = 0;
   virtual absl::Status DropWorld(const std::string& session) = 0;
 };
@@ -40,6 +42,15 @@ class MappingPort {
   virtual absl::StatusOr<MapCounts> Integrate(const std::string& session,
                                               const std::vector<Scan>& scans,
                                               BeliefDelta* changes) = 0;
+  // Integrate without waiting: the caller may do other work and then get() the result. `changes`
+  // (if given) must stay alive until then. By default the call runs before this returns.
+  virtual std::future<absl::StatusOr<MapCounts>> StartIntegrate(const std::string& session,
+                                                                const std::vector<Scan>& scans,
+                                                                BeliefDelta* changes) {
+    std::promise<absl::StatusOr<MapCounts>> done;
+    done.set_value(Integrate(session, scans, changes));
+    return done.get_future();
+  }
   virtual absl::StatusOr<Grid> Belief(const std::string& session) = 0;
   virtual absl::Status DropMap(const std::string& session) = 0;
 };

@@ -75,7 +75,9 @@ grpc::ServerUnaryReactor* SimulationService::Follow(grpc::CallbackServerContext*
     *resp->mutable_pose() = rpc::ToProto(r->pose);
     resp->set_travel_distance_m(r->travel_distance);
     resp->set_mission_time_s(r->mission_time_s);
-    for (const Scan& s : r->scans) rpc::ToProto(s, r->grid_width, resp->add_scans());
+    for (const Scan& s : r->scans) {
+      rpc::ToProto(s, r->grid_width, resp->add_scans(), /*rays=*/!req->omit_rays());
+    }
     return absl::OkStatus();
   });
 }

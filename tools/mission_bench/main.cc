@@ -1,10 +1,13 @@
 // helm-mission-bench: the cost of the microservice split. Runs the same missions through the
 // mission manager twice — with in-process ports, and over gRPC to simulation/mapping/graph
 // servers on loopback — and prints the wall times, their ratio, and whether the trajectories match.
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <iostream>
 
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
 #include "common/rpc/server.h"
 #include "services/graph/graph_service.h"
 #include "services/mapping/mapping_service.h"
@@ -18,10 +21,15 @@ namespace {
 
 constexpr char kUsage[] = R"(helm-mission-bench — in-process vs gRPC mission wall time
 
-Usage: helm-mission-bench [--generate N] [--seed S] [--planner NAME]
-  --generate N   missions on N procedural dungeons, seeds S..S+N-1 (default 5)
-  --seed S       first dungeon seed (default 1)
-  --planner P    nearest, greedy, tare_local or optimal (default tare_local)
+Usage: helm-mission-bench [--generate N] [--seed S] [--maps DIR] [--planner LIST]
+                          [--motion jump|continuous] [--backend grid|octomap]
+  --generate N   N missions per planner (default 5): procedural dungeons with seeds S..S+N-1,
+                 or with --maps the DARE maps DIR/S.png .. DIR/(S+N-1).png
+  --seed S       first seed / map number (default 1)
+  --maps DIR     run on DARE maps instead of generated dungeons
+  --planner LIST comma-separated: nearest, greedy, tare_local, optimal (default tare_local)
+  --motion M     jump (the protocol's, default) or continuous
+  --backend B    mapping backend: grid (default) or octomap
 )";
 
 struct Run {
@@ -30,13 +38,27 @@ struct Run {
   std::vector<int> steps;
 };
 
-Run RunMissions(helm::MissionManager& manager, int n, uint64_t seed, const std::string& planner) {
+struct Workload {
+  int n = 5;
+  long long seed = 1;
+  std::string maps_dir;
+  helm::MotionMode motion = helm::MotionMode::kGraphJump;
+  std::string backend = "grid";
+};
+
+Run RunMissions(helm::MissionManager& manager, const Workload& w, const std::string& planner) {
   Run run;
   const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < w.n; ++i) {
     helm::MissionSpec spec;
-    spec.world.seed = seed + i;
+    if (w.maps_dir.empty()) {
+      spec.world.seed = w.seed + i;
+    } else {
+      spec.world.map_path = w.maps_dir + "/" + std::to_string(w.seed + i) + ".png";
+    }
     spec.planner = planner;
+    spec.motion = w.motion;
+    spec.mapping_backend = w.backend;
     absl::StatusOr<std::string> id = manager.Start(spec);
     if (!id.ok() || !manager.WaitUntilEnded(*id, 600000)) {
       std::cerr << "mission failed to run: " << (id.ok() ? "timeout" : id.status().ToString())
@@ -55,8 +77,9 @@ Run RunMissions(helm::MissionManager& manager, int n, uint64_t seed, const std::
 
 int main(int argc, char** argv) {
   using namespace helm;
-  long long n = 5, seed = 1;
-  std::string planner = "tare_local";
+  Workload w;
+  long long n = 5;
+  std::vector<std::string> planners = {"tare_local"};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -66,11 +89,33 @@ int main(int argc, char** argv) {
     if (i + 1 >= argc) return cli::Fail("helm-mission-bench", "option " + a + " needs a value");
     const std::string v = argv[++i];
     if (a == "--planner") {
-      planner = v;
+      planners = absl::StrSplit(v, ',', absl::SkipEmpty());
+      for (const std::string& p : planners) {
+        if (p != "nearest" && p != "greedy" && p != "tare_local" && p != "optimal") {
+          return cli::Fail("helm-mission-bench", "--planner: unknown planner '" + p +
+                                                     "' (nearest, greedy, tare_local, optimal)");
+        }
+      }
+      if (planners.empty()) return cli::Fail("helm-mission-bench", "--planner: empty list");
+    } else if (a == "--maps") {
+      w.maps_dir = v;
+    } else if (a == "--motion" && (v == "jump" || v == "continuous")) {
+      w.motion = v == "jump" ? MotionMode::kGraphJump : MotionMode::kContinuous;
+    } else if (a == "--backend" && (v == "grid" || v == "octomap")) {
+      w.backend = v;
     } else if ((a == "--generate" && cli::ParseInt(v, 1, 1000, &n)) ||
-               (a == "--seed" && cli::ParseInt(v, 0, 1LL << 62, &seed))) {
+               (a == "--seed" && cli::ParseInt(v, 0, 1LL << 62, &w.seed))) {
     } else {
       return cli::Fail("helm-mission-bench", "bad option or value: " + a + " " + v);
+    }
+  }
+  w.n = static_cast<int>(n);
+  if (!w.maps_dir.empty()) {
+    for (int i = 0; i < w.n; ++i) {
+      const std::string path = w.maps_dir + "/" + std::to_string(w.seed + i) + ".png";
+      if (!std::filesystem::exists(path)) {
+        return cli::Fail("helm-mission-bench", "--maps: no map " + path);
+      }
     }
   }
   spdlog::set_level(spdlog::level::warn);
@@ -78,52 +123,58 @@ int main(int argc, char** argv) {
   SimulationCore sim_core;
   MappingCore map_core;
   GraphCore graph_core;
-  Run local;
-  {
-    auto sim = InProcessSimulation(&sim_core);
-    auto map = InProcessMapping(&map_core);
-    auto graph = InProcessGraph(&graph_core);
-    MissionManager manager({sim.get(), map.get(), graph.get()});
-    local = RunMissions(manager, static_cast<int>(n), seed, planner);
-  }
-  Run remote;
-  {
-    SimulationService sim_service(&sim_core);
-    MappingService map_service(&map_core);
-    GraphService graph_service(&graph_core);
-    auto metrics = std::make_shared<rpc::Metrics>("bench");
-    std::vector<std::unique_ptr<rpc::RpcServer>> servers;
-    for (grpc::Service* s :
-         std::vector<grpc::Service*>{&sim_service, &map_service, &graph_service}) {
-      absl::StatusOr<std::unique_ptr<rpc::RpcServer>> server = rpc::RpcServer::Start(
-          {.name = "bench", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {s}, metrics);
-      if (!server.ok())
-        return cli::Fail("helm-mission-bench", std::string(server.status().message()), 1);
-      servers.push_back(std::move(*server));
+  auto sim_local = InProcessSimulation(&sim_core);
+  auto map_local = InProcessMapping(&map_core);
+  auto graph_local = InProcessGraph(&graph_core);
+  MissionManager local_manager({sim_local.get(), map_local.get(), graph_local.get()});
+
+  SimulationService sim_service(&sim_core);
+  MappingService map_service(&map_core);
+  GraphService graph_service(&graph_core);
+  auto metrics = std::make_shared<rpc::Metrics>("bench");
+  std::vector<std::unique_ptr<rpc::RpcServer>> servers;
+  for (grpc::Service* s : std::vector<grpc::Service*>{&sim_service, &map_service, &graph_service}) {
+    absl::StatusOr<std::unique_ptr<rpc::RpcServer>> server = rpc::RpcServer::Start(
+        {.name = "bench", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {s}, metrics);
+    if (!server.ok()) {
+      return cli::Fail("helm-mission-bench", std::string(server.status().message()), 1);
     }
-    auto channel = [&](int i) {
-      return grpc::CreateChannel(servers[i]->address(), grpc::InsecureChannelCredentials());
-    };
-    auto sim = GrpcSimulation(channel(0), 10000);
-    auto map = GrpcMapping(channel(1), 10000);
-    auto graph = GrpcGraph(channel(2), 10000);
-    MissionManager manager({sim.get(), map.get(), graph.get()});
-    remote = RunMissions(manager, static_cast<int>(n), seed, planner);
+    servers.push_back(std::move(*server));
   }
-  int steps = 0;
-  bool same = true;
-  for (size_t i = 0; i < local.distances.size(); ++i) {
-    steps += local.steps[i];
-    same = same && local.distances[i] == remote.distances[i] && local.steps[i] == remote.steps[i];
-  }
+  auto channel = [&](int i) {
+    return grpc::CreateChannel(servers[i]->address(), grpc::InsecureChannelCredentials());
+  };
+  auto sim_remote = GrpcSimulation(channel(0), 10000);
+  auto map_remote = GrpcMapping(channel(1), 10000);
+  auto graph_remote = GrpcGraph(channel(2), 10000);
+  MissionManager remote_manager({sim_remote.get(), map_remote.get(), graph_remote.get()});
+
   std::cout << absl::StrFormat(
-      "%lld missions (%s, dungeon seeds %lld..%lld), %d decisions in all\n"
-      "  in-process ports : %8.3f s  (%.2f ms per decision)\n"
-      "  gRPC on loopback : %8.3f s  (%.2f ms per decision)\n"
-      "  ratio gRPC / in-process: %.2fx\n"
-      "  trajectories identical: %s\n",
-      n, planner, seed, seed + n - 1, steps, local.wall_s, 1000 * local.wall_s / steps,
-      remote.wall_s, 1000 * remote.wall_s / steps, remote.wall_s / local.wall_s,
-      same ? "yes" : "NO");
-  return same ? 0 : 1;
+      "%d missions per planner on %s %lld..%lld, %s motion, %s mapping; simulation, mapping and "
+      "graph servers on loopback\n\n",
+      w.n, w.maps_dir.empty() ? "dungeon seeds" : "maps " + w.maps_dir + "/", w.seed,
+      w.seed + w.n - 1, w.motion == MotionMode::kGraphJump ? "jump" : "continuous", w.backend);
+  std::cout << absl::StrFormat("%-11s %9s %14s %14s %16s %7s %s\n", "planner", "decisions",
+                               "in-process ms", "gRPC ms", "gRPC cost us", "ratio", "same");
+  bool all_same = true;
+  for (const std::string& planner : planners) {
+    const Run local = RunMissions(local_manager, w, planner);
+    const Run remote = RunMissions(remote_manager, w, planner);
+    int steps = 0;
+    bool same = true;
+    for (size_t i = 0; i < local.distances.size(); ++i) {
+      steps += local.steps[i];
+      same = same && local.distances[i] == remote.distances[i] && local.steps[i] == remote.steps[i];
+    }
+    all_same = all_same && same;
+    const double local_ms = 1000 * local.wall_s / std::max(steps, 1);
+    const double remote_ms = 1000 * remote.wall_s / std::max(steps, 1);
+    std::cout << absl::StrFormat("%-11s %9d %14.3f %14.3f %16.0f %6.2fx %s\n", planner, steps,
+                                 local_ms, remote_ms, 1000 * (remote_ms - local_ms),
+                                 remote.wall_s / local.wall_s, same ? "yes" : "NO");
+  }
+  std::cout << "\nms columns: wall time per decision (whole missions, start to end, divided by the "
+               "decisions); gRPC cost: the difference, per decision; same: identical "
+               "trajectories both ways\n";
+  return all_same ? 0 : 1;
 }

@@ -21,6 +21,8 @@ find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(prometheus-cpp CONFIG REQUIRED)
 find_package(octomap REQUIRED)
+find_package(CURL REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 set(HELM_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's Python (sees python3-grpcio)")
 
 # Warnings for our own targets only.

@@ -15,7 +15,7 @@ BUILD_DIR=${HELM_BUILD_DIR:-build}
 JOBS=${HELM_JOBS:-2}
 PACKAGES=(g++ cmake ninja-build pkg-config python3 libpng-dev zlib1g-dev libabsl-dev libgtest-dev libgmock-dev
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler libspdlog-dev libyaml-cpp-dev
-  prometheus-cpp-dev liboctomap-dev grpc-proto python3-grpcio python3-grpc-tools python3-protobuf python3-pytest curl docker-compose)
+  prometheus-cpp-dev liboctomap-dev libcurl4-openssl-dev nlohmann-json3-dev grpc-proto python3-grpcio python3-grpc-tools python3-protobuf python3-pytest curl docker-compose)
 
 log() { printf '==> %s\n' "$*" >&2; }
 

@@ -14,7 +14,7 @@ RUN apt-get update \
       libpng-dev zlib1g-dev libabsl-dev \
       libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler grpc-proto \
       libspdlog-dev libyaml-cpp-dev prometheus-cpp-dev \
-      libcurl4-openssl-dev liboctomap-dev libeigen3-dev \
+      libcurl4-openssl-dev nlohmann-json3-dev liboctomap-dev libeigen3-dev \
       python3 python3-grpc-tools \
  && rm -rf /var/lib/apt/lists/*
 

@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "services/llm_gateway/answer.h"
 
 namespace helm {
 
@@ -54,24 +55,109 @@ DecideOutput LocalDecide(const DecideInput& in) {
   return out;
 }
 
-absl::StatusOr<LlmGateway> LlmGateway::Create(const std::string& backend) {
+absl::StatusOr<LlmGateway> LlmGateway::Create(const LlmGatewayOptions& options) {
+  const std::string& backend = options.backend;
   if (backend.empty() || backend == "local") return LlmGateway("local");
+  if (backend == "openai") {
+    absl::StatusOr<OpenAiClient> client = OpenAiClient::Create(options.openai);
+    if (!client.ok()) return client.status();
+    LlmGateway g("openai");
+    g.openai_ = std::move(*client);
+    return g;
+  }
   return absl::InvalidArgumentError(
-      absl::StrCat("backend: unknown LLM backend '", backend, "'; known: local"));
+      absl::StrCat("backend: unknown LLM backend '", backend, "'; known: local, openai"));
 }
+
+namespace {
+
+std::string CandidateList(const std::vector<PromptCandidate>& candidates) {
+  std::string out;
+  for (const PromptCandidate& c : candidates) {
+    absl::StrAppend(&out, out.empty() ? "" : ", ",
+                    absl::StrFormat("[%.1f, %.1f]", c.position.x, c.position.y));
+  }
+  return out;
+}
+
+}  // namespace
 
 absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input) const {
   if (input.candidates.empty()) {
     return absl::InvalidArgumentError("candidates: at least one candidate node is needed");
   }
-  return LocalDecide(input);
+  if (!openai_) return LocalDecide(input);
+  if (input.messages.empty()) return absl::InvalidArgumentError("messages: must not be empty");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  DecideOutput out;
+  out.backend = "openai";
+  std::vector<ChatTurn> messages = input.messages;
+  std::string failure;
+  for (int ask = 0; ask < 2; ++ask) {
+    int retries = 0;
+    absl::StatusOr<ChatReply> reply = openai_->Chat(messages, &retries);
+    ++out.llm_calls;
+    out.retries += retries;
+    if (!reply.ok()) {
+      failure = std::string(reply.status().message());
+      break;  // the endpoint itself failed: asking again would fail the same way
+    }
+    out.prompt_tokens += reply->prompt_tokens;
+    out.completion_tokens += reply->completion_tokens;
+    out.raw_answer = reply->raw;
+    out.reasoning = reply->reasoning.empty() ? reply->content : reply->reasoning;
+    const std::optional<Point2> p = ExtractCoordinate(reply->content);
+    const int k = p ? MatchCandidate(*p, input.candidates) : -1;
+    if (k >= 0) {
+      out.choice = input.candidates[k].position;
+      out.latency_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      return out;
+    }
+    failure =
+        p ? absl::StrFormat("the answer named (%.2f, %.2f), which is not a candidate", p->x, p->y)
+          : "the answer named no coordinate";
+    messages.push_back({"assistant", reply->raw});
+    messages.push_back(
+        {"user", absl::StrCat("Your answer did not name one of the candidate nodes (", failure,
+                              "). Reply with exactly one of these coordinates, as {\"next\": [x, "
+                              "y]}: ",
+                              CandidateList(input.candidates))});
+  }
+  // The local reasoner decides; the model's figures stay in the output.
+  DecideOutput local = LocalDecide(input);
+  local.backend = "openai";
+  local.fallback = true;
+  local.fallback_reason = failure;
+  local.llm_calls = out.llm_calls;
+  local.retries = out.retries;
+  local.prompt_tokens = out.prompt_tokens;
+  local.completion_tokens = out.completion_tokens;
+  if (!out.raw_answer.empty()) local.raw_answer = out.raw_answer;
+  local.latency_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return local;
 }
 
 absl::StatusOr<CompleteOutput> LlmGateway::Complete(const std::vector<ChatTurn>& messages) const {
   if (messages.empty()) return absl::InvalidArgumentError("messages: must not be empty");
-  return absl::FailedPreconditionError(
-      "the local backend only decides among candidates (use Decide); Complete needs an "
-      "OpenAI-compatible backend");
+  if (!openai_) {
+    return absl::FailedPreconditionError(
+        "the local backend only decides among candidates (use Decide); Complete needs an "
+        "OpenAI-compatible backend");
+  }
+  absl::StatusOr<ChatReply> reply = openai_->Chat(messages);
+  if (!reply.ok()) return reply.status();
+  CompleteOutput out;
+  out.text = reply->content;
+  out.reasoning = reply->reasoning;
+  out.prompt_tokens = reply->prompt_tokens;
+  out.completion_tokens = reply->completion_tokens;
+  out.latency_ms = reply->latency_ms;
+  out.retries = reply->retries;
+  out.backend = "openai";
+  return out;
 }
 
 }  // namespace helm

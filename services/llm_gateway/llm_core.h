@@ -1,13 +1,15 @@
 // The LLM gateway's core: decisions among candidate nodes and chat completion, behind backends
-// chosen by name. This version has the built-in offline reasoner ("local", the default); the
-// OpenAI-compatible HTTP backend arrives with the prompt/LLM work. No gRPC. Thread-safe.
+// chosen by name: the built-in offline reasoner ("local", the default) and any OpenAI-compatible
+// endpoint ("openai"). No gRPC. Thread-safe.
 #ifndef HELM_SERVICES_LLM_GATEWAY_LLM_CORE_H_
 #define HELM_SERVICES_LLM_GATEWAY_LLM_CORE_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "services/llm_gateway/openai_client.h"
 #include "services/prompt/prompt_core.h"
 
 namespace helm {
@@ -23,7 +25,9 @@ struct DecideOutput {
   Point2 choice;
   std::string reasoning;
   std::string raw_answer;
-  bool fallback = false;
+  bool fallback = false;        // decided by the local reasoner after the model failed
+  std::string fallback_reason;  // why, when fallback
+  int llm_calls = 0;            // chat completions made (a re-ask is the second)
   double latency_ms = 0;
   int prompt_tokens = 0;
   int completion_tokens = 0;
@@ -45,20 +49,33 @@ struct CompleteOutput {
 // prefers unvisited nodes, and writes its reasoning in the spirit of the paper's decision example.
 DecideOutput LocalDecide(const DecideInput& input);
 
+struct LlmGatewayOptions {
+  std::string backend = "local";  // "local" or "openai"
+  OpenAiOptions openai;           // used by the openai backend
+};
+
 class LlmGateway {
  public:
-  // INVALID_ARGUMENT for an unknown backend name.
-  static absl::StatusOr<LlmGateway> Create(const std::string& backend);
+  // INVALID_ARGUMENT for an unknown backend name, or (openai) a bad option, naming it.
+  static absl::StatusOr<LlmGateway> Create(const LlmGatewayOptions& options);
+  static absl::StatusOr<LlmGateway> Create(const std::string& backend) {
+    return Create(LlmGatewayOptions{.backend = backend});
+  }
 
-  // INVALID_ARGUMENT without candidates.
+  // INVALID_ARGUMENT without candidates. With openai: the model's answer must name a candidate
+  // (its last coordinate pair, or {"next": [x, y]}, within 0.05 m); otherwise it is asked once
+  // more with a correction, and if that fails too — or the endpoint fails — the local reasoner
+  // decides and the output says so (fallback, fallback_reason). Never fails for the model's sake.
   absl::StatusOr<DecideOutput> Decide(const DecideInput& input) const;
-  // FAILED_PRECONDITION with the local backend, which only decides among candidates.
+  // FAILED_PRECONDITION with the local backend, which only decides among candidates; the
+  // endpoint's error (see OpenAiClient::Chat) with openai.
   absl::StatusOr<CompleteOutput> Complete(const std::vector<ChatTurn>& messages) const;
   const std::string& backend() const { return backend_; }
 
  private:
   explicit LlmGateway(std::string backend) : backend_(std::move(backend)) {}
   std::string backend_;
+  std::optional<OpenAiClient> openai_;
 };
 
 }  // namespace helm

@@ -1,0 +1,42 @@
+#include "services/llm_gateway/answer.h"
+
+#include "gtest/gtest.h"
+
+namespace helm {
+namespace {
+
+TEST(AnswerTest, ThinkBlocksAreSplitFromTheAnswer) {
+  SplitAnswer s = SplitThink("<think>first</think> Go to [4, 8]. <think> second </think>");
+  EXPECT_EQ(s.reasoning, "first\n\nsecond");
+  EXPECT_EQ(s.answer, "Go to [4, 8].");
+  s = SplitThink("<think>ran out of tokens while thinking (1, 2)");
+  EXPECT_EQ(s.reasoning, "ran out of tokens while thinking (1, 2)");
+  EXPECT_EQ(s.answer, "");
+  EXPECT_EQ(SplitThink("plain [1, 2]").answer, "plain [1, 2]");
+}
+
+TEST(AnswerTest, TheLastCoordinatePairOrTheNextKeyIsTheChoice) {
+  auto p = ExtractCoordinate(
+      "From (0.0, 4.0) I could go to [8, 4] or (12.5, -4); I choose (12.5, -4.0).");
+  ASSERT_TRUE(p.has_value());
+  EXPECT_DOUBLE_EQ(p->x, 12.5);
+  EXPECT_DOUBLE_EQ(p->y, -4.0);
+  p = ExtractCoordinate(R"({"next": [16.0, 20.0], "seen": [[1, 2], [3, 4]]})");
+  ASSERT_TRUE(p.has_value());
+  EXPECT_DOUBLE_EQ(p->x, 16.0);
+  EXPECT_DOUBLE_EQ(p->y, 20.0);
+  EXPECT_FALSE(ExtractCoordinate("I am not sure where to go.").has_value());
+  EXPECT_FALSE(ExtractCoordinate("[1e999, 2]").has_value());  // no throw, no infinity
+}
+
+TEST(AnswerTest, CandidatesMatchWithinFiveCentimetres) {
+  std::vector<PromptCandidate> c(2);
+  c[0].position = {4, 8};
+  c[1].position = {8, 8};
+  EXPECT_EQ(MatchCandidate({4.04, 8.0}, c), 0);
+  EXPECT_EQ(MatchCandidate({8.0, 7.97}, c), 1);
+  EXPECT_EQ(MatchCandidate({4.1, 8.0}, c), -1);
+}
+
+}  // namespace
+}  // namespace helm

@@ -1,0 +1,251 @@
+#include "services/llm_gateway/openai_client.h"
+
+#include <curl/curl.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
+#include "nlohmann/json.hpp"
+#include "services/llm_gateway/answer.h"
+
+namespace helm {
+namespace {
+
+using Json = nlohmann::json;
+
+// One HTTP exchange.
+struct Exchange {
+  CURLcode curl = CURLE_OK;
+  long http = 0;
+  std::string body;
+  std::string curl_error;
+  int retry_after_ms = -1;  // from a Retry-After header in seconds, if any
+  bool too_large = false;
+};
+
+struct WriteState {
+  std::string* body;
+  size_t limit;
+  bool* too_large;
+};
+
+size_t OnBody(char* data, size_t size, size_t n, void* user) {
+  auto* w = static_cast<WriteState*>(user);
+  if (w->body->size() + size * n > w->limit) {
+    *w->too_large = true;
+    return 0;  // aborts the transfer (CURLE_WRITE_ERROR)
+  }
+  w->body->append(data, size * n);
+  return size * n;
+}
+
+size_t OnHeader(char* data, size_t size, size_t n, void* user) {
+  const absl::string_view line(data, size * n);
+  if (absl::StartsWithIgnoreCase(line, "retry-after:")) {
+    int seconds = 0;
+    if (absl::SimpleAtoi(absl::StripAsciiWhitespace(line.substr(12)), &seconds) && seconds >= 0) {
+      *static_cast<int*>(user) = seconds * 1000;
+    }
+  }
+  return size * n;
+}
+
+void InitCurlOnce() {
+  static std::once_flag once;
+  std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
+}
+
+Exchange Post(const std::string& url, const std::string& api_key, const std::string& payload,
+              const OpenAiOptions& o) {
+  InitCurlOnce();
+  Exchange ex;
+  CURL* curl = curl_easy_init();
+  if (curl == nullptr) {
+    ex.curl = CURLE_FAILED_INIT;
+    ex.curl_error = "curl_easy_init failed";
+    return ex;
+  }
+  char error[CURL_ERROR_SIZE] = {0};
+  curl_slist* headers = curl_slist_append(nullptr, "Content-Type: application/json");
+  headers = curl_slist_append(headers, "Accept: application/json");
+  if (!api_key.empty()) {
+    headers = curl_slist_append(headers, ("Authorization: Bearer " + api_key).c_str());
+  }
+  WriteState w{&ex.body, o.max_response_bytes, &ex.too_large};
+  curl_easy_setopt(curl, CURLOPT_URL, url.c_str());
+  curl_easy_setopt(curl, CURLOPT_HTTPHEADER, headers);
+  curl_easy_setopt(curl, CURLOPT_POSTFIELDS, payload.data());
+  curl_easy_setopt(curl, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(payload.size()));
+  curl_easy_setopt(curl, CURLOPT_TIMEOUT_MS, static_cast<long>(o.timeout_ms));
+  curl_easy_setopt(curl, CURLOPT_CONNECTTIMEOUT_MS, static_cast<long>(o.timeout_ms));
+  curl_easy_setopt(curl, CURLOPT_NOSIGNAL, 1L);
+  curl_easy_setopt(curl, CURLOPT_ERRORBUFFER, error);
+  curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, OnBody);
+  curl_easy_setopt(curl, CURLOPT_WRITEDATA, &w);
+  curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, OnHeader);
+  curl_easy_setopt(curl, CURLOPT_HEADERDATA, &ex.retry_after_ms);
+  curl_easy_setopt(curl, CURLOPT_USERAGENT, "helm-llm-gateway/1");
+  ex.curl = curl_easy_perform(curl);
+  curl_easy_getinfo(curl, CURLINFO_RESPONSE_CODE, &ex.http);
+  ex.curl_error = error[0] ? error : curl_easy_strerror(ex.curl);
+  curl_slist_free_all(headers);
+  curl_easy_cleanup(curl);
+  return ex;
+}
+
+// The endpoint's own error message from an OpenAI-style error body, or the start of the body.
+std::string ErrorMessage(const std::string& body) {
+  Json j = Json::parse(body, nullptr, /*allow_exceptions=*/false);
+  if (j.is_object() && j.contains("error")) {
+    const Json& e = j["error"];
+    if (e.is_object() && e.contains("message") && e["message"].is_string()) {
+      return e["message"].get<std::string>().substr(0, 300);
+    }
+    if (e.is_string()) return e.get<std::string>().substr(0, 300);
+  }
+  return body.substr(0, 200);
+}
+
+int IntOr(const Json& j, const char* key) {
+  return j.is_object() && j.contains(key) && j[key].is_number_integer() ? j[key].get<int>() : 0;
+}
+
+absl::StatusOr<ChatReply> ParseCompletion(const std::string& body) {
+  Json j = Json::parse(body, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) {
+    return absl::DataLossError(
+        absl::StrCat("the endpoint's reply is not JSON: ", body.substr(0, 120)));
+  }
+  if (!j.contains("choices") || !j["choices"].is_array() || j["choices"].empty() ||
+      !j["choices"][0].is_object() || !j["choices"][0].contains("message") ||
+      !j["choices"][0]["message"].is_object()) {
+    return absl::DataLossError("the endpoint's reply has no choices[0].message");
+  }
+  const Json& message = j["choices"][0]["message"];
+  ChatReply r;
+  if (message.contains("content") && message["content"].is_string()) {
+    r.raw = message["content"].get<std::string>();
+  }
+  SplitAnswer split = SplitThink(r.raw);
+  r.content = std::move(split.answer);
+  if (message.contains("reasoning_content") && message["reasoning_content"].is_string()) {
+    r.reasoning = message["reasoning_content"].get<std::string>();
+  }
+  if (!split.reasoning.empty()) {
+    r.reasoning = r.reasoning.empty() ? split.reasoning : r.reasoning + "\n\n" + split.reasoning;
+  }
+  if (j.contains("usage")) {
+    r.prompt_tokens = IntOr(j["usage"], "prompt_tokens");
+    r.completion_tokens = IntOr(j["usage"], "completion_tokens");
+  }
+  return r;
+}
+
+}  // namespace
+
+absl::StatusOr<OpenAiClient> OpenAiClient::Create(OpenAiOptions o) {
+  if (!absl::StartsWith(o.base_url, "http://") && !absl::StartsWith(o.base_url, "https://")) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("base_url: '", o.base_url, "' is not an http:// or https:// URL (for example ",
+                     "https://api.deepseek.com or http://127.0.0.1:8080/v1)"));
+  }
+  if (o.model.empty()) return absl::InvalidArgumentError("model: required (e.g. deepseek-chat)");
+  if (o.timeout_ms <= 0) return absl::InvalidArgumentError("timeout_ms: must be > 0");
+  if (o.retries < 0) return absl::InvalidArgumentError("retries: must be >= 0");
+  if (o.backoff_ms < 0 || o.max_backoff_ms < 0) {
+    return absl::InvalidArgumentError("backoff_ms, max_backoff_ms: must be >= 0");
+  }
+  if (!(o.temperature >= 0 && o.temperature <= 2)) {
+    return absl::InvalidArgumentError("temperature: must be within 0..2");
+  }
+  if (o.max_tokens < 1) return absl::InvalidArgumentError("max_tokens: must be >= 1");
+  if (o.max_response_bytes < 1024) {
+    return absl::InvalidArgumentError("max_response_bytes: must be >= 1024");
+  }
+  while (absl::EndsWith(o.base_url, "/")) o.base_url.pop_back();
+  return OpenAiClient(std::move(o));
+}
+
+std::string OpenAiClient::url() const { return options_.base_url + "/chat/completions"; }
+
+std::string OpenAiClient::Redact(std::string text) const {
+  if (options_.api_key.empty()) return text;
+  return absl::StrReplaceAll(text, {{options_.api_key, "[redacted]"}});
+}
+
+absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messages,
+                                             int* retries_out) const {
+  if (messages.empty()) return absl::InvalidArgumentError("messages: must not be empty");
+  Json request = {{"model", options_.model},
+                  {"temperature", options_.temperature},
+                  {"max_tokens", options_.max_tokens},
+                  {"stream", false}};
+  Json& msgs = request["messages"] = Json::array();
+  for (const ChatTurn& m : messages) msgs.push_back({{"role", m.role}, {"content", m.content}});
+  const std::string payload = request.dump(-1, ' ', false, Json::error_handler_t::replace);
+
+  thread_local std::mt19937 rng(std::random_device{}());
+  const auto t0 = std::chrono::steady_clock::now();
+  int retries = 0;
+  std::string last_cause;
+  double backoff = options_.backoff_ms;
+  for (int attempt = 0;; ++attempt) {
+    const Exchange ex = Post(url(), options_.api_key, payload, options_);
+    int wait_ms = -1;  // -1: not retryable
+    if (ex.too_large) {
+      if (retries_out) *retries_out = retries;
+      return absl::ResourceExhaustedError(
+          absl::StrCat("the endpoint's reply exceeds max_response_bytes (",
+                       options_.max_response_bytes, " bytes)"));
+    }
+    if (ex.curl != CURLE_OK) {
+      last_cause = ex.curl == CURLE_OPERATION_TIMEDOUT
+                       ? absl::StrCat("no reply within timeout_ms (", options_.timeout_ms, " ms)")
+                       : Redact(ex.curl_error);
+      wait_ms = 0;
+    } else if (ex.http == 200) {
+      absl::StatusOr<ChatReply> r = ParseCompletion(ex.body);
+      if (retries_out) *retries_out = retries;
+      if (!r.ok())
+        return absl::Status(r.status().code(), Redact(std::string(r.status().message())));
+      r->retries = retries;
+      r->latency_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      return r;
+    } else if (ex.http == 429 || ex.http >= 500) {
+      last_cause = absl::StrCat("HTTP ", ex.http, ": ", Redact(ErrorMessage(ex.body)));
+      wait_ms = ex.http == 429 && ex.retry_after_ms >= 0 ? ex.retry_after_ms : 0;
+    } else {
+      if (retries_out) *retries_out = retries;
+      const std::string what = absl::StrCat("the endpoint ", url(), " answered HTTP ", ex.http,
+                                            ": ", Redact(ErrorMessage(ex.body)));
+      if (ex.http == 401) {
+        return absl::UnauthenticatedError(
+            absl::StrCat(what, " (check HELM_LLM_API_KEY or the key file)"));
+      }
+      if (ex.http == 403) return absl::PermissionDeniedError(what);
+      return absl::InvalidArgumentError(what);
+    }
+    if (attempt >= options_.retries) break;
+    // Exponential backoff with ±25% jitter; a Retry-After wait replaces it (both capped).
+    std::uniform_real_distribution<double> jitter(0.75, 1.25);
+    const double ms = wait_ms > 0 ? wait_ms : backoff * jitter(rng);
+    std::this_thread::sleep_for(std::chrono::milliseconds(
+        static_cast<int64_t>(std::min<double>(ms, options_.max_backoff_ms))));
+    backoff *= 2;
+    ++retries;
+  }
+  if (retries_out) *retries_out = retries;
+  return absl::UnavailableError(absl::StrCat("the endpoint ", url(), " failed ", retries + 1,
+                                             " attempt(s); last: ", last_cause));
+}
+
+}  // namespace helm

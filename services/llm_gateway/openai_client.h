@@ -1,0 +1,69 @@
+// A chat-completions client for any OpenAI-compatible endpoint (DeepSeek, OpenAI, vLLM, llama.cpp
+// server, Ollama's /v1) over libcurl: POST {base_url}/chat/completions, retries with exponential
+// backoff and jitter on timeouts, connection errors, 429 (honouring Retry-After) and 5xx, no retry
+// on other 4xx. Understands DeepSeek's `reasoning_content`, <think> blocks and `usage`. The API key
+// is sent as a bearer token and never appears in a status message. Thread-safe (one curl handle
+// per request).
+#ifndef HELM_SERVICES_LLM_GATEWAY_OPENAI_CLIENT_H_
+#define HELM_SERVICES_LLM_GATEWAY_OPENAI_CLIENT_H_
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "services/prompt/prompt_core.h"
+
+namespace helm {
+
+struct OpenAiOptions {
+  std::string base_url;  // e.g. "https://api.deepseek.com" or "http://127.0.0.1:8080/v1"
+  std::string model;     // e.g. "deepseek-chat"
+  std::string api_key;   // may be empty (local servers); never logged
+  double temperature = 0.2;
+  int max_tokens = 1024;
+  int timeout_ms = 60000;               // per attempt, connection included
+  int retries = 3;                      // attempts after the first
+  int backoff_ms = 500;                 // before the first retry; doubles each time, ±25% jitter
+  int max_backoff_ms = 20000;           // cap on a backoff, and on a Retry-After wait
+  size_t max_response_bytes = 4 << 20;  // a longer reply is an error (not retried)
+};
+
+struct ChatReply {
+  std::string content;    // the answer, <think> blocks removed
+  std::string reasoning;  // reasoning_content and the <think> text, if any
+  std::string raw;        // the message content as the model sent it
+  int prompt_tokens = 0;  // from `usage` (0 if the endpoint sent none)
+  int completion_tokens = 0;
+  int retries = 0;
+  double latency_ms = 0;  // all attempts and waits together
+};
+
+class OpenAiClient {
+ public:
+  // INVALID_ARGUMENT naming the option: base_url not http(s)://…, empty model, non-positive
+  // timeout, negative retries or backoff, temperature outside 0..2, max_tokens < 1.
+  static absl::StatusOr<OpenAiClient> Create(OpenAiOptions options);
+
+  // UNAVAILABLE (with the last cause) when every attempt failed for a retryable reason;
+  // UNAUTHENTICATED / PERMISSION_DENIED for 401 / 403; INVALID_ARGUMENT for another 4xx, with the
+  // endpoint's error message; RESOURCE_EXHAUSTED for a reply over max_response_bytes;
+  // DATA_LOSS for a 200 reply that is not a chat completion. `retries` (if given) receives the
+  // number of retries made, also on failure.
+  absl::StatusOr<ChatReply> Chat(const std::vector<ChatTurn>& messages,
+                                 int* retries = nullptr) const;
+
+  const OpenAiOptions& options() const { return options_; }
+  // The endpoint URL requests go to.
+  std::string url() const;
+  // `text` with every occurrence of the API key replaced by "[redacted]".
+  std::string Redact(std::string text) const;
+
+ private:
+  explicit OpenAiClient(OpenAiOptions options) : options_(std::move(options)) {}
+  OpenAiOptions options_;
+};
+
+}  // namespace helm
+
+#endif  // HELM_SERVICES_LLM_GATEWAY_OPENAI_CLIENT_H_

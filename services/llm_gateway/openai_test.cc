@@ -1,0 +1,222 @@
+// The openai backend against a scripted OpenAI-compatible server on loopback.
+#include <chrono>
+
+#include "gtest/gtest.h"
+#include "services/llm_gateway/llm_core.h"
+#include "services/llm_gateway/testing/fake_openai_server.h"
+
+namespace helm {
+namespace {
+
+using test_support::Completion;
+using test_support::FakeOpenAiServer;
+using test_support::FakeReply;
+
+constexpr char kKey[] = "sk-test-5ecret-key-0123456789";
+
+OpenAiOptions Options(const std::string& base_url) {
+  OpenAiOptions o;
+  o.base_url = base_url;
+  o.model = "fake-model";
+  o.api_key = kKey;
+  o.timeout_ms = 2000;
+  o.retries = 2;
+  o.backoff_ms = 10;
+  return o;
+}
+
+LlmGateway Gateway(const std::string& base_url, OpenAiOptions o) {
+  o.base_url = base_url;
+  absl::StatusOr<LlmGateway> g = LlmGateway::Create({.backend = "openai", .openai = o});
+  EXPECT_TRUE(g.ok()) << g.status();
+  return std::move(*g);
+}
+
+DecideInput Input() {
+  DecideInput in;
+  in.messages = {{"system", "You explore."}, {"user", "Pick a neighbour."}};
+  in.candidates.resize(2);
+  in.candidates[0].position = {4, 8};
+  in.candidates[0].utility = 3;
+  in.candidates[0].distance_m = 4;
+  in.candidates[1].position = {8, 4};
+  in.candidates[1].utility = 9;
+  in.candidates[1].distance_m = 4;
+  in.robot = {4, 4};
+  return in;
+}
+
+void ExpectNoKey(const std::string& text) { EXPECT_EQ(text.find(kKey), std::string::npos) << text; }
+
+TEST(OpenAiTest, ACorrectAnswerIsTheChoice) {
+  FakeOpenAiServer server(
+      {Completion("The bottom-left is unexplored; go to [4.0, 8.0].", "", 321, 17)});
+  LlmGateway g = Gateway(server.base_url(), Options(""));
+  absl::StatusOr<DecideOutput> d = g.Decide(Input());
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->choice, (Point2{4, 8}));
+  EXPECT_FALSE(d->fallback);
+  EXPECT_EQ(d->llm_calls, 1);
+  EXPECT_EQ(d->retries, 0);
+  EXPECT_EQ(d->prompt_tokens, 321);
+  EXPECT_EQ(d->completion_tokens, 17);
+  EXPECT_EQ(d->backend, "openai");
+  ASSERT_EQ(server.requests().size(), 1u);
+  const auto r = server.requests()[0];
+  EXPECT_NE(r.head.find("POST /v1/chat/completions"), std::string::npos) << r.head;
+  EXPECT_NE(r.head.find(std::string("Authorization: Bearer ") + kKey), std::string::npos);
+  EXPECT_NE(r.body.find("\"model\":\"fake-model\""), std::string::npos) << r.body;
+  EXPECT_NE(r.body.find("Pick a neighbour."), std::string::npos);
+}
+
+TEST(OpenAiTest, DeepSeekReasoningContentIsTheReasoning) {
+  FakeOpenAiServer server(
+      {Completion(R"({"next": [8, 4]})", "Utility 9 beats 3 at the same distance.")});
+  absl::StatusOr<DecideOutput> d = Gateway(server.base_url(), Options("")).Decide(Input());
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->choice, (Point2{8, 4}));
+  EXPECT_EQ(d->reasoning, "Utility 9 beats 3 at the same distance.");
+  EXPECT_FALSE(d->fallback);
+}
+
+TEST(OpenAiTest, ThinkBlocksAreReasoningAndTheirCoordinatesAreIgnored) {
+  FakeOpenAiServer server(
+      {Completion("<think>Maybe (4, 8)? No: (8, 4) has more.</think>\nAnswer: (8, 4)")});
+  absl::StatusOr<DecideOutput> d = Gateway(server.base_url(), Options("")).Decide(Input());
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->choice, (Point2{8, 4}));
+  EXPECT_EQ(d->reasoning, "Maybe (4, 8)? No: (8, 4) has more.");
+}
+
+TEST(OpenAiTest, ANonCandidateIsReaskedOnceWithACorrection) {
+  FakeOpenAiServer server({Completion("Go to [100, 100]."), Completion("Sorry: [4, 8].")});
+  absl::StatusOr<DecideOutput> d = Gateway(server.base_url(), Options("")).Decide(Input());
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->choice, (Point2{4, 8}));
+  EXPECT_FALSE(d->fallback);
+  EXPECT_EQ(d->llm_calls, 2);
+  ASSERT_EQ(server.requests().size(), 2u);
+  const std::string& second = server.requests()[1].body;
+  EXPECT_NE(second.find("Go to [100, 100]."), std::string::npos);  // its own answer, as assistant
+  EXPECT_NE(second.find("not a candidate"), std::string::npos) << second;
+  EXPECT_NE(second.find("[4.0, 8.0], [8.0, 4.0]"), std::string::npos) << second;
+}
+
+TEST(OpenAiTest, GarbageTwiceFallsBackToTheLocalReasoner) {
+  FakeOpenAiServer server({Completion("I like turtles."), Completion("Still turtles.")});
+  absl::StatusOr<DecideOutput> d = Gateway(server.base_url(), Options("")).Decide(Input());
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_TRUE(d->fallback);
+  EXPECT_EQ(d->llm_calls, 2);
+  EXPECT_EQ(d->choice, LocalDecide(Input()).choice);
+  EXPECT_NE(d->fallback_reason.find("no coordinate"), std::string::npos) << d->fallback_reason;
+  EXPECT_EQ(d->raw_answer, "Still turtles.");
+}
+
+TEST(OpenAiTest, TooManyRequestsHonoursRetryAfter) {
+  FakeOpenAiServer server(
+      {FakeReply{429, R"({"error":{"message":"rate limited"}})", {{"Retry-After", "1"}}},
+       Completion("[4, 8]")});
+  const auto t0 = std::chrono::steady_clock::now();
+  absl::StatusOr<DecideOutput> d = Gateway(server.base_url(), Options("")).Decide(Input());
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->retries, 1);
+  EXPECT_FALSE(d->fallback);
+  EXPECT_GE(s, 0.9) << "Retry-After: 1 was not honoured (backoff is 10 ms)";
+}
+
+TEST(OpenAiTest, AServerErrorIsRetried) {
+  FakeOpenAiServer server(
+      {FakeReply{500, R"({"error":{"message":"overloaded"}})"}, Completion("[8, 4]")});
+  absl::StatusOr<DecideOutput> d = Gateway(server.base_url(), Options("")).Decide(Input());
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->choice, (Point2{8, 4}));
+  EXPECT_EQ(d->retries, 1);
+  EXPECT_EQ(server.requests().size(), 2u);
+}
+
+TEST(OpenAiTest, AReplySlowerThanTheTimeoutIsRetried) {
+  FakeReply slow = Completion("[100, 100]");
+  slow.delay_ms = 3000;
+  FakeOpenAiServer server({slow, Completion("[8, 4]")});
+  OpenAiOptions o = Options("");
+  o.timeout_ms = 300;
+  absl::StatusOr<DecideOutput> d = Gateway(server.base_url(), o).Decide(Input());
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->choice, (Point2{8, 4}));
+  EXPECT_EQ(d->retries, 1);
+
+  // Always too slow: Complete reports UNAVAILABLE naming the timeout.
+  FakeOpenAiServer never({slow});
+  absl::StatusOr<CompleteOutput> c = Gateway(never.base_url(), o).Complete(Input().messages);
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(c.status().message().find("timeout_ms"), std::string::npos) << c.status();
+}
+
+TEST(OpenAiTest, AHugeBodyIsRefusedWithoutRetrying) {
+  FakeReply huge = Completion(std::string(3 << 20, 'x'));
+  FakeOpenAiServer server({huge});
+  OpenAiOptions o = Options("");
+  o.max_response_bytes = 1 << 20;
+  LlmGateway g = Gateway(server.base_url(), o);
+  absl::StatusOr<CompleteOutput> c = g.Complete(Input().messages);
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kResourceExhausted) << c.status();
+  EXPECT_EQ(server.requests().size(), 1u);
+  absl::StatusOr<DecideOutput> d = g.Decide(Input());
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_TRUE(d->fallback);
+  EXPECT_NE(d->fallback_reason.find("max_response_bytes"), std::string::npos);
+}
+
+TEST(OpenAiTest, ConnectionRefusedIsRetriedThenFallsBack) {
+  int port;
+  {
+    FakeOpenAiServer gone({});
+    port = gone.port();
+  }  // closed: connections are refused
+  const std::string url = "http://127.0.0.1:" + std::to_string(port) + "/v1";
+  LlmGateway g = Gateway(url, Options(""));
+  absl::StatusOr<CompleteOutput> c = g.Complete(Input().messages);
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(c.status().message().find("3 attempt(s)"), std::string::npos) << c.status();
+  absl::StatusOr<DecideOutput> d = g.Decide(Input());
+  ASSERT_TRUE(d.ok());
+  EXPECT_TRUE(d->fallback);
+  EXPECT_EQ(d->retries, 2);
+  EXPECT_EQ(d->choice, LocalDecide(Input()).choice);
+}
+
+TEST(OpenAiTest, OtherClientErrorsAreNotRetriedAndNeverShowTheKey) {
+  // A server that echoes the Authorization header in its error message.
+  FakeOpenAiServer server(
+      {FakeReply{401, std::string(R"({"error":{"message":"bad key Bearer )") + kKey + "\"}}"}});
+  LlmGateway g = Gateway(server.base_url(), Options(""));
+  absl::StatusOr<CompleteOutput> c = g.Complete(Input().messages);
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kUnauthenticated);
+  EXPECT_EQ(server.requests().size(), 1u);
+  ExpectNoKey(std::string(c.status().message()));
+  EXPECT_NE(c.status().message().find("[redacted]"), std::string::npos) << c.status();
+  absl::StatusOr<DecideOutput> d = g.Decide(Input());
+  ASSERT_TRUE(d.ok());
+  EXPECT_TRUE(d->fallback);
+  ExpectNoKey(d->fallback_reason);
+  ExpectNoKey(d->reasoning);
+  ExpectNoKey(d->raw_answer);
+}
+
+TEST(OpenAiTest, BadOptionsAreRejectedByName) {
+  OpenAiOptions o = Options("ftp://x");
+  EXPECT_NE(OpenAiClient::Create(o).status().message().find("base_url"), std::string::npos);
+  o = Options("http://127.0.0.1:1/v1");
+  o.model = "";
+  EXPECT_NE(OpenAiClient::Create(o).status().message().find("model"), std::string::npos);
+  o = Options("http://127.0.0.1:1/v1/");
+  absl::StatusOr<OpenAiClient> c = OpenAiClient::Create(o);
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(c->url(), "http://127.0.0.1:1/v1/chat/completions");
+  EXPECT_EQ(LlmGateway::Create("gpt").status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace helm

@@ -8,6 +8,8 @@ target_link_libraries(helm-bench PRIVATE helm_bench_lib helm_warnings)
 helm_add_test(helm_bench_test
   SOURCES helm_bench/bench_test.cc
   LIBS helm_bench_lib)
+target_compile_definitions(helm_bench_test PRIVATE
+  HELM_TEMPLATE_DIR="${PROJECT_SOURCE_DIR}/services/prompt/templates")
 
 add_executable(helm-episode helm_episode/main.cc)
 target_link_libraries(helm-episode PRIVATE mission_core helm_warnings)

@@ -135,14 +135,10 @@ absl::StatusOr<PlanResult> GraphCore::PlanLocked(Session& s) {
   return out;
 }
 
-absl::StatusOr<GraphView> GraphCore::Graph(const std::string& session, bool sparse) {
-  auto entry = sessions_.Find(session);
-  if (!entry.ok()) return entry.status();
-  std::lock_guard<std::mutex> lock((*entry)->mu);
-  const Session& s = (*entry)->value;
-  const NodeStore& store = s.graph.store();
+GraphView ViewOf(const ExplorationGraph& graph, bool sparse) {
+  const NodeStore& store = graph.store();
   GraphView v;
-  v.robot_node = s.graph.robot_node();
+  v.robot_node = graph.robot_node();
   auto node = [&](int i) {
     const GraphNode& n = store.node(i);
     return NodeView{i, n.position, n.utility, n.visited};
@@ -151,19 +147,30 @@ absl::StatusOr<GraphView> GraphCore::Graph(const std::string& session, bool spar
     for (int i = 0; i < store.size(); ++i) v.nodes.push_back(node(i));
     for (int a = 0; a < store.size(); ++a) {
       for (const Edge& e : store.adjacency()[a]) {
-        if (a < e.to) v.edges.push_back({a, e.to, e.cost_cm / 100.0, {}});
+        if (a < e.to) v.edges.push_back({a, e.to, e.cost_cm / 100.0, {}, {}});
       }
     }
     return v;
   }
-  const SparseGraph g = BuildSparseGraph(store, s.graph.robot_node());
+  const SparseGraph g = BuildSparseGraph(store, graph.robot_node());
   for (int i : g.nodes) v.nodes.push_back(node(i));
   for (const SparseEdge& e : g.edges) {
-    EdgeView ev{g.nodes[e.a], g.nodes[e.b], e.cost_cm / 100.0, {}};
-    for (size_t k = 1; k + 1 < e.path.size(); ++k) ev.via.push_back(e.path[k]);
+    EdgeView ev{g.nodes[e.a], g.nodes[e.b], e.cost_cm / 100.0, {}, {}};
+    for (size_t k = 1; k + 1 < e.path.size(); ++k) {
+      ev.via.push_back(e.path[k]);
+      ev.via_points.push_back(store.node(e.path[k]).position);
+    }
     v.edges.push_back(std::move(ev));
   }
   return v;
+}
+
+absl::StatusOr<GraphView> GraphCore::Graph(const std::string& session, bool sparse) {
+  auto entry = sessions_.Find(session);
+  if (!entry.ok()) return entry.status();
+  std::lock_guard<std::mutex> lock((*entry)->mu);
+  const Session& s = (*entry)->value;
+  return ViewOf(s.graph, sparse);
 }
 
 absl::StatusOr<std::pair<std::vector<Point2>, double>> GraphCore::ShortestPath(

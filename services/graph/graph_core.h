@@ -48,7 +48,8 @@ struct EdgeView {
   int a = 0;
   int b = 0;
   double length_m = 0;
-  std::vector<int> via;  // sparse graph: pruned nodes between a and b
+  std::vector<int> via;            // sparse graph: pruned nodes between a and b, from a to b
+  std::vector<Point2> via_points;  // their positions, metres
 };
 
 struct GraphView {
@@ -56,6 +57,9 @@ struct GraphView {
   std::vector<EdgeView> edges;
   int robot_node = -1;
 };
+
+// The whole graph, or the sparse information graph with the robot's node (ids: store indices).
+GraphView ViewOf(const ExplorationGraph& graph, bool sparse);
 
 class GraphCore {
  public:

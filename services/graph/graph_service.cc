@@ -107,6 +107,7 @@ grpc::ServerUnaryReactor* GraphService::GetGraph(grpc::CallbackServerContext* ct
       out->set_b(e.b);
       out->set_length_m(e.length_m);
       for (int v : e.via) out->add_via(v);
+      for (const Point2& p : e.via_points) *out->add_via_points() = rpc::ToProto(p);
     }
     resp->set_robot_node(g->robot_node);
     return absl::OkStatus();

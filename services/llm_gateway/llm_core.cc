@@ -86,7 +86,11 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input) const 
   if (input.candidates.empty()) {
     return absl::InvalidArgumentError("candidates: at least one candidate node is needed");
   }
-  if (!openai_) return LocalDecide(input);
+  if (!openai_) {
+    DecideOutput local = LocalDecide(input);
+    local.llm_calls = 1;  // the built-in reasoner stands in for the model
+    return local;
+  }
   if (input.messages.empty()) return absl::InvalidArgumentError("messages: must not be empty");
 
   const auto t0 = std::chrono::steady_clock::now();

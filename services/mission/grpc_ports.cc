@@ -355,7 +355,9 @@ class RemoteGraph final : public GraphPort {
       v.nodes.push_back({n.id(), rpc::FromProto(n.position()), n.utility(), n.visited()});
     }
     for (const v1::GraphEdge& e : r.edges()) {
-      v.edges.push_back({e.a(), e.b(), e.length_m(), {e.via().begin(), e.via().end()}});
+      EdgeView ev{e.a(), e.b(), e.length_m(), {e.via().begin(), e.via().end()}, {}};
+      for (const v1::Point2& p : e.via_points()) ev.via_points.push_back(rpc::FromProto(p));
+      v.edges.push_back(std::move(ev));
     }
     return v;
   }

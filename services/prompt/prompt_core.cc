@@ -158,6 +158,7 @@ absl::StatusOr<ComposedPrompt> PromptComposer::Compose(const PromptInput& in) co
   std::vector<uint8_t> keep(n, 1);
   std::vector<uint8_t> essential(n, 0);
   essential[robot] = 1;
+  std::vector<int> candidate_nodes;  // node index of each candidate
   for (auto [v, w] : adj[robot]) {
     if (v == robot) continue;
     essential[v] = 1;
@@ -165,25 +166,29 @@ absl::StatusOr<ComposedPrompt> PromptComposer::Compose(const PromptInput& in) co
     if (std::none_of(out.candidates.begin(), out.candidates.end(),
                      [&](const PromptCandidate& c) { return c.position == p.position; })) {
       out.candidates.push_back({p.position, p.utility, dist[v], p.visited});
+      candidate_nodes.push_back(v);
     }
   }
+  // Trimming state (see the budget loop below).
+  std::vector<uint8_t> keep_edge(in.edges.size(), 1);
+  size_t history_from = 0;  // path history entries before this are left out
 
   std::string visited;
   for (const PromptNode& p : in.nodes) {
     if (p.visited) absl::StrAppend(&visited, visited.empty() ? "" : ", ", Coord(p.position));
   }
-  std::string history;
-  for (const Point2& p : in.path_history) {
-    absl::StrAppend(&history, history.empty() ? "" : " -> ", Coord(p));
-  }
-  std::string candidates;
-  for (const PromptCandidate& c : out.candidates) {
-    absl::StrAppend(&candidates,
-                    absl::StrFormat("- %s: utility %d, %.2f m away%s\n", Coord(c.position),
-                                    c.utility, c.distance_m, c.visited ? ", visited" : ""));
-  }
-
   auto render = [&]() {
+    std::string history;
+    if (history_from > 0) absl::StrAppend(&history, "(", history_from, " earlier poses) -> ");
+    for (size_t i = history_from; i < in.path_history.size(); ++i) {
+      absl::StrAppend(&history, i > history_from ? " -> " : "", Coord(in.path_history[i]));
+    }
+    std::string candidates;
+    for (const PromptCandidate& c : out.candidates) {
+      absl::StrAppend(&candidates,
+                      absl::StrFormat("- %s: utility %d, %.2f m away%s\n", Coord(c.position),
+                                      c.utility, c.distance_m, c.visited ? ", visited" : ""));
+    }
     std::vector<int> id_of(n, -1);
     std::string nodes;
     int shown = 0;
@@ -199,10 +204,11 @@ absl::StatusOr<ComposedPrompt> PromptComposer::Compose(const PromptInput& in) co
                                                          : std::string("unreachable")));
     }
     std::string edges;
-    for (const PromptEdge& e : in.edges) {
+    for (size_t k = 0; k < in.edges.size(); ++k) {
+      const PromptEdge& e = in.edges[k];
       const int a = index.at(e.a);
       const int b = index.at(e.b);
-      if (!keep[a] || !keep[b]) continue;
+      if (!keep[a] || !keep[b] || !keep_edge[k]) continue;
       absl::StrAppend(&edges, absl::StrFormat("(node %d, node %d), length: %.2f m,\n", id_of[a],
                                               id_of[b], e.length_m));
     }
@@ -235,10 +241,11 @@ absl::StatusOr<ComposedPrompt> PromptComposer::Compose(const PromptInput& in) co
     if (dist[a] != dist[b]) return dist[a] > dist[b];
     return in.nodes[a].utility < in.nodes[b].utility;
   });
+  auto over = [&] { return EstimateTokens(kSystem) + EstimateTokens(user) > budget; };
+  std::vector<std::string> notes;
+  // 1. Nodes that are neither the robot's nor a candidate, in chunks so long graphs trim quickly.
   int dropped = 0;
-  size_t next = 0;
-  while (EstimateTokens(kSystem) + EstimateTokens(user) > budget && next < order.size()) {
-    // Drop in chunks so long graphs trim quickly.
+  for (size_t next = 0; over() && next < order.size();) {
     const size_t chunk = std::max<size_t>(1, (order.size() - next) / 8);
     for (size_t k = 0; k < chunk && next < order.size(); ++k, ++next) {
       keep[order[next]] = 0;
@@ -247,9 +254,69 @@ absl::StatusOr<ComposedPrompt> PromptComposer::Compose(const PromptInput& in) co
     user = render();
   }
   if (dropped > 0) {
-    out.trimmed = absl::StrFormat(
-        "left out %d of %d nodes (the farthest and least informative first) to fit %d tokens",
-        dropped, n, budget);
+    notes.push_back(
+        absl::StrFormat("%d of %d nodes (the farthest and least informative first)", dropped, n));
+  }
+  // 2. Edges that do not touch the robot's node, longest first.
+  if (over()) {
+    std::vector<size_t> edges;
+    for (size_t k = 0; k < in.edges.size(); ++k) {
+      if (index.at(in.edges[k].a) != robot && index.at(in.edges[k].b) != robot) edges.push_back(k);
+    }
+    std::sort(edges.begin(), edges.end(),
+              [&](size_t x, size_t y) { return in.edges[x].length_m > in.edges[y].length_m; });
+    int cut = 0;
+    for (size_t next = 0; over() && next < edges.size();) {
+      const size_t chunk = std::max<size_t>(1, (edges.size() - next) / 8);
+      for (size_t k = 0; k < chunk && next < edges.size(); ++k, ++next, ++cut) {
+        keep_edge[edges[next]] = 0;
+      }
+      user = render();
+    }
+    if (cut > 0) notes.push_back(absl::StrFormat("%d edges away from the robot", cut));
+  }
+  // 3. The oldest poses of the path history (the last 10 always stay).
+  if (over() && in.path_history.size() > 10) {
+    while (over() && history_from + 10 < in.path_history.size()) {
+      history_from = std::min(in.path_history.size() - 10,
+                              history_from + std::max<size_t>(1, in.path_history.size() / 8));
+      user = render();
+    }
+    notes.push_back(absl::StrFormat("%d oldest poses of the path history", history_from));
+  }
+  // 4. Candidates, the least utility per metre first (the best one always stays).
+  if (over() && out.candidates.size() > 1) {
+    const std::vector<PromptCandidate> all = out.candidates;
+    const std::vector<int> all_nodes = candidate_nodes;
+    std::vector<size_t> rank(all.size());
+    for (size_t k = 0; k < rank.size(); ++k) rank[k] = k;
+    auto value = [&](size_t k) { return all[k].utility / std::max(all[k].distance_m, 4.0); };
+    std::stable_sort(rank.begin(), rank.end(),
+                     [&](size_t x, size_t y) { return value(x) > value(y); });
+    size_t kept = all.size();
+    while (over() && kept > 1) {
+      kept -= std::max<size_t>(1, kept / 8);
+      std::vector<uint8_t> stay(all.size(), 0);
+      for (size_t k = 0; k < kept; ++k) stay[rank[k]] = 1;
+      out.candidates.clear();
+      candidate_nodes.clear();
+      for (size_t k = 0; k < all.size(); ++k) {  // the kept ones in their original order
+        if (stay[k]) {
+          out.candidates.push_back(all[k]);
+          candidate_nodes.push_back(all_nodes[k]);
+        } else {
+          keep[all_nodes[k]] = 0;
+        }
+      }
+      user = render();
+    }
+    notes.push_back(absl::StrFormat("%d of %d candidates (the least utility per metre first)",
+                                    all.size() - kept, all.size()));
+  }
+  if (!notes.empty()) {
+    out.trimmed =
+        absl::StrCat("left out ", absl::StrJoin(notes, "; "), " to fit ", budget, " tokens",
+                     over() ? " (still over: the essentials alone exceed it)" : "");
   }
   out.messages = {{"system", kSystem}, {"user", user}};
   out.token_estimate = EstimateTokens(kSystem) + EstimateTokens(user);

@@ -1,5 +1,6 @@
 #include "services/prompt/prompt_core.h"
 
+#include "absl/strings/str_format.h"
 #include "gtest/gtest.h"
 
 namespace helm {
@@ -84,6 +85,36 @@ TEST(PromptComposerTest, TrimsFarNodesToTheBudgetAndSaysSo) {
   ASSERT_EQ(p->candidates.size(), 1u);  // the neighbour is never trimmed
   EXPECT_NE(p->messages[1].content.find("Coordinates: (4.0, 0.0)"), std::string::npos);
   EXPECT_EQ(p->messages[1].content.find("Coordinates: (1196.0, 0.0)"), std::string::npos);
+}
+
+TEST(PromptComposerTest, AStarOfNeighboursAndALongHistoryStillFitTheBudget) {
+  // The robot in the middle of 60 kept nodes, every pair linked (an open hall), after 400 moves:
+  // even with no node left to drop, edges, old poses and the weakest candidates go.
+  const PromptComposer composer = LoadComposer();
+  PromptInput in;
+  in.robot = {0, 0};
+  in.nodes.push_back({0, {0, 0}, 0, true});
+  for (int i = 1; i <= 60; ++i) in.nodes.push_back({i, {4.0 * i, 4.0 * (i % 5)}, i % 9 + 1, false});
+  for (int a = 0; a <= 60; ++a) {
+    for (int b = a + 1; b <= 60; ++b) in.edges.push_back({a, b, 4.0 * (b - a)});
+  }
+  for (int i = 0; i < 400; ++i) in.path_history.push_back({4.0 * (i % 20), 4.0 * (i / 20)});
+  in.token_budget = 1500;
+  absl::StatusOr<ComposedPrompt> p = composer.Compose(in);
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_LE(p->token_estimate, 1500) << p->trimmed;
+  EXPECT_NE(p->trimmed.find("edges away from the robot"), std::string::npos) << p->trimmed;
+  EXPECT_NE(p->trimmed.find("oldest poses"), std::string::npos) << p->trimmed;
+  EXPECT_NE(p->trimmed.find("candidates"), std::string::npos) << p->trimmed;
+  ASSERT_GE(p->candidates.size(), 1u);
+  EXPECT_LT(p->candidates.size(), 60u);
+  // Every candidate left is listed in the prompt, and the best per metre is among them.
+  for (const PromptCandidate& c : p->candidates) {
+    EXPECT_NE(p->messages[1].content.find(
+                  absl::StrFormat("- (%.1f, %.1f): utility", c.position.x, c.position.y)),
+              std::string::npos);
+  }
+  EXPECT_NE(p->messages[1].content.find("earlier poses"), std::string::npos);
 }
 
 }  // namespace

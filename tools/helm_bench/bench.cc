@@ -110,6 +110,17 @@ absl::StatusOr<std::vector<std::string>> ListMaps(const std::string& dir) {
   return names;
 }
 
+absl::StatusOr<std::unique_ptr<PlannerInterface>> CreateBenchPlanner(const std::string& name,
+                                                                     uint64_t seed,
+                                                                     const RunOptions& options) {
+  if (name != "llm") return CreatePlanner(name, {.seed = seed});
+  if (!options.composer || !options.gateway) {
+    return absl::FailedPreconditionError(
+        "the llm planner needs the prompt templates and a gateway");
+  }
+  return std::make_unique<LlmPlanner>(options.composer, options.gateway, options.preference);
+}
+
 bool IsRandomised(const std::string& planner) {
   return planner == "tare_local" || planner == "optimal";
 }
@@ -143,13 +154,14 @@ std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptio
       const World& world = *by_name[row.map]->world;
       const auto t0 = std::chrono::steady_clock::now();
       absl::StatusOr<std::unique_ptr<PlannerInterface>> planner =
-          CreatePlanner(row.planner, {.seed = row.seed});
+          CreateBenchPlanner(row.planner, row.seed, options);
       if (!planner.ok()) {
         row.error = std::string(planner.status().message());
       } else {
         EpisodeOptions eo = options.episode;
         eo.keep_final_snapshot = !options.render_dir.empty();
         absl::StatusOr<EpisodeResult> r = RunEpisode(world, **planner, eo, row.seed);
+        if (auto* llm = dynamic_cast<LlmPlanner*>(planner->get())) row.llm = llm->stats();
         if (r.ok()) {
           row.result = std::move(*r);
         } else {
@@ -231,8 +243,18 @@ std::vector<PlannerSummary> SummariseAll(const std::vector<EpisodeRow>& rows,
     s.name = name;
     s.published = PublishedFor(name);
     std::vector<double> dist, succ, util, capped, moves, decisions, step_ms, walls;
+    std::vector<double> prompt_tokens, llm_ms;
     for (const EpisodeRow& row : rows) {
       if (row.planner != name) continue;
+      if (row.llm) {
+        s.has_llm = true;
+        s.llm_calls += row.llm->llm_calls;
+        s.llm_retries += row.llm->retries;
+        s.llm_fallbacks += row.llm->fallbacks;
+        prompt_tokens.insert(prompt_tokens.end(), row.llm->prompt_tokens.begin(),
+                             row.llm->prompt_tokens.end());
+        llm_ms.insert(llm_ms.end(), row.llm->llm_ms.begin(), row.llm->llm_ms.end());
+      }
       if (!row.result) {
         ++s.errors;
         continue;
@@ -275,6 +297,9 @@ std::vector<PlannerSummary> SummariseAll(const std::vector<EpisodeRow>& rows,
     s.step_ms_p50 = Percentile(step_ms, 50);
     s.step_ms_p99 = Percentile(step_ms, 99);
     s.episode_wall_s_median = Summarise(walls).median;
+    s.prompt_tokens_p50 = Percentile(prompt_tokens, 50);
+    s.prompt_tokens_max = prompt_tokens.empty() ? 0 : Summarise(prompt_tokens).max;
+    s.llm_ms_p50 = Percentile(llm_ms, 50);
     out.push_back(std::move(s));
   }
   const auto opt = std::find_if(out.begin(), out.end(),
@@ -360,6 +385,22 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int ma
   row("episode s (median)",
       [](const PlannerSummary& s) { return absl::StrFormat("%.3f", s.episode_wall_s_median); });
   row("total episode s", [](const PlannerSummary& s) { return absl::StrFormat("%.1f", s.wall_s); });
+  if (std::any_of(ss.begin(), ss.end(), [](const PlannerSummary& s) { return s.has_llm; })) {
+    const std::string backend = o.gateway ? o.gateway->backend() : "-";
+    out << "\nLanguage model (" << backend << " backend"
+        << (o.preference.empty() ? "" : ", preference \"" + o.preference + "\"") << "):\n";
+    auto llm = [](auto f) {
+      return [f](const PlannerSummary& s) { return s.has_llm ? f(s) : std::string("-"); };
+    };
+    row("calls / retries / fallbacks", llm([](const PlannerSummary& s) {
+          return absl::StrFormat("%d / %d / %d", s.llm_calls, s.llm_retries, s.llm_fallbacks);
+        }));
+    row("prompt tokens p50 / max", llm([](const PlannerSummary& s) {
+          return absl::StrFormat("%.0f / %.0f", s.prompt_tokens_p50, s.prompt_tokens_max);
+        }));
+    row("gateway ms p50",
+        llm([](const PlannerSummary& s) { return absl::StrFormat("%.3f", s.llm_ms_p50); }));
+  }
 
   out << "\nPublished (HELM paper, Table 1, its 100 dungeon maps; NOT measured here):\n";
   out << Pad("", 30);
@@ -405,7 +446,15 @@ void WriteJson(std::ostream& out, const std::vector<PlannerSummary>& ss,
         << ",\"utility_test\":{\"distance\":" << stats(s.utility_distance)
         << ",\"successes\":" << s.utility_successes << "}"
         << ",\"gap_to_optimal\":" << opt(s.gap_to_optimal)
-        << ",\"published_distance\":" << opt(s.published) << "}";
+        << ",\"published_distance\":" << opt(s.published);
+    if (s.has_llm) {
+      out << ",\"llm_calls\":" << s.llm_calls << ",\"llm_retries\":" << s.llm_retries
+          << ",\"llm_fallbacks\":" << s.llm_fallbacks
+          << ",\"prompt_tokens_p50\":" << JsonNumber(s.prompt_tokens_p50)
+          << ",\"prompt_tokens_max\":" << JsonNumber(s.prompt_tokens_max)
+          << ",\"llm_ms_p50\":" << JsonNumber(s.llm_ms_p50);
+    }
+    out << "}";
   }
   out << "],\"failures\":[";
   for (size_t i = 0; i < failures.size(); ++i) {

@@ -11,7 +11,10 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "services/llm_gateway/llm_core.h"
 #include "services/mission/episode.h"
+#include "services/mission/llm_planner.h"
+#include "services/prompt/prompt_core.h"
 #include "services/simulation/world.h"
 
 namespace helm::bench {
@@ -37,7 +40,17 @@ struct RunOptions {
   EpisodeOptions episode;
   std::string render_dir;  // empty: no pictures
   bool progress = true;    // progress line on stderr
+  // For the llm planner: the composer and gateway every episode shares, and the preference.
+  std::shared_ptr<const PromptComposer> composer;
+  std::shared_ptr<const LlmGateway> gateway;
+  std::string preference;
 };
+
+// The planner named `name`: the graph's planners, or "llm" over options.composer/gateway
+// (FAILED_PRECONDITION without them).
+absl::StatusOr<std::unique_ptr<PlannerInterface>> CreateBenchPlanner(const std::string& name,
+                                                                     uint64_t seed,
+                                                                     const RunOptions& options);
 
 struct EpisodeRow {
   int map_index = 0;
@@ -47,6 +60,7 @@ struct EpisodeRow {
   std::optional<EpisodeResult> result;
   std::string error;  // planner failure
   double wall_s = 0.0;
+  std::optional<LlmCallStats> llm;  // the llm planner's model calls
 };
 
 // Runs every (map, planner, seed) episode. Maps that failed to load are skipped (they are in the
@@ -82,6 +96,11 @@ struct PlannerSummary {
   double episode_wall_s_median = 0.0;       // one episode, one core
   std::optional<double> gap_to_optimal;     // mean / optimal mean − 1, when optimal ran
   std::optional<double> published;          // the paper's Table 1 figure for this planner
+  // llm planner only: calls to the gateway (a re-ask counts), retries, fallbacks to the local
+  // reasoner, the prompts' token estimates and the gateway's latency per decision.
+  bool has_llm = false;
+  int llm_calls = 0, llm_retries = 0, llm_fallbacks = 0;
+  double prompt_tokens_p50 = 0, prompt_tokens_max = 0, llm_ms_p50 = 0;
 };
 
 std::vector<PlannerSummary> SummariseAll(const std::vector<EpisodeRow>& rows,

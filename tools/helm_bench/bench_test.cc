@@ -475,6 +475,37 @@ TEST(BenchTest, UnknownPlannerRowsAreErrors) {
   EXPECT_EQ(failures.size(), 3u);
 }
 
+TEST(BenchTest, TheLlmPlannerRunsOnTheLocalReasonerAndReportsItsCalls) {
+  RunOptions o = TinyOptions();
+  o.planners = {"llm"};
+  EXPECT_EQ(CreateBenchPlanner("llm", 1, o).status().code(), absl::StatusCode::kFailedPrecondition);
+  absl::StatusOr<PromptComposer> composer = PromptComposer::FromDirectory(HELM_TEMPLATE_DIR);
+  ASSERT_TRUE(composer.ok()) << composer.status();
+  o.composer = std::make_shared<const PromptComposer>(std::move(*composer));
+  o.gateway = std::make_shared<const LlmGateway>(*LlmGateway::Create("local"));
+  const std::vector<EpisodeRow> rows = RunAll(TinyMaps(), o);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const EpisodeRow& r : rows) {
+    ASSERT_TRUE(r.result.has_value()) << r.error;
+    EXPECT_TRUE(r.result->coverage_success(512));
+    ASSERT_TRUE(r.llm.has_value());
+    EXPECT_EQ(r.llm->decisions, r.result->moves);
+  }
+  const std::vector<PlannerSummary> ss = SummariseAll(rows, {"llm"}, 512);
+  ASSERT_EQ(ss.size(), 1u);
+  EXPECT_TRUE(ss[0].has_llm);
+  EXPECT_EQ(ss[0].llm_calls, rows[0].llm->llm_calls + rows[1].llm->llm_calls);
+  EXPECT_EQ(ss[0].llm_fallbacks, 0);
+  EXPECT_GT(ss[0].prompt_tokens_p50, 0);
+  EXPECT_LE(ss[0].prompt_tokens_max, kDefaultTokenBudget);
+  std::ostringstream json;
+  WriteJson(json, ss, {}, o);
+  for (const char* key : {"\"llm_calls\":", "\"llm_retries\":0", "\"llm_fallbacks\":0",
+                          "\"prompt_tokens_p50\":", "\"prompt_tokens_max\":", "\"llm_ms_p50\":"}) {
+    EXPECT_NE(json.str().find(key), std::string::npos) << key << " in " << json.str();
+  }
+}
+
 // ----- WriteJson, WriteCsv -----
 
 TEST(BenchTest, WriteJsonHasPlannersAndFailures) {

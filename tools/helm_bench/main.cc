@@ -1,4 +1,6 @@
 // helm-bench: the benchmark CLI. See `helm-bench --help`.
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -23,7 +25,7 @@ Usage:
   --maps DIR       DARE-format maps (*.png), taken in string-sorted order (episode i = entry i)
   --limit N        only the first N maps of DIR
   --generate N     N procedural dungeons, seeds S, S+1, ... (default S = 1)
-  --planner LIST   comma-separated: nearest, greedy, tare_local, optimal (default nearest)
+  --planner LIST   comma-separated: nearest, greedy, tare_local, optimal, llm (default nearest)
   --jobs J         worker threads (default: number of cores)
   --seeds K        seeds 1..K for the randomised planners (tare_local, optimal); default 1
   --max-moves M    move cap (default 512; the original's cap of 128 is reported beside it)
@@ -33,6 +35,14 @@ Usage:
   --replay TRACE   replay a trace's recorded positions on --map FILE and print the per-step
                    columns of the reference traces as CSV on stdout
   --quiet          no progress line on stderr
+
+The llm planner (the paper's: the sparse graph described to a model, which picks the next node):
+  --llm-base-url URL   an OpenAI-compatible endpoint (e.g. https://api.deepseek.com); without it
+                       the built-in offline reasoner decides (the "local" backend)
+  --llm-model NAME     the model (required with --llm-base-url); key from HELM_LLM_API_KEY
+  --llm-timeout-ms MS  per request (default 60000)
+  --preference TEXT    the person's preference given to the model
+  --template-dir DIR   the prompt templates (default services/prompt/templates)
 
 Exit status: 0 when at least one episode ran; 2 for bad arguments; 1 when nothing could run.
 )";
@@ -49,6 +59,8 @@ int main(int argc, char** argv) {
             jobs = std::max(1u, std::thread::hardware_concurrency());
   RunOptions options;
   options.planners = {"nearest"};
+  std::string template_dir = "services/prompt/templates";
+  OpenAiOptions llm;
   std::vector<std::string> args(argv + 1, argv + argc);
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -75,6 +87,20 @@ int main(int argc, char** argv) {
       json = v;
     } else if (a == "--render") {
       render = v;
+    } else if (a == "--llm-base-url") {
+      llm.base_url = v;
+    } else if (a == "--llm-model") {
+      llm.model = v;
+    } else if (a == "--preference") {
+      options.preference = v;
+    } else if (a == "--template-dir") {
+      template_dir = v;
+    } else if (a == "--llm-timeout-ms") {
+      if (!helm::cli::ParseInt(v, 1, 3600000, &n)) {
+        return Fail("option --llm-timeout-ms expects milliseconds in [1, 3600000], got '" + v +
+                    "'");
+      }
+      llm.timeout_ms = static_cast<int>(n);
     } else if (a == "--planner") {
       options.planners = absl::StrSplit(v, ',', absl::SkipEmpty());
       if (options.planners.empty()) return Fail("--planner needs at least one name");
@@ -110,9 +136,28 @@ int main(int argc, char** argv) {
   }
   if (maps_dir.empty() == (generate < 0))
     return Fail("give exactly one of --maps DIR or --generate N");
+  if (std::find(options.planners.begin(), options.planners.end(), "llm") !=
+      options.planners.end()) {
+    absl::StatusOr<PromptComposer> composer = PromptComposer::FromDirectory(template_dir);
+    if (!composer.ok()) {
+      return Fail(std::string(composer.status().message()) + " (see --template-dir)");
+    }
+    options.composer = std::make_shared<const PromptComposer>(std::move(*composer));
+    LlmGatewayOptions g;
+    if (!llm.base_url.empty() || !llm.model.empty()) {
+      g.backend = "openai";
+      g.openai = llm;
+      if (const char* key = std::getenv("HELM_LLM_API_KEY")) g.openai.api_key = key;
+    }
+    absl::StatusOr<LlmGateway> gateway = LlmGateway::Create(g);
+    if (!gateway.ok()) return Fail("--llm-*: " + std::string(gateway.status().message()));
+    options.gateway = std::make_shared<const LlmGateway>(std::move(*gateway));
+  }
   for (const std::string& p : options.planners) {
-    if (absl::StatusOr<std::unique_ptr<PlannerInterface>> pl = CreatePlanner(p, {}); !pl.ok()) {
-      return Fail(std::string(pl.status().message()));
+    if (absl::StatusOr<std::unique_ptr<PlannerInterface>> pl = CreateBenchPlanner(p, 1, options);
+        !pl.ok()) {
+      return Fail(p == "llm" ? std::string(pl.status().message())
+                             : std::string(pl.status().message()) + "; or llm");
     }
   }
   if (!render.empty()) {

@@ -9,6 +9,11 @@ namespace helm {
 
 absl::Status GraphCore::CreateGraph(const std::string& session, const std::string& planner,
                                     uint64_t seed, std::optional<Grid> ground_truth) {
+  if (planner == kNoPlanner) {  // the mission decides (llm planner): the graph only keeps up
+    Session s;
+    s.ground_truth = std::move(ground_truth);
+    return sessions_.Insert(session, std::move(s));
+  }
   absl::StatusOr<std::unique_ptr<PlannerInterface>> p =
       CreatePlanner(planner.empty() ? "tare_local" : planner, {.seed = seed == 0 ? 1 : seed});
   if (!p.ok()) return absl::InvalidArgumentError(absl::StrCat("planner: ", p.status().message()));
@@ -87,7 +92,9 @@ absl::StatusOr<GraphUpdate> GraphCore::UpdateLocked(Session& s, const Point2& ro
   if (s.updates++ == 0) {
     const PlannerContext ctx{s.ground_truth ? &*s.ground_truth : nullptr, s.belief, s.graph, robot,
                              s.step};
-    if (absl::Status st = s.planner->Reset(ctx); !st.ok()) return st;
+    if (s.planner) {
+      if (absl::Status st = s.planner->Reset(ctx); !st.ok()) return st;
+    }
   }
   GraphUpdate out;
   out.totals = s.graph.Totals();
@@ -120,6 +127,10 @@ absl::StatusOr<PlanResult> GraphCore::Plan(const std::string& session) {
 }
 
 absl::StatusOr<PlanResult> GraphCore::PlanLocked(Session& s) {
+  if (!s.planner) {
+    return absl::FailedPreconditionError(
+        "this session has no planner (created with planner \"none\": its client decides)");
+  }
   const PlannerContext ctx{s.ground_truth ? &*s.ground_truth : nullptr, s.belief, s.graph, s.robot,
                            s.step};
   const auto t0 = std::chrono::steady_clock::now();

@@ -61,9 +61,14 @@ struct GraphView {
 // The whole graph, or the sparse information graph with the robot's node (ids: store indices).
 GraphView ViewOf(const ExplorationGraph& graph, bool sparse);
 
+// The planner name of a session whose client decides itself (the mission's llm planner): the
+// graph keeps up with the belief and answers queries; Plan is FAILED_PRECONDITION.
+inline constexpr char kNoPlanner[] = "none";
+
 class GraphCore {
  public:
-  // INVALID_ARGUMENT for an unknown planner; ALREADY_EXISTS if the session has a graph.
+  // INVALID_ARGUMENT for an unknown planner (or kNoPlanner); ALREADY_EXISTS if the session has a
+  // graph.
   absl::Status CreateGraph(const std::string& session, const std::string& planner, uint64_t seed,
                            std::optional<Grid> ground_truth);
   // One update after the robot arrived at `robot`, optionally followed by the planner's next

@@ -1,12 +1,18 @@
 #include "services/llm_gateway/llm_service.h"
 
+#include <fstream>
+#include <sstream>
+#include <tuple>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
 #include "common/rpc/convert.h"
 #include "common/rpc/unary.h"
 
 namespace helm {
 namespace {
 
-std::vector<ChatTurn> FromProto(const google::protobuf::RepeatedPtrField<v1::ChatMessage>& ms) {
+std::vector<ChatTurn> Messages(const google::protobuf::RepeatedPtrField<v1::ChatMessage>& ms) {
   std::vector<ChatTurn> out;
   for (const v1::ChatMessage& m : ms) out.push_back({m.role(), m.content()});
   return out;
@@ -14,11 +20,116 @@ std::vector<ChatTurn> FromProto(const google::protobuf::RepeatedPtrField<v1::Cha
 
 }  // namespace
 
+std::map<std::string, std::string> GatewayConfigDefaults(const std::string& prefix) {
+  const OpenAiOptions o;
+  return {{prefix + "backend", "local"},
+          {prefix + "base_url", ""},
+          {prefix + "model", ""},
+          {prefix + "temperature", absl::StrCat(o.temperature)},
+          {prefix + "max_tokens", absl::StrCat(o.max_tokens)},
+          {prefix + "timeout_ms", absl::StrCat(o.timeout_ms)},
+          {prefix + "retries", absl::StrCat(o.retries)},
+          {prefix + "backoff_ms", absl::StrCat(o.backoff_ms)},
+          {"llm_api_key", ""},
+          {"llm_api_key_file", ""}};
+}
+
+absl::StatusOr<LlmGatewayOptions> GatewayOptionsFromConfig(const Config& config,
+                                                           const std::string& prefix) {
+  LlmGatewayOptions g;
+  g.backend = config.Get(prefix + "backend");
+  if (g.backend != "openai") return g;
+  OpenAiOptions& o = g.openai;
+  o.base_url = config.Get(prefix + "base_url");
+  o.model = config.Get(prefix + "model");
+  absl::StatusOr<double> t = config.GetDouble(prefix + "temperature");
+  if (!t.ok()) return t.status();
+  o.temperature = *t;
+  for (auto [key, field, lo, hi] : {std::tuple{"max_tokens", &o.max_tokens, 1, 1000000},
+                                    std::tuple{"timeout_ms", &o.timeout_ms, 1, 3600000},
+                                    std::tuple{"retries", &o.retries, 0, 100},
+                                    std::tuple{"backoff_ms", &o.backoff_ms, 0, 600000}}) {
+    absl::StatusOr<int> v = config.GetInt(prefix + key, lo, hi);
+    if (!v.ok()) return v.status();
+    *field = *v;
+  }
+  o.api_key = config.Get("llm_api_key");
+  const std::string& file = config.Get("llm_api_key_file");
+  if (o.api_key.empty() && !file.empty()) {
+    std::ifstream in(file);
+    std::stringstream text;
+    if (!in || !(text << in.rdbuf())) {
+      return absl::InvalidArgumentError(absl::StrCat("llm_api_key_file: cannot read '", file, "'"));
+    }
+    o.api_key = std::string(absl::StripAsciiWhitespace(text.str()));
+  }
+  return g;
+}
+
+void ToProto(const DecideInput& in, v1::DecideRequest* out) {
+  for (const ChatTurn& m : in.messages) {
+    v1::ChatMessage* msg = out->add_messages();
+    msg->set_role(m.role);
+    msg->set_content(m.content);
+  }
+  for (const PromptCandidate& c : in.candidates) {
+    v1::Candidate* cand = out->add_candidates();
+    *cand->mutable_position() = rpc::ToProto(c.position);
+    cand->set_utility(c.utility);
+    cand->set_distance_m(c.distance_m);
+    cand->set_visited(c.visited);
+  }
+  *out->mutable_robot() = rpc::ToProto(in.robot);
+  out->set_preference(in.preference);
+}
+
+DecideInput FromProto(const v1::DecideRequest& req) {
+  DecideInput in;
+  in.messages = Messages(req.messages());
+  for (const v1::Candidate& c : req.candidates()) {
+    in.candidates.push_back(
+        {rpc::FromProto(c.position()), c.utility(), c.distance_m(), c.visited()});
+  }
+  in.robot = rpc::FromProto(req.robot());
+  in.preference = req.preference();
+  return in;
+}
+
+void ToProto(const DecideOutput& d, v1::DecideReply* out) {
+  *out->mutable_choice() = rpc::ToProto(d.choice);
+  out->set_reasoning(d.reasoning);
+  out->set_raw_answer(d.raw_answer);
+  out->set_fallback(d.fallback);
+  out->set_fallback_reason(d.fallback_reason);
+  out->set_llm_calls(d.llm_calls);
+  out->set_latency_ms(d.latency_ms);
+  out->set_prompt_tokens(d.prompt_tokens);
+  out->set_completion_tokens(d.completion_tokens);
+  out->set_retries(d.retries);
+  out->set_backend(d.backend);
+}
+
+DecideOutput FromProto(const v1::DecideReply& r) {
+  DecideOutput d;
+  d.choice = rpc::FromProto(r.choice());
+  d.reasoning = r.reasoning();
+  d.raw_answer = r.raw_answer();
+  d.fallback = r.fallback();
+  d.fallback_reason = r.fallback_reason();
+  d.llm_calls = r.llm_calls();
+  d.latency_ms = r.latency_ms();
+  d.prompt_tokens = r.prompt_tokens();
+  d.completion_tokens = r.completion_tokens();
+  d.retries = r.retries();
+  d.backend = r.backend();
+  return d;
+}
+
 grpc::ServerUnaryReactor* LlmGatewayService::Complete(grpc::CallbackServerContext* ctx,
                                                       const v1::CompleteRequest* req,
                                                       v1::CompleteReply* resp) {
   return rpc::Unary(ctx, "Complete", [&]() -> absl::Status {
-    absl::StatusOr<CompleteOutput> out = gateway_->Complete(FromProto(req->messages()));
+    absl::StatusOr<CompleteOutput> out = gateway_->Complete(Messages(req->messages()));
     if (!out.ok()) return out.status();
     resp->set_text(out->text);
     resp->set_reasoning(out->reasoning);
@@ -35,25 +146,9 @@ grpc::ServerUnaryReactor* LlmGatewayService::Decide(grpc::CallbackServerContext*
                                                     const v1::DecideRequest* req,
                                                     v1::DecideReply* resp) {
   return rpc::Unary(ctx, "Decide", [&]() -> absl::Status {
-    DecideInput in;
-    in.messages = FromProto(req->messages());
-    for (const v1::Candidate& c : req->candidates()) {
-      in.candidates.push_back(
-          {rpc::FromProto(c.position()), c.utility(), c.distance_m(), c.visited()});
-    }
-    in.robot = rpc::FromProto(req->robot());
-    in.preference = req->preference();
-    absl::StatusOr<DecideOutput> out = gateway_->Decide(in);
+    absl::StatusOr<DecideOutput> out = gateway_->Decide(FromProto(*req));
     if (!out.ok()) return out.status();
-    *resp->mutable_choice() = rpc::ToProto(out->choice);
-    resp->set_reasoning(out->reasoning);
-    resp->set_raw_answer(out->raw_answer);
-    resp->set_fallback(out->fallback);
-    resp->set_latency_ms(out->latency_ms);
-    resp->set_prompt_tokens(out->prompt_tokens);
-    resp->set_completion_tokens(out->completion_tokens);
-    resp->set_retries(out->retries);
-    resp->set_backend(out->backend);
+    ToProto(*out, resp);
     return absl::OkStatus();
   });
 }

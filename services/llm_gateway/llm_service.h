@@ -1,7 +1,12 @@
-// gRPC adapter of the LLM gateway (helm.v1.LlmGatewayService).
+// gRPC adapter of the LLM gateway (helm.v1.LlmGatewayService), and the conversions a client of it
+// (the mission's gRPC port) shares with it.
 #ifndef HELM_SERVICES_LLM_GATEWAY_LLM_SERVICE_H_
 #define HELM_SERVICES_LLM_GATEWAY_LLM_SERVICE_H_
 
+#include <map>
+#include <string>
+
+#include "common/config.h"
 #include "helm/v1/llm_gateway.grpc.pb.h"
 #include "services/llm_gateway/llm_core.h"
 
@@ -10,6 +15,7 @@ namespace helm {
 class LlmGatewayService final : public v1::LlmGatewayService::CallbackService {
  public:
   explicit LlmGatewayService(const LlmGateway* gateway) : gateway_(gateway) {}  // not owned
+
   grpc::ServerUnaryReactor* Complete(grpc::CallbackServerContext* ctx,
                                      const v1::CompleteRequest* req,
                                      v1::CompleteReply* resp) override;
@@ -19,6 +25,20 @@ class LlmGatewayService final : public v1::LlmGatewayService::CallbackService {
  private:
   const LlmGateway* gateway_;
 };
+
+// The gateway's configuration keys, each `prefix` + name: backend, base_url, model, temperature,
+// max_tokens, timeout_ms, retries, backoff_ms; and, whatever the prefix, llm_api_key (so its
+// environment variable is HELM_LLM_API_KEY) and llm_api_key_file (a file holding the key). Both
+// key values are redacted in configuration dumps and never logged.
+std::map<std::string, std::string> GatewayConfigDefaults(const std::string& prefix);
+// INVALID_ARGUMENT naming the key for a bad value or an unreadable key file.
+absl::StatusOr<LlmGatewayOptions> GatewayOptionsFromConfig(const Config& config,
+                                                           const std::string& prefix);
+
+void ToProto(const DecideInput& in, v1::DecideRequest* out);
+DecideInput FromProto(const v1::DecideRequest& req);
+void ToProto(const DecideOutput& d, v1::DecideReply* out);
+DecideOutput FromProto(const v1::DecideReply& reply);
 
 }  // namespace helm
 

@@ -172,7 +172,7 @@ TEST(OpenAiTest, AHugeBodyIsRefusedWithoutRetrying) {
 TEST(OpenAiTest, ConnectionRefusedIsRetriedThenFallsBack) {
   int port;
   {
-    FakeOpenAiServer gone({});
+    FakeOpenAiServer gone(std::vector<FakeReply>{});
     port = gone.port();
   }  // closed: connections are refused
   const std::string url = "http://127.0.0.1:" + std::to_string(port) + "/v1";

@@ -20,6 +20,7 @@ target_compile_definitions(mission_test PRIVATE
   HELM_TEMPLATE_DIR="${PROJECT_SOURCE_DIR}/services/prompt/templates")
 
 add_library(mission_service grpc_ports.cc mission_archive.cc mission_metrics.cc mission_service.cc)
-target_link_libraries(mission_service PUBLIC mission_core helm_rpc PRIVATE helm_warnings)
+target_link_libraries(mission_service PUBLIC mission_core helm_rpc prompt_service llm_service
+  PRIVATE helm_warnings)
 add_executable(helm-mission main.cc)
 target_link_libraries(helm-mission PRIVATE mission_service helm_warnings)

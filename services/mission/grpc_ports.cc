@@ -9,6 +9,8 @@
 #include "helm/v1/graph.grpc.pb.h"
 #include "helm/v1/mapping.grpc.pb.h"
 #include "helm/v1/simulation.grpc.pb.h"
+#include "services/llm_gateway/llm_service.h"
+#include "services/prompt/prompt_service.h"
 
 namespace helm {
 namespace {
@@ -375,6 +377,46 @@ class RemoteGraph final : public GraphPort {
   int deadline_ms_;
 };
 
+class RemotePrompt final : public PromptPort {
+ public:
+  RemotePrompt(std::shared_ptr<grpc::Channel> ch, int deadline_ms)
+      : stub_(v1::PromptService::NewStub(ch)), deadline_ms_(deadline_ms) {}
+  absl::StatusOr<ComposedPrompt> Compose(const PromptInput& in) override {
+    v1::ComposeRequest req;
+    ToProto(in, &req);
+    v1::ComposeReply reply;
+    Deadline d(deadline_ms_);
+    if (grpc::Status s = stub_->Compose(d.get(), req, &reply); !s.ok()) {
+      return FromGrpcStatus(s, "prompt.Compose");
+    }
+    return FromProto(reply);
+  }
+
+ private:
+  std::unique_ptr<v1::PromptService::Stub> stub_;
+  int deadline_ms_;
+};
+
+class RemoteLlm final : public LlmPort {
+ public:
+  RemoteLlm(std::shared_ptr<grpc::Channel> ch, int deadline_ms)
+      : stub_(v1::LlmGatewayService::NewStub(ch)), deadline_ms_(deadline_ms) {}
+  absl::StatusOr<DecideOutput> Decide(const DecideInput& in) override {
+    v1::DecideRequest req;
+    ToProto(in, &req);
+    v1::DecideReply reply;
+    Deadline d(deadline_ms_);
+    if (grpc::Status s = stub_->Decide(d.get(), req, &reply); !s.ok()) {
+      return FromGrpcStatus(s, "llm_gateway.Decide");
+    }
+    return FromProto(reply);
+  }
+
+ private:
+  std::unique_ptr<v1::LlmGatewayService::Stub> stub_;
+  int deadline_ms_;
+};
+
 }  // namespace
 
 std::unique_ptr<SimulationPort> GrpcSimulation(std::shared_ptr<grpc::Channel> channel,
@@ -386,6 +428,13 @@ std::unique_ptr<MappingPort> GrpcMapping(std::shared_ptr<grpc::Channel> channel,
 }
 std::unique_ptr<GraphPort> GrpcGraph(std::shared_ptr<grpc::Channel> channel, int deadline_ms) {
   return std::make_unique<RemoteGraph>(std::move(channel), deadline_ms);
+}
+
+std::unique_ptr<PromptPort> GrpcPrompt(std::shared_ptr<grpc::Channel> channel, int deadline_ms) {
+  return std::make_unique<RemotePrompt>(std::move(channel), deadline_ms);
+}
+std::unique_ptr<LlmPort> GrpcLlm(std::shared_ptr<grpc::Channel> channel, int deadline_ms) {
+  return std::make_unique<RemoteLlm>(std::move(channel), deadline_ms);
 }
 
 }  // namespace helm

@@ -15,6 +15,9 @@ std::unique_ptr<SimulationPort> GrpcSimulation(std::shared_ptr<grpc::Channel> ch
                                                int deadline_ms);
 std::unique_ptr<MappingPort> GrpcMapping(std::shared_ptr<grpc::Channel> channel, int deadline_ms);
 std::unique_ptr<GraphPort> GrpcGraph(std::shared_ptr<grpc::Channel> channel, int deadline_ms);
+std::unique_ptr<PromptPort> GrpcPrompt(std::shared_ptr<grpc::Channel> channel, int deadline_ms);
+// The gateway's own timeouts and retries happen inside one Decide: give it a long deadline.
+std::unique_ptr<LlmPort> GrpcLlm(std::shared_ptr<grpc::Channel> channel, int deadline_ms);
 
 }  // namespace helm
 

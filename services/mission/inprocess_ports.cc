@@ -92,6 +92,24 @@ class LocalGraph final : public GraphPort {
   GraphCore* core_;
 };
 
+class LocalPrompt final : public PromptPort {
+ public:
+  explicit LocalPrompt(const PromptComposer* c) : c_(c) {}
+  absl::StatusOr<ComposedPrompt> Compose(const PromptInput& in) override { return c_->Compose(in); }
+
+ private:
+  const PromptComposer* c_;
+};
+
+class LocalLlm final : public LlmPort {
+ public:
+  explicit LocalLlm(const LlmGateway* g) : g_(g) {}
+  absl::StatusOr<DecideOutput> Decide(const DecideInput& in) override { return g_->Decide(in); }
+
+ private:
+  const LlmGateway* g_;
+};
+
 }  // namespace
 
 std::unique_ptr<SimulationPort> InProcessSimulation(SimulationCore* core) {
@@ -102,6 +120,13 @@ std::unique_ptr<MappingPort> InProcessMapping(MappingCore* core) {
 }
 std::unique_ptr<GraphPort> InProcessGraph(GraphCore* core) {
   return std::make_unique<LocalGraph>(core);
+}
+
+std::unique_ptr<PromptPort> InProcessPrompt(const PromptComposer* composer) {
+  return std::make_unique<LocalPrompt>(composer);
+}
+std::unique_ptr<LlmPort> InProcessLlm(const LlmGateway* gateway) {
+  return std::make_unique<LocalLlm>(gateway);
 }
 
 }  // namespace helm

@@ -1,7 +1,11 @@
 #include "services/mission/llm_planner.h"
 
+#include <algorithm>
+#include <thread>
+
 #include "gtest/gtest.h"
 #include "services/mission/episode.h"
+#include "services/mission/testing/local_stack.h"
 #include "services/simulation/world.h"
 
 namespace helm {
@@ -123,6 +127,95 @@ TEST(LlmPlannerTest, ExploresAGeneratedDungeonWithTheLocalReasoner) {
   EXPECT_LT(st.llm_calls, st.decisions);  // a choice is followed over several edges
   EXPECT_EQ(st.fallbacks, 0);
   for (double t : st.prompt_tokens) EXPECT_LE(t, kDefaultTokenBudget);
+}
+
+TEST(LlmMissionTest, AnLlmMissionRecordsEveryExchangeAndMatchesTheBenchmarkPlanner) {
+  MissionSpec spec;
+  spec.world.seed = 6;
+  spec.planner = "llm";
+  spec.preference = "explore the rooms on the left first";
+  const test_support::LocalRun run = test_support::RunLocalMission(spec);
+  EXPECT_EQ(run.status.state, MissionState::kSucceeded) << run.status.message;
+  const MissionReport& r = run.report;
+  ASSERT_FALSE(r.llm_steps.empty());
+  EXPECT_EQ(r.llm_calls, static_cast<int>(r.llm_steps.size()));  // local: one call each
+  EXPECT_EQ(r.llm_fallbacks, 0);
+  EXPECT_LT(r.llm_steps.size(), static_cast<size_t>(r.status.step));  // answers span several moves
+  int previous = -1;
+  for (const auto& [step, x] : r.llm_steps) {
+    EXPECT_GT(step, previous);
+    previous = step;
+    ASSERT_EQ(x->prompt.messages.size(), 2u);
+    EXPECT_NE(x->prompt.messages[1].content.find(spec.preference), std::string::npos);
+    EXPECT_LE(x->prompt.token_estimate, kDefaultTokenBudget);
+    EXPECT_FALSE(x->decision.reasoning.empty());
+    EXPECT_FALSE(x->decision.raw_answer.empty());
+    EXPECT_TRUE(
+        std::any_of(x->prompt.candidates.begin(), x->prompt.candidates.end(),
+                    [&](const PromptCandidate& c) { return c.position == x->decision.choice; }));
+  }
+
+  // The same world through helm-bench's planner: the same moves.
+  absl::StatusOr<PromptComposer> composer = PromptComposer::FromDirectory(HELM_TEMPLATE_DIR);
+  ASSERT_TRUE(composer.ok());
+  LlmPlanner planner(std::make_shared<const PromptComposer>(std::move(*composer)),
+                     std::make_shared<const LlmGateway>(*LlmGateway::Create("local")),
+                     spec.preference);
+  absl::StatusOr<World> world = GenerateWorld(6);
+  ASSERT_TRUE(world.ok());
+  absl::StatusOr<EpisodeResult> e = RunEpisode(*world, planner, {.stop_on_coverage = true});
+  ASSERT_TRUE(e.ok()) << e.status();
+  EXPECT_EQ(r.trajectory, e->trajectory);
+}
+
+TEST(LlmMissionTest, APreferenceChangeReachesTheNextPrompt) {
+  test_support::LocalStack stack;
+  MissionSpec spec;
+  spec.world.seed = 7;
+  spec.planner = "llm";
+  spec.step_interval_ms = 5;
+  absl::StatusOr<std::string> id = stack.manager.Start(spec);
+  ASSERT_TRUE(id.ok()) << id.status();
+  for (int i = 0; i < 400 && stack.manager.Get(*id)->step < 10; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  absl::StatusOr<PreferenceAck> ack =
+      stack.manager.SetPreference(*id, "avoid the corridors; finish the big hall first");
+  ASSERT_TRUE(ack.ok()) << ack.status();
+  EXPECT_NE(ack->understood.find("language model"), std::string::npos) << ack->understood;
+  ASSERT_TRUE(stack.manager.WaitUntilEnded(*id, 120000));
+  absl::StatusOr<MissionReport> r = stack.manager.Report(*id);
+  ASSERT_TRUE(r.ok());
+  // The first decision at or after the change asked the model, with the new words.
+  bool asked_after = false;
+  for (const auto& [step, x] : r->llm_steps) {
+    const bool has = x->prompt.messages[1].content.find("avoid the corridors") != std::string::npos;
+    if (step < ack->applies_from_step) {
+      EXPECT_FALSE(has) << "step " << step;
+    } else if (step == ack->applies_from_step) {
+      asked_after = true;  // the preference change made the planner ask at once
+      EXPECT_TRUE(has);
+    } else {
+      EXPECT_TRUE(has) << "step " << step;
+    }
+  }
+  EXPECT_TRUE(asked_after) << "applies from " << ack->applies_from_step;
+}
+
+TEST(LlmMissionTest, WithoutPromptAndGatewayTheLlmPlannerIsRefused) {
+  SimulationCore sc;
+  MappingCore mc;
+  GraphCore gc;
+  auto s = InProcessSimulation(&sc);
+  auto m = InProcessMapping(&mc);
+  auto g = InProcessGraph(&gc);
+  MissionManager manager({s.get(), m.get(), g.get()});
+  MissionSpec spec;
+  spec.world.seed = 1;
+  spec.planner = "llm";
+  absl::StatusOr<std::string> id = manager.Start(spec);
+  EXPECT_EQ(id.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(id.status().message().find("llm_gateway"), std::string::npos);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
                                     {"prompt_address", "127.0.0.1:50055"},
                                     {"llm_gateway_address", "127.0.0.1:50056"},
                                     {"deadline_ms", "10000"},
+                                    {"llm_deadline_ms", "600000"},
                                     {"retry_ms", "1000"},
                                     {"state_dir", ""}},
                                    nullptr};
@@ -51,9 +52,16 @@ int main(int argc, char** argv) {
     std::shared_ptr<helm::MappingPort> map =
         helm::GrpcMapping(channel("mapping_address"), *deadline);
     std::shared_ptr<helm::GraphPort> graph = helm::GrpcGraph(channel("graph_address"), *deadline);
+    std::shared_ptr<helm::PromptPort> prompt =
+        helm::GrpcPrompt(channel("prompt_address"), *deadline);
+    // A Decide holds the gateway's own timeouts and retries: it gets a deadline of its own.
+    absl::StatusOr<int> llm_deadline = config.GetInt("llm_deadline_ms", 10, 3600000);
+    if (!llm_deadline.ok()) return llm_deadline.status();
+    std::shared_ptr<helm::LlmPort> llm =
+        helm::GrpcLlm(channel("llm_gateway_address"), *llm_deadline);
     auto record = helm::MissionMetrics(metrics.registry());
     auto manager = std::make_shared<helm::MissionManager>(
-        helm::MissionPorts{sim.get(), map.get(), graph.get()},
+        helm::MissionPorts{sim.get(), map.get(), graph.get(), prompt.get(), llm.get()},
         helm::MissionManagerOptions{
             .retry_ms = *retry,
             .on_event =
@@ -65,7 +73,8 @@ int main(int argc, char** argv) {
     sink->set_manager(manager.get());
     auto service = std::make_shared<helm::MissionService>(manager.get(), std::move(archived));
     // Released in reverse: service, manager (joins missions), sink, then the ports.
-    return helm::rpc::ServiceBundle{{sim, map, graph, sink, manager, service}, {service.get()}};
+    return helm::rpc::ServiceBundle{{sim, map, graph, prompt, llm, sink, manager, service},
+                                    {service.get()}};
   };
   return helm::rpc::RunServiceMain(def, argc, argv);
 }

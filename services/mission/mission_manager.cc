@@ -11,6 +11,7 @@
 #include "services/mapping/belief_backend.h"
 #include "services/mapping/grid_belief.h"
 #include "services/mission/episode_render.h"
+#include "services/mission/llm_planner.h"
 
 namespace helm {
 namespace {
@@ -68,10 +69,14 @@ struct MissionManager::Mission {
   std::vector<MissionEvent> events;
   std::vector<Point2> trajectory;
   std::vector<double> decision_ms;
+  std::vector<std::pair<int, std::shared_ptr<const LlmExchange>>> llm_steps;
+  int llm_calls = 0;
+  int llm_fallbacks = 0;
   std::optional<double> coverage_distance;
   int coverage_step = 0;
   int world_free_cells = 0;
   int preference_version = 0;  // bumped by SetPreference: a precomputed plan is then stale
+  bool deciding = false;       // a decision is in flight (it read preference_version already)
   bool finished = false;       // the thread is done: final state, belief and nodes are kept
   std::optional<Grid> final_belief;
   std::vector<RenderNode> final_nodes;
@@ -158,9 +163,16 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
     return absl::InvalidArgumentError("world: give a map_path or a generator_seed");
   }
   const std::vector<std::string>& names = PlannerNames();
-  if (std::find(names.begin(), names.end(), spec.planner) == names.end()) {
+  if (spec.planner == "llm") {
+    if (ports_.prompt == nullptr || ports_.llm == nullptr) {
+      return absl::FailedPreconditionError(
+          "planner: the llm planner needs the prompt and llm_gateway services, which this "
+          "mission service was not given");
+    }
+  } else if (std::find(names.begin(), names.end(), spec.planner) == names.end()) {
     absl::StatusOr<std::unique_ptr<PlannerInterface>> p = CreatePlanner(spec.planner, {});
-    return absl::InvalidArgumentError(absl::StrCat("planner: ", p.status().message()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("planner: ", p.status().message(), ", or llm (a language model decides)"));
   }
   if (spec.max_moves < 1 || spec.max_moves > 100000) {
     return absl::InvalidArgumentError("limits.max_moves: must be in 1..100000");
@@ -292,6 +304,10 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   History h;
   absl::StatusOr<BeliefBackendTraits> backend = TraitsOfBeliefBackend(spec.mapping_backend);
   if (!backend.ok()) return backend.status();
+  // With the llm planner the mission decides (prompt → gateway); the graph only keeps up.
+  const bool llm = spec.planner == "llm";
+  const std::string graph_planner = llm ? kNoPlanner : spec.planner;
+  LlmPolicy policy;
 
   auto note = [&](const std::string& text) {
     {
@@ -322,9 +338,11 @@ absl::Status MissionManager::RunLoop(Mission& m) {
                                          h.world.origin_x, h.world.origin_y, &h.belief);
       });
     }
-    if (absl::Status st = Retry(
-            m, "graph",
-            [&] { return ports_.graph->CreateGraph(id, spec.planner, spec.seed, h.ground_truth); });
+    if (absl::Status st = Retry(m, "graph",
+                                [&] {
+                                  return ports_.graph->CreateGraph(id, graph_planner, spec.seed,
+                                                                   h.ground_truth);
+                                });
         !st.ok()) {
       return st;
     }
@@ -366,7 +384,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   }
   if (absl::Status s = Retry(
           m, "graph",
-          [&] { return ports_.graph->CreateGraph(id, spec.planner, spec.seed, h.ground_truth); });
+          [&] { return ports_.graph->CreateGraph(id, graph_planner, spec.seed, h.ground_truth); });
       !s.ok()) {
     return s;
   }
@@ -386,7 +404,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   // The graph keeps its own copy of the belief: the first update carries the whole grid, later
   // ones only the cells the scans changed, and each plans the next move in the same call.
   absl::StatusOr<GraphUpdate> update =
-      Retry(m, "graph", [&] { return ports_.graph->Update(id, h.initial_belief, pose, true); });
+      Retry(m, "graph", [&] { return ports_.graph->Update(id, h.initial_belief, pose, !llm); });
   if (!update.ok()) return update.status();
   h.poses.push_back(pose);
   int plan_preference_version = 0;
@@ -442,8 +460,46 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     {
       std::lock_guard<std::mutex> l(m.mu);
       version = m.preference_version;
+      m.deciding = true;  // this decision uses `version`; a newer preference waits for the next
     }
-    if (update->plan && version == plan_preference_version) {
+    std::shared_ptr<const LlmExchange> exchange;
+    if (llm) {
+      if (version != plan_preference_version) policy.Forget();  // a new preference: ask anew
+      absl::StatusOr<GraphView> view = call("graph", [&] { return ports_.graph->Graph(id, true); });
+      if (!view.ok()) return view.status();
+      LlmPolicy::Context ctx{*view, pose};
+      {
+        std::lock_guard<std::mutex> l(m.mu);
+        ctx.preference = m.snap.preference;
+        ctx.explored_ratio = m.snap.explored_ratio;
+        ctx.step = m.snap.step;
+      }
+      ctx.path_history = h.poses;
+      const auto t0 = std::chrono::steady_clock::now();
+      absl::StatusOr<LlmStep> st = policy.Next(
+          ctx,
+          [&](const PromptInput& in) {
+            return call("prompt", [&] { return ports_.prompt->Compose(in); });
+          },
+          [&](const DecideInput& in) {
+            return call("llm", [&] { return ports_.llm->Decide(in); });
+          });
+      if (!st.ok()) return st.status();
+      PlanResult p;
+      p.target = st->next;
+      p.path = {pose};
+      if (!(st->next == pose)) p.path.push_back(st->next);
+      p.reason = st->asked && !st->decision.reasoning.empty()
+                     ? absl::StrCat(st->reason, ": ", st->decision.reasoning)
+                     : st->reason;
+      p.decision_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (st->asked && !st->prompt.candidates.empty()) {
+        exchange = std::make_shared<const LlmExchange>(
+            LlmExchange{std::move(st->prompt), std::move(st->decision)});
+      }
+      plan = std::move(p);
+    } else if (update->plan && version == plan_preference_version) {
       plan = *update->plan;
     } else {
       plan = call("graph", [&] { return ports_.graph->Plan(id); });
@@ -464,7 +520,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       BeliefDelta confirmed;
       std::future<absl::StatusOr<MapCounts>> integrating =
           ports_.mapping->StartIntegrate(id, follow->scans, &confirmed);
-      update = call("graph", [&] { return ports_.graph->UpdateDelta(id, changes, pose, true); });
+      update = call("graph", [&] { return ports_.graph->UpdateDelta(id, changes, pose, !llm); });
       counts = integrating.get();
       if (!counts.ok() || confirmed.index != changes.index || confirmed.value != changes.value) {
         // The first try failed (the service is down or lost the session) or its reply was lost:
@@ -501,7 +557,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       for (size_t k = 0; k < changes.index.size(); ++k) {
         h.belief.mutable_cells()[changes.index[k]] = changes.value[k];
       }
-      update = call("graph", [&] { return ports_.graph->UpdateDelta(id, changes, pose, true); });
+      update = call("graph", [&] { return ports_.graph->UpdateDelta(id, changes, pose, !llm); });
     }
     if (!update.ok()) return update.status();
     h.paths.push_back(plan->path);
@@ -511,12 +567,18 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     std::unique_lock<std::mutex> l(m.mu);
     MissionSnapshot& s = m.snap;
     ++s.step;
+    m.deciding = false;
     s.pose = pose;
     s.travel_distance = follow->travel_distance;
     s.mission_time_s = follow->mission_time_s;
     s.remaining_free_cells = m.world_free_cells - counts->free_cells;
     s.explored_ratio = static_cast<double>(counts->free_cells) / m.world_free_cells;
-    s.last_decision = {plan->target, plan->reason, plan->decision_ms};
+    s.last_decision = {plan->target, plan->reason, plan->decision_ms, exchange};
+    if (exchange) {
+      m.llm_steps.push_back({s.step, exchange});
+      m.llm_calls += exchange->decision.llm_calls;
+      m.llm_fallbacks += exchange->decision.fallback ? 1 : 0;
+    }
     m.trajectory.push_back(pose);
     m.decision_ms.push_back(plan->decision_ms);
     m.AddLocked(MissionEvent::Kind::kStep, "");
@@ -552,12 +614,18 @@ absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& i
     }
     (*m)->snap.preference = text;
     ++(*m)->preference_version;
-    ack.applies_from_step = (*m)->snap.step + 1;
-    ack.understood =
-        text.empty() ? "no preference: plain exploration"
-                     : absl::StrCat("kept as free text: \"", text, "\". The ", (*m)->snap.planner,
+    // The decision in flight (if any) already read the old preference.
+    ack.applies_from_step = (*m)->snap.step + ((*m)->deciding ? 2 : 1);
+    if (text.empty()) {
+      ack.understood = "no preference: plain exploration";
+    } else if ((*m)->snap.planner == "llm") {
+      ack.understood = absl::StrCat("given to the language model from step ", ack.applies_from_step,
+                                    " (it decides afresh then): \"", text, "\"");
+    } else {
+      ack.understood = absl::StrCat("kept as free text: \"", text, "\". The ", (*m)->snap.planner,
                                     " planner does not read preferences; the llm and compiled "
                                     "planners act on them");
+    }
     (*m)->AddLocked(MissionEvent::Kind::kPreferenceChanged,
                     absl::StrCat("from step ", ack.applies_from_step, ": ", text));
   }
@@ -644,6 +712,9 @@ absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id) {
     r.coverage_done_step = m.coverage_step;
     r.decision_ms_p50 = Percentile(m.decision_ms, 50);
     r.decision_ms_p99 = Percentile(m.decision_ms, 99);
+    r.llm_steps = m.llm_steps;
+    r.llm_calls = m.llm_calls;
+    r.llm_fallbacks = m.llm_fallbacks;
     if (!m.png.empty()) {
       r.png = m.png;
       return r;

@@ -39,10 +39,17 @@ inline bool IsFinal(MissionState s) {
   return s == MissionState::kSucceeded || s == MissionState::kFailed || s == MissionState::kStopped;
 }
 
+// The llm planner's exchange with the model in one decision.
+struct LlmExchange {
+  ComposedPrompt prompt;  // the messages, candidates, token estimate and what was trimmed
+  DecideOutput decision;  // the gateway's answer: choice, raw text, reasoning, figures, fallback
+};
+
 struct MissionDecision {
-  Point2 target;
+  Point2 target;  // the next move (one graph edge)
   std::string reasoning;
   double decision_ms = 0;
+  std::shared_ptr<const LlmExchange> llm;  // llm planner, when this decision asked the model
 };
 
 struct MissionEvent {
@@ -87,6 +94,10 @@ struct MissionReport {
   double decision_ms_p50 = 0;
   double decision_ms_p99 = 0;
   std::string png;  // encoded picture
+  // llm planner: every exchange with the model (step, exchange), and totals.
+  std::vector<std::pair<int, std::shared_ptr<const LlmExchange>>> llm_steps;
+  int llm_calls = 0;
+  int llm_fallbacks = 0;
 };
 
 struct MissionManagerOptions {

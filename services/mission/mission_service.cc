@@ -33,10 +33,33 @@ v1::MissionState ToProto(MissionState s) {
   return v1::MISSION_STATE_UNSPECIFIED;
 }
 
+void ToProto(const LlmExchange& x, v1::LlmExchange* out) {
+  for (const ChatTurn& m : x.prompt.messages) {
+    v1::ChatMessage* msg = out->add_prompt();
+    msg->set_role(m.role);
+    msg->set_content(m.content);
+  }
+  out->set_token_estimate(x.prompt.token_estimate);
+  out->set_trimmed(x.prompt.trimmed);
+  const DecideOutput& d = x.decision;
+  out->set_raw_answer(d.raw_answer);
+  out->set_reasoning(d.reasoning);
+  *out->mutable_choice() = rpc::ToProto(d.choice);
+  out->set_fallback(d.fallback);
+  out->set_fallback_reason(d.fallback_reason);
+  out->set_llm_calls(d.llm_calls);
+  out->set_retries(d.retries);
+  out->set_prompt_tokens(d.prompt_tokens);
+  out->set_completion_tokens(d.completion_tokens);
+  out->set_latency_ms(d.latency_ms);
+  out->set_backend(d.backend);
+}
+
 void ToProto(const MissionDecision& d, v1::Decision* out) {
   *out->mutable_target() = rpc::ToProto(d.target);
   out->set_reasoning(d.reasoning);
   out->set_decision_ms(d.decision_ms);
+  if (d.llm) ToProto(*d.llm, out->mutable_llm());
 }
 
 void ToProto(const MissionSnapshot& s, v1::MissionStatus* out) {
@@ -182,6 +205,13 @@ void ToProto(const MissionReport& r, v1::MissionReport* resp) {
   resp->set_decision_ms_p50(r.decision_ms_p50);
   resp->set_decision_ms_p99(r.decision_ms_p99);
   resp->set_png(r.png);
+  for (const auto& [step, exchange] : r.llm_steps) {
+    v1::LlmStepRecord* rec = resp->add_llm_steps();
+    rec->set_step(step);
+    ToProto(*exchange, rec->mutable_exchange());
+  }
+  resp->set_llm_calls(r.llm_calls);
+  resp->set_llm_fallbacks(r.llm_fallbacks);
 }
 
 MissionService::MissionService(MissionManager* manager, std::vector<v1::MissionReport> archived)

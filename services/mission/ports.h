@@ -13,7 +13,9 @@
 
 #include "absl/status/statusor.h"
 #include "services/graph/graph_core.h"
+#include "services/llm_gateway/llm_core.h"
 #include "services/mapping/mapping_core.h"
+#include "services/prompt/prompt_core.h"
 #include "services/simulation/simulation_core.h"
 
 namespace helm {
@@ -70,17 +72,34 @@ class GraphPort {
   virtual absl::Status DropGraph(const std::string& session) = 0;
 };
 
-// The ports a mission manager uses (not owned).
+class PromptPort {
+ public:
+  virtual ~PromptPort() = default;
+  virtual absl::StatusOr<ComposedPrompt> Compose(const PromptInput& input) = 0;
+};
+
+class LlmPort {
+ public:
+  virtual ~LlmPort() = default;
+  virtual absl::StatusOr<DecideOutput> Decide(const DecideInput& input) = 0;
+};
+
+// The ports a mission manager uses (not owned). Prompt and llm are needed by the llm planner
+// only; a mission asking for it without them is refused.
 struct MissionPorts {
   SimulationPort* simulation = nullptr;
   MappingPort* mapping = nullptr;
   GraphPort* graph = nullptr;
+  PromptPort* prompt = nullptr;
+  LlmPort* llm = nullptr;
 };
 
 // In-process ports over the cores (not owned; they must outlive the ports).
 std::unique_ptr<SimulationPort> InProcessSimulation(SimulationCore* core);
 std::unique_ptr<MappingPort> InProcessMapping(MappingCore* core);
 std::unique_ptr<GraphPort> InProcessGraph(GraphCore* core);
+std::unique_ptr<PromptPort> InProcessPrompt(const PromptComposer* composer);
+std::unique_ptr<LlmPort> InProcessLlm(const LlmGateway* gateway);
 
 }  // namespace helm
 

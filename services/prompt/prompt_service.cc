@@ -5,38 +5,80 @@
 
 namespace helm {
 
+void ToProto(const PromptInput& in, v1::ComposeRequest* out) {
+  *out->mutable_robot() = rpc::ToProto(in.robot);
+  for (const PromptNode& n : in.nodes) {
+    v1::GraphNode* p = out->add_nodes();
+    p->set_id(n.id);
+    *p->mutable_position() = rpc::ToProto(n.position);
+    p->set_utility(n.utility);
+    p->set_visited(n.visited);
+  }
+  for (const PromptEdge& e : in.edges) {
+    v1::GraphEdge* p = out->add_edges();
+    p->set_a(e.a);
+    p->set_b(e.b);
+    p->set_length_m(e.length_m);
+  }
+  out->set_preference(in.preference);
+  for (const Point2& p : in.path_history) *out->add_path_history() = rpc::ToProto(p);
+  out->set_explored_ratio(in.explored_ratio);
+  out->set_step(in.step);
+  out->set_token_budget(in.token_budget);
+}
+
+PromptInput FromProto(const v1::ComposeRequest& req) {
+  PromptInput in;
+  in.robot = rpc::FromProto(req.robot());
+  for (const v1::GraphNode& n : req.nodes()) {
+    in.nodes.push_back({n.id(), rpc::FromProto(n.position()), n.utility(), n.visited()});
+  }
+  for (const v1::GraphEdge& e : req.edges()) in.edges.push_back({e.a(), e.b(), e.length_m()});
+  in.preference = req.preference();
+  for (const v1::Point2& p : req.path_history()) in.path_history.push_back(rpc::FromProto(p));
+  in.explored_ratio = req.explored_ratio();
+  in.step = req.step();
+  in.token_budget = req.token_budget();
+  return in;
+}
+
+void ToProto(const ComposedPrompt& p, v1::ComposeReply* out) {
+  for (const ChatTurn& m : p.messages) {
+    v1::ChatMessage* msg = out->add_messages();
+    msg->set_role(m.role);
+    msg->set_content(m.content);
+  }
+  for (const PromptCandidate& c : p.candidates) {
+    v1::Candidate* cand = out->add_candidates();
+    *cand->mutable_position() = rpc::ToProto(c.position);
+    cand->set_utility(c.utility);
+    cand->set_distance_m(c.distance_m);
+    cand->set_visited(c.visited);
+  }
+  out->set_token_estimate(p.token_estimate);
+  out->set_trimmed(p.trimmed);
+}
+
+ComposedPrompt FromProto(const v1::ComposeReply& reply) {
+  ComposedPrompt p;
+  for (const v1::ChatMessage& m : reply.messages()) p.messages.push_back({m.role(), m.content()});
+  for (const v1::Candidate& c : reply.candidates()) {
+    p.candidates.push_back(
+        {rpc::FromProto(c.position()), c.utility(), c.distance_m(), c.visited()});
+  }
+  p.token_estimate = reply.token_estimate();
+  p.trimmed = reply.trimmed();
+  return p;
+}
+
 grpc::ServerUnaryReactor* PromptService::Compose(grpc::CallbackServerContext* ctx,
                                                  const v1::ComposeRequest* req,
                                                  v1::ComposeReply* resp) {
   return rpc::Unary(ctx, "Compose", [&]() -> absl::Status {
     if (!req->has_robot()) return absl::InvalidArgumentError("robot: required");
-    PromptInput in;
-    in.robot = rpc::FromProto(req->robot());
-    for (const v1::GraphNode& n : req->nodes()) {
-      in.nodes.push_back({n.id(), rpc::FromProto(n.position()), n.utility(), n.visited()});
-    }
-    for (const v1::GraphEdge& e : req->edges()) in.edges.push_back({e.a(), e.b(), e.length_m()});
-    in.preference = req->preference();
-    for (const v1::Point2& p : req->path_history()) in.path_history.push_back(rpc::FromProto(p));
-    in.explored_ratio = req->explored_ratio();
-    in.step = req->step();
-    in.token_budget = req->token_budget();
-    absl::StatusOr<ComposedPrompt> out = composer_->Compose(in);
+    absl::StatusOr<ComposedPrompt> out = composer_->Compose(FromProto(*req));
     if (!out.ok()) return out.status();
-    for (const ChatTurn& m : out->messages) {
-      v1::ChatMessage* msg = resp->add_messages();
-      msg->set_role(m.role);
-      msg->set_content(m.content);
-    }
-    for (const PromptCandidate& c : out->candidates) {
-      v1::Candidate* cand = resp->add_candidates();
-      *cand->mutable_position() = rpc::ToProto(c.position);
-      cand->set_utility(c.utility);
-      cand->set_distance_m(c.distance_m);
-      cand->set_visited(c.visited);
-    }
-    resp->set_token_estimate(out->token_estimate);
-    resp->set_trimmed(out->trimmed);
+    ToProto(*out, resp);
     return absl::OkStatus();
   });
 }

@@ -17,14 +17,14 @@
 int main(int argc, char** argv) {
   using namespace helm;
   rpc::BlockTerminationSignals();
-  const std::map<std::string, std::string> defaults = {
+  std::map<std::string, std::string> defaults = {
       {"host", "127.0.0.1"},         {"mission_port", "50051"},
       {"simulation_port", "50052"},  {"mapping_port", "50053"},
       {"graph_port", "50054"},       {"prompt_port", "50055"},
       {"llm_gateway_port", "50056"}, {"metrics_port", "9100"},
       {"log_level", "info"},         {"maps_dir", ""},
-      {"retry_ms", "1000"},          {"template_dir", "services/prompt/templates"},
-      {"llm_backend", "local"}};
+      {"retry_ms", "1000"},          {"template_dir", "services/prompt/templates"}};
+  defaults.merge(GatewayConfigDefaults("llm_"));  // llm_backend, llm_base_url, llm_model, ...
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
       std::cout << "usage: helm-all [--config FILE] [--key=value ...]\nkeys (env HELM_KEY):";
@@ -59,22 +59,29 @@ int main(int argc, char** argv) {
   std::unique_ptr<SimulationPort> sim = InProcessSimulation(&sim_core);
   std::unique_ptr<MappingPort> map = InProcessMapping(&map_core);
   std::unique_ptr<GraphPort> graph = InProcessGraph(&graph_core);
-  auto metrics = std::make_shared<rpc::Metrics>("all");
-  auto manager = std::make_unique<MissionManager>(
-      MissionPorts{sim.get(), map.get(), graph.get()},
-      MissionManagerOptions{.retry_ms = ports["retry_ms"],
-                            .on_event = MissionMetrics(metrics->registry())});
   absl::StatusOr<PromptComposer> composer =
       PromptComposer::FromDirectory(config->Get("template_dir"));
   if (!composer.ok()) {
     spdlog::critical("{}", std::string(composer.status().message()));
     return 2;
   }
-  absl::StatusOr<LlmGateway> gateway = LlmGateway::Create(config->Get("llm_backend"));
+  absl::StatusOr<LlmGatewayOptions> gateway_options = GatewayOptionsFromConfig(*config, "llm_");
+  if (!gateway_options.ok()) {
+    spdlog::critical("{}", std::string(gateway_options.status().message()));
+    return 2;
+  }
+  absl::StatusOr<LlmGateway> gateway = LlmGateway::Create(*gateway_options);
   if (!gateway.ok()) {
     spdlog::critical("{}", std::string(gateway.status().message()));
     return 2;
   }
+  std::unique_ptr<PromptPort> prompt = InProcessPrompt(&*composer);
+  std::unique_ptr<LlmPort> llm = InProcessLlm(&*gateway);
+  auto metrics = std::make_shared<rpc::Metrics>("all");
+  auto manager = std::make_unique<MissionManager>(
+      MissionPorts{sim.get(), map.get(), graph.get(), prompt.get(), llm.get()},
+      MissionManagerOptions{.retry_ms = ports["retry_ms"],
+                            .on_event = MissionMetrics(metrics->registry())});
   PromptService prompt_service(&*composer);
   LlmGatewayService llm_service(&*gateway);
   SimulationService sim_service(&sim_core);

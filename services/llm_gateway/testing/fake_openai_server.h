@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -70,7 +71,16 @@ class FakeOpenAiServer {
     std::string body;
   };
 
+  using Responder = std::function<FakeReply(const Request&)>;
+
   explicit FakeOpenAiServer(std::vector<FakeReply> script) : script_(std::move(script)) {
+    Listen();
+  }
+  // Every request answered by `responder` (a model stand-in that reads the prompt).
+  explicit FakeOpenAiServer(Responder responder) : responder_(std::move(responder)) { Listen(); }
+
+ private:
+  void Listen() {
     fd_ = socket(AF_INET, SOCK_STREAM, 0);
     int one = 1;
     setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
@@ -86,6 +96,8 @@ class FakeOpenAiServer {
     port_ = ntohs(a.sin_port);
     thread_ = std::thread([this] { Serve(); });
   }
+
+ public:
   ~FakeOpenAiServer() {
     stop_ = true;
     thread_.join();
@@ -138,8 +150,12 @@ class FakeOpenAiServer {
     {
       std::lock_guard<std::mutex> l(mu_);
       requests_.push_back({data.substr(0, header_end), data.substr(header_end + 4)});
-      reply =
-          script_.empty() ? FakeReply{500, "{}"} : script_[std::min(next_++, script_.size() - 1)];
+      if (responder_) {
+        reply = responder_(requests_.back());
+      } else {
+        reply =
+            script_.empty() ? FakeReply{500, "{}"} : script_[std::min(next_++, script_.size() - 1)];
+      }
     }
     const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(reply.delay_ms);
     while (!stop_ && std::chrono::steady_clock::now() < until) {
@@ -164,6 +180,7 @@ class FakeOpenAiServer {
   }
 
   std::vector<FakeReply> script_;
+  Responder responder_;
   size_t next_ = 0;
   mutable std::mutex mu_;
   std::vector<Request> requests_;

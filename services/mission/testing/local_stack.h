@@ -4,21 +4,37 @@
 #define HELM_SERVICES_MISSION_TESTING_LOCAL_STACK_H_
 
 #include <memory>
+#include <optional>
 
 #include "gtest/gtest.h"
 #include "services/mission/mission_manager.h"
 
 namespace helm::test_support {
 
+// With HELM_TEMPLATE_DIR defined (the prompt templates), the stack also has the prompt composer
+// and the local LLM gateway, so it runs the llm planner.
 struct LocalStack {
   explicit LocalStack(MissionManagerOptions options = {})
-      : manager({sim.get(), map.get(), graph.get()}, std::move(options)) {}
+      : manager({sim.get(), map.get(), graph.get(), prompt.get(), llm.get()}, std::move(options)) {}
   SimulationCore sim_core;
   MappingCore map_core;
   GraphCore graph_core;
   std::unique_ptr<SimulationPort> sim = InProcessSimulation(&sim_core);
   std::unique_ptr<MappingPort> map = InProcessMapping(&map_core);
   std::unique_ptr<GraphPort> graph = InProcessGraph(&graph_core);
+#ifdef HELM_TEMPLATE_DIR
+  std::optional<PromptComposer> composer = [] {
+    absl::StatusOr<PromptComposer> c = PromptComposer::FromDirectory(HELM_TEMPLATE_DIR);
+    EXPECT_TRUE(c.ok()) << c.status();
+    return c.ok() ? std::optional<PromptComposer>(std::move(*c)) : std::nullopt;
+  }();
+  LlmGateway gateway = *LlmGateway::Create("local");
+  std::unique_ptr<PromptPort> prompt = composer ? InProcessPrompt(&*composer) : nullptr;
+  std::unique_ptr<LlmPort> llm = InProcessLlm(&gateway);
+#else
+  std::unique_ptr<PromptPort> prompt;
+  std::unique_ptr<LlmPort> llm;
+#endif
   MissionManager manager;
 };
 

@@ -7,6 +7,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
+#include "absl/strings/str_split.h"
 #include "yaml-cpp/yaml.h"
 
 namespace helm {
@@ -154,9 +155,14 @@ const std::string& Config::SourceOf(const std::string& key) const {
 }
 
 bool Config::IsSecretKey(const std::string& key) {
-  const std::string k = absl::AsciiStrToLower(key);
-  for (const char* w : {"key", "token", "secret", "password"}) {
-    if (absl::StrContains(k, w)) return true;
+  // By whole snake_case words: "llm_api_key" and "auth_token" are secret, "max_tokens" is not,
+  // and a "..._file" key names where a secret is, which is not one.
+  const std::vector<std::string> words = absl::StrSplit(absl::AsciiStrToLower(key), '_');
+  if (words.empty() || words.back() == "file") return false;
+  for (const std::string& w : words) {
+    if (w == "key" || w == "apikey" || w == "token" || w == "secret" || w == "password") {
+      return true;
+    }
   }
   return false;
 }

@@ -32,8 +32,8 @@ class Config {
   absl::StatusOr<double> GetDouble(const std::string& key) const;
   // Where each value came from: "default", "file", "env" or "flag".
   const std::string& SourceOf(const std::string& key) const;
-  // "key=value (source)" lines; values of keys that look secret (key, token, secret, password)
-  // are redacted.
+  // "key=value (source)" lines; values of keys that look secret (a snake_case word key, apikey,
+  // token, secret or password, and not ending in _file) are redacted.
   std::string Dump() const;
   // True for the secret-looking keys Dump redacts.
   static bool IsSecretKey(const std::string& key);

@@ -39,3 +39,12 @@ if(HELM_BUILD_TESTS)
   add_test(NAME helm_bench_cli
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/helm_bench_cli_test.sh ${CMAKE_BINARY_DIR}/bin)
 endif()
+
+helm_add_test(llm_mission_grpc_test
+  SOURCES llm_mission_grpc_test.cc
+  LIBS mission_service simulation_service mapping_service graph_service prompt_service llm_service
+       nlohmann_json::nlohmann_json)
+if(HELM_BUILD_TESTS)
+  target_compile_definitions(llm_mission_grpc_test PRIVATE
+    HELM_TEMPLATE_DIR="${PROJECT_SOURCE_DIR}/services/prompt/templates")
+endif()

@@ -297,6 +297,10 @@ def cmd_report(client, args):
         ("coverage done", coverage),
         ("decision ms", f"p50 {report.decision_ms_p50:.3f}  p99 {report.decision_ms_p99:.3f}"),
     ]
+    if report.llm_steps:
+        backend = report.llm_steps[0].exchange.backend
+        rows.append(("language model", f"{len(report.llm_steps)} questions ({backend}), "
+                                        f"{report.llm_calls} calls, {report.llm_fallbacks} fallbacks"))
     print("\n".join(f"{k:<16} {v}" for k, v in rows))
     return EXIT_OK
 
@@ -345,7 +349,9 @@ def build_parser():
     world.add_argument("--generate", metavar="SEED", type=non_negative_int,
                        help="a procedural dungeon with this seed")
     p.add_argument("--planner", default="tare_local",
-                   help="nearest, greedy, tare_local or optimal (default: tare_local)")
+                   help="nearest, greedy, tare_local, optimal, or llm (a language model picks "
+                        "the next node; the gateway's offline reasoner by default) "
+                        "(default: tare_local)")
     p.add_argument("--preference", default="", help="the person's words (default: none)")
     p.add_argument("--max-moves", type=non_negative_int, default=0,
                    help="decision cap; 0 = the service's default (512)")

@@ -12,3 +12,7 @@ target_link_libraries(helm_rpc
   PUBLIC helm_common helm_proto gRPC::grpc++ gRPC::grpc++_reflection prometheus-cpp::pull spdlog::spdlog
          absl::status absl::statusor
   PRIVATE yaml-cpp helm_warnings)
+
+helm_add_test(config_test
+  SOURCES ../config_test.cc
+  LIBS helm_rpc)

@@ -1,7 +1,7 @@
 add_library(llm_core answer.cc llm_core.cc openai_client.cc)
 target_include_directories(llm_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(llm_core PUBLIC prompt_core PRIVATE CURL::libcurl nlohmann_json::nlohmann_json
-  helm_warnings)
+  spdlog::spdlog helm_warnings)
 
 add_library(llm_service llm_service.cc)
 target_link_libraries(llm_service PUBLIC llm_core helm_rpc PRIVATE helm_warnings)

@@ -1,12 +1,29 @@
 #include "services/llm_gateway/llm_core.h"
 
 #include <chrono>
+#include <cmath>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "services/llm_gateway/answer.h"
+#include "spdlog/spdlog.h"
 
 namespace helm {
+
+namespace {
+
+// Compass direction of `to` seen from `from`, +y being north (the project's frame).
+std::string Direction(const Point2& from, const Point2& to) {
+  const double dx = to.x - from.x, dy = to.y - from.y;
+  if (std::hypot(dx, dy) < 1e-9) return "here";
+  static const char* kNames[] = {"east", "north-east", "north", "north-west",
+                                 "west", "south-west", "south", "south-east"};
+  const double a = std::atan2(dy, dx);  // -pi..pi
+  const int k = static_cast<int>(std::lround(a / (M_PI / 4))) & 7;
+  return kNames[k];
+}
+
+}  // namespace
 
 DecideOutput LocalDecide(const DecideInput& in) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -21,9 +38,10 @@ DecideOutput LocalDecide(const DecideInput& in) {
     // Utility per metre, with a 4 m floor on distance (one lattice step); revisits cost half.
     double score = c.utility / std::max(c.distance_m, 4.0);
     if (c.visited) score *= 0.5;
-    absl::StrAppend(&reasoning, absl::StrFormat("(%.1f, %.1f) has utility %d at %.2f m%s; ",
-                                                c.position.x, c.position.y, c.utility, c.distance_m,
-                                                c.visited ? " (visited)" : ""));
+    absl::StrAppend(&reasoning,
+                    absl::StrFormat("(%.1f, %.1f) to the %s has utility %d at %.2f m%s; ",
+                                    c.position.x, c.position.y, Direction(in.robot, c.position),
+                                    c.utility, c.distance_m, c.visited ? " (visited)" : ""));
     if (score > best_score) {
       best_score = score;
       best = static_cast<int>(i);
@@ -130,6 +148,8 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input) const 
                               CandidateList(input.candidates))});
   }
   // The local reasoner decides; the model's figures stay in the output.
+  spdlog::warn("llm_gateway: the local reasoner decides this step after {} call(s): {}",
+               out.llm_calls, failure);
   DecideOutput local = LocalDecide(input);
   local.backend = "openai";
   local.fallback = true;

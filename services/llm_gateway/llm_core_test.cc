@@ -17,7 +17,10 @@ TEST(LlmGatewayTest, LocalReasonerPicksUtilityPerMetre) {
   // 30/4 halved for the revisit = 3.75 > 10/4 = 2.5 > 12/8 = 1.5.
   EXPECT_EQ(d->choice, (Point2{-4, 0}));
   EXPECT_NE(d->raw_answer.find("[-4.0, 0.0]"), std::string::npos) << d->raw_answer;
-  EXPECT_NE(d->reasoning.find("utility 12 at 8.00 m"), std::string::npos);
+  EXPECT_NE(d->reasoning.find("(0.0, 8.0) to the north has utility 12 at 8.00 m"),
+            std::string::npos)
+      << d->reasoning;
+  EXPECT_NE(d->reasoning.find("(-4.0, 0.0) to the west"), std::string::npos);
   EXPECT_FALSE(d->fallback);
   EXPECT_EQ(d->backend, "local");
   in.candidates[2].utility = 6;  // 6/4/2 = 0.75 now loses

@@ -20,6 +20,43 @@ std::vector<ChatTurn> Messages(const google::protobuf::RepeatedPtrField<v1::Chat
 
 }  // namespace
 
+LlmMetrics::LlmMetrics(prometheus::Registry& r)
+    : calls_(prometheus::BuildCounter()
+                 .Name("helm_llm_calls_total")
+                 .Help("Chat completions made (a re-ask counts; the local reasoner counts one)")
+                 .Register(r)),
+      retries_(prometheus::BuildCounter()
+                   .Name("helm_llm_retries_total")
+                   .Help("Retried requests (timeouts, connection errors, 429, 5xx)")
+                   .Register(r)),
+      fallbacks_(prometheus::BuildCounter()
+                     .Name("helm_llm_fallbacks_total")
+                     .Help("Decisions the local reasoner took after an unusable answer")
+                     .Register(r)),
+      tokens_(prometheus::BuildCounter()
+                  .Name("helm_llm_tokens_total")
+                  .Help("Tokens as the endpoint counted them, by kind (prompt, completion)")
+                  .Register(r)),
+      latency_(prometheus::BuildHistogram()
+                   .Name("helm_llm_latency_seconds")
+                   .Help("Latency of a Decide or Complete, all attempts together")
+                   .Register(r)) {}
+
+void LlmMetrics::Record(const char* rpc, const std::string& backend, int calls, int retries,
+                        bool fallback, int prompt_tokens, int completion_tokens,
+                        double latency_ms) {
+  const prometheus::Labels l{{"rpc", rpc}, {"backend", backend}};
+  calls_.Add(l).Increment(calls);
+  retries_.Add(l).Increment(retries);
+  if (fallback) fallbacks_.Add(l).Increment();
+  tokens_.Add({{"rpc", rpc}, {"backend", backend}, {"kind", "prompt"}}).Increment(prompt_tokens);
+  tokens_.Add({{"rpc", rpc}, {"backend", backend}, {"kind", "completion"}})
+      .Increment(completion_tokens);
+  static const prometheus::Histogram::BucketBoundaries kBuckets = {0.001, 0.01, 0.1, 0.5, 1,
+                                                                   2,     5,    10,  30,  60};
+  latency_.Add(l, kBuckets).Observe(latency_ms / 1000.0);
+}
+
 std::map<std::string, std::string> GatewayConfigDefaults(const std::string& prefix) {
   const OpenAiOptions o;
   return {{prefix + "backend", "local"},
@@ -131,6 +168,10 @@ grpc::ServerUnaryReactor* LlmGatewayService::Complete(grpc::CallbackServerContex
   return rpc::Unary(ctx, "Complete", [&]() -> absl::Status {
     absl::StatusOr<CompleteOutput> out = gateway_->Complete(Messages(req->messages()));
     if (!out.ok()) return out.status();
+    if (metrics_) {
+      metrics_->Record("Complete", out->backend, 1, out->retries, false, out->prompt_tokens,
+                       out->completion_tokens, out->latency_ms);
+    }
     resp->set_text(out->text);
     resp->set_reasoning(out->reasoning);
     resp->set_prompt_tokens(out->prompt_tokens);
@@ -148,6 +189,10 @@ grpc::ServerUnaryReactor* LlmGatewayService::Decide(grpc::CallbackServerContext*
   return rpc::Unary(ctx, "Decide", [&]() -> absl::Status {
     absl::StatusOr<DecideOutput> out = gateway_->Decide(FromProto(*req));
     if (!out.ok()) return out.status();
+    if (metrics_) {
+      metrics_->Record("Decide", out->backend, out->llm_calls, out->retries, out->fallback,
+                       out->prompt_tokens, out->completion_tokens, out->latency_ms);
+    }
     ToProto(*out, resp);
     return absl::OkStatus();
   });

@@ -8,13 +8,33 @@
 
 #include "common/config.h"
 #include "helm/v1/llm_gateway.grpc.pb.h"
+#include "prometheus/counter.h"
+#include "prometheus/histogram.h"
+#include "prometheus/registry.h"
 #include "services/llm_gateway/llm_core.h"
 
 namespace helm {
 
+// Prometheus figures of the gateway's decisions and completions.
+class LlmMetrics {
+ public:
+  explicit LlmMetrics(prometheus::Registry& registry);
+  void Record(const char* rpc, const std::string& backend, int calls, int retries, bool fallback,
+              int prompt_tokens, int completion_tokens, double latency_ms);
+
+ private:
+  prometheus::Family<prometheus::Counter>& calls_;
+  prometheus::Family<prometheus::Counter>& retries_;
+  prometheus::Family<prometheus::Counter>& fallbacks_;
+  prometheus::Family<prometheus::Counter>& tokens_;
+  prometheus::Family<prometheus::Histogram>& latency_;
+};
+
 class LlmGatewayService final : public v1::LlmGatewayService::CallbackService {
  public:
-  explicit LlmGatewayService(const LlmGateway* gateway) : gateway_(gateway) {}  // not owned
+  // Not owned; `metrics` may be null.
+  explicit LlmGatewayService(const LlmGateway* gateway, LlmMetrics* metrics = nullptr)
+      : gateway_(gateway), metrics_(metrics) {}
 
   grpc::ServerUnaryReactor* Complete(grpc::CallbackServerContext* ctx,
                                      const v1::CompleteRequest* req,
@@ -24,6 +44,7 @@ class LlmGatewayService final : public v1::LlmGatewayService::CallbackService {
 
  private:
   const LlmGateway* gateway_;
+  LlmMetrics* metrics_;
 };
 
 // The gateway's configuration keys, each `prefix` + name: backend, base_url, model, temperature,

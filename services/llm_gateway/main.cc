@@ -8,7 +8,7 @@ int main(int argc, char** argv) {
   helm::rpc::ServiceDefinition def{"llm_gateway", 50056, 9106, helm::GatewayConfigDefaults(""),
                                    nullptr};
   def.build = [](const helm::Config& config,
-                 helm::rpc::Metrics&) -> absl::StatusOr<helm::rpc::ServiceBundle> {
+                 helm::rpc::Metrics& metrics) -> absl::StatusOr<helm::rpc::ServiceBundle> {
     absl::StatusOr<helm::LlmGatewayOptions> options = helm::GatewayOptionsFromConfig(config, "");
     if (!options.ok()) return options.status();
     absl::StatusOr<helm::LlmGateway> gateway = helm::LlmGateway::Create(*options);
@@ -18,8 +18,9 @@ int main(int argc, char** argv) {
                    options->openai.model, options->openai.api_key.empty() ? "not set" : "set");
     }
     auto core = std::make_shared<helm::LlmGateway>(std::move(*gateway));
-    auto service = std::make_shared<helm::LlmGatewayService>(core.get());
-    return helm::rpc::ServiceBundle{{core, service}, {service.get()}};
+    auto figures = std::make_shared<helm::LlmMetrics>(metrics.registry());
+    auto service = std::make_shared<helm::LlmGatewayService>(core.get(), figures.get());
+    return helm::rpc::ServiceBundle{{core, figures, service}, {service.get()}};
   };
   return helm::rpc::RunServiceMain(def, argc, argv);
 }

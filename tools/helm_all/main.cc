@@ -83,7 +83,8 @@ int main(int argc, char** argv) {
       MissionManagerOptions{.retry_ms = ports["retry_ms"],
                             .on_event = MissionMetrics(metrics->registry())});
   PromptService prompt_service(&*composer);
-  LlmGatewayService llm_service(&*gateway);
+  LlmMetrics llm_metrics(metrics->registry());
+  LlmGatewayService llm_service(&*gateway, &llm_metrics);
   SimulationService sim_service(&sim_core);
   MappingService map_service(&map_core);
   GraphService graph_service(&graph_core);

@@ -1,0 +1,62 @@
+#include "common/config.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "gtest/gtest.h"
+
+namespace helm {
+namespace {
+
+TEST(ConfigTest, DefaultsFileEnvironmentAndFlagsInRisingPrecedence) {
+  const std::string file =
+      (std::filesystem::temp_directory_path() / "helm_config_test.yaml").string();
+  std::ofstream(file) << "model: from-file\nretries: 5\nprog:\n  retries: 6\n";
+  setenv("HELM_MODEL", "from-env", 1);
+  setenv("HELM_TIMEOUT_MS", "", 1);  // empty counts as unset
+  const char* argv[] = {"prog", "--config", file.c_str(), "--timeout-ms", "99"};
+  absl::StatusOr<Config> c = Config::Load(
+      "prog", {{"model", "m0"}, {"retries", "3"}, {"timeout_ms", "1"}, {"base_url", "u"}}, 5, argv);
+  unsetenv("HELM_MODEL");
+  unsetenv("HELM_TIMEOUT_MS");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->Get("base_url"), "u");
+  EXPECT_EQ(c->SourceOf("base_url"), "default");
+  EXPECT_EQ(c->Get("retries"), "6");  // the program's section beats the top level
+  EXPECT_EQ(c->Get("model"), "from-env");
+  EXPECT_EQ(c->Get("timeout_ms"), "99");
+  EXPECT_EQ(c->SourceOf("timeout_ms"), "flag");
+  std::filesystem::remove(file);
+}
+
+TEST(ConfigTest, UnknownKeysAndBadNumbersAreErrorsNamingThem) {
+  const char* argv[] = {"prog", "--colour=blue"};
+  absl::StatusOr<Config> c = Config::Load("prog", {{"retries", "3"}}, 2, argv);
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("colour"), std::string::npos) << c.status();
+  const char* ok[] = {"prog", "--retries=many"};
+  c = Config::Load("prog", {{"retries", "3"}}, 2, ok);
+  ASSERT_TRUE(c.ok());
+  EXPECT_NE(c->GetInt("retries", 0, 10).status().message().find("retries"), std::string::npos);
+}
+
+TEST(ConfigTest, SecretsAreRedactedInTheDumpByWholeWords) {
+  for (const char* k : {"llm_api_key", "auth_token", "password", "client_secret", "apikey"}) {
+    EXPECT_TRUE(Config::IsSecretKey(k)) << k;
+  }
+  for (const char* k : {"max_tokens", "llm_api_key_file", "keyboard", "monkey_count", "model"}) {
+    EXPECT_FALSE(Config::IsSecretKey(k)) << k;
+  }
+  const char* argv[] = {"prog", "--llm_api_key=sk-123456", "--max_tokens=77"};
+  absl::StatusOr<Config> c =
+      Config::Load("prog", {{"llm_api_key", ""}, {"max_tokens", "1"}}, 3, argv);
+  ASSERT_TRUE(c.ok());
+  const std::string dump = c->Dump();
+  EXPECT_EQ(dump.find("sk-123456"), std::string::npos) << dump;
+  EXPECT_NE(dump.find("llm_api_key=<redacted>"), std::string::npos) << dump;
+  EXPECT_NE(dump.find("max_tokens=77"), std::string::npos) << dump;
+}
+
+}  // namespace
+}  // namespace helm

@@ -1,0 +1,258 @@
+// A whole llm mission over gRPC: simulation, mapping, graph, prompt and llm_gateway servers on
+// loopback, the gateway's openai backend pointed at a scripted OpenAI-compatible server that reads
+// the prompt and names a candidate. Also: the API key never shows in logs, errors, events or
+// reports, even when the endpoint echoes it back.
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "absl/strings/str_format.h"
+#include "common/rpc/server.h"
+#include "gtest/gtest.h"
+#include "helm/v1/mission.grpc.pb.h"
+#include "nlohmann/json.hpp"
+#include "services/graph/graph_service.h"
+#include "services/llm_gateway/llm_service.h"
+#include "services/llm_gateway/testing/fake_openai_server.h"
+#include "services/mapping/mapping_service.h"
+#include "services/mission/grpc_ports.h"
+#include "services/mission/mission_service.h"
+#include "services/prompt/prompt_service.h"
+#include "services/simulation/simulation_service.h"
+#include "spdlog/sinks/ostream_sink.h"
+#include "spdlog/spdlog.h"
+
+namespace helm {
+namespace {
+
+using test_support::FakeOpenAiServer;
+using test_support::FakeReply;
+
+constexpr char kKey[] = "sk-live-DO-NOT-LEAK-7f3a9c";
+
+// A model stand-in: answers the best listed candidate (utility per metre), DeepSeek-style.
+FakeReply Model(const FakeOpenAiServer::Request& r) {
+  const nlohmann::json body = nlohmann::json::parse(r.body, nullptr, false);
+  if (body.is_discarded() || !body.contains("messages")) return {400, R"({"error":"bad"})"};
+  const std::string prompt = body["messages"][1]["content"].get<std::string>();
+  std::istringstream lines(prompt);
+  std::string line, best;
+  double best_value = -1;
+  while (std::getline(lines, line)) {
+    double x, y, dist;
+    int utility;
+    if (std::sscanf(line.c_str(), "- (%lf, %lf): utility %d, %lf m away", &x, &y, &utility,
+                    &dist) == 4) {
+      const double value = utility / std::max(dist, 4.0);
+      if (value > best_value) {
+        best_value = value;
+        best = absl::StrFormat("[%.1f, %.1f]", x, y);
+      }
+    }
+  }
+  return test_support::Completion(absl::StrCat("{\"next\": ", best, "}"),
+                                  "The best frontier per metre is " + best + ".", 900, 40);
+}
+
+std::unique_ptr<rpc::RpcServer> Serve(const std::string& name, grpc::Service* service) {
+  absl::StatusOr<std::unique_ptr<rpc::RpcServer>> s =
+      rpc::RpcServer::Start({.name = name, .host = "127.0.0.1", .port = 0, .metrics_port = -1},
+                            {service}, std::make_shared<rpc::Metrics>(name));
+  EXPECT_TRUE(s.ok()) << s.status();
+  return s.ok() ? std::move(*s) : nullptr;
+}
+
+class LlmMissionGrpcTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    logger_ = std::make_shared<spdlog::logger>(
+        "test", std::make_shared<spdlog::sinks::ostream_sink_mt>(logs_));
+    previous_ = spdlog::default_logger();
+    spdlog::set_default_logger(logger_);
+    spdlog::set_level(spdlog::level::trace);
+  }
+  void TearDown() override {
+    spdlog::set_default_logger(previous_);
+    spdlog::set_level(spdlog::level::warn);
+  }
+
+  // Runs an llm mission on dungeon `seed` against `endpoint`; returns its report over gRPC.
+  v1::MissionReport RunMission(const std::string& endpoint, uint64_t seed,
+                               std::vector<MissionEvent>* events) {
+    absl::StatusOr<PromptComposer> composer = PromptComposer::FromDirectory(HELM_TEMPLATE_DIR);
+    EXPECT_TRUE(composer.ok()) << composer.status();
+    LlmGatewayOptions o{.backend = "openai"};
+    o.openai.base_url = endpoint;
+    o.openai.model = "fake-model";
+    o.openai.api_key = kKey;
+    o.openai.retries = 1;
+    o.openai.backoff_ms = 1;
+    absl::StatusOr<LlmGateway> gateway = LlmGateway::Create(o);
+    EXPECT_TRUE(gateway.ok()) << gateway.status();
+    SimulationCore sc;
+    MappingCore mc;
+    GraphCore gc;
+    SimulationService ss(&sc);
+    MappingService ms(&mc);
+    GraphService gs(&gc);
+    PromptService ps(&*composer);
+    LlmGatewayService ls(&*gateway);
+    auto s1 = Serve("simulation", &ss), s2 = Serve("mapping", &ms), s3 = Serve("graph", &gs),
+         s4 = Serve("prompt", &ps), s5 = Serve("llm_gateway", &ls);
+    auto ch = [](const rpc::RpcServer& s) {
+      return grpc::CreateChannel(s.address(), grpc::InsecureChannelCredentials());
+    };
+    auto sim = GrpcSimulation(ch(*s1), 5000);
+    auto map = GrpcMapping(ch(*s2), 5000);
+    auto graph = GrpcGraph(ch(*s3), 5000);
+    auto prompt = GrpcPrompt(ch(*s4), 5000);
+    auto llm = GrpcLlm(ch(*s5), 60000);
+    MissionManager manager({sim.get(), map.get(), graph.get(), prompt.get(), llm.get()});
+    MissionService mission(&manager);
+    auto s6 = Serve("mission", &mission);
+    auto stub = v1::MissionService::NewStub(ch(*s6));
+
+    v1::StartMissionRequest req;
+    req.mutable_world()->set_generator_seed(seed);
+    req.set_planner("llm");
+    req.set_preference("the west wing first");
+    v1::StartMissionReply started;
+    grpc::ClientContext c1;
+    c1.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    EXPECT_TRUE(stub->StartMission(&c1, req, &started).ok());
+    EXPECT_TRUE(manager.WaitUntilEnded(started.mission_id(), 180000));
+    bool ended = false;
+    *events = *manager.Events(started.mission_id(), 0, &ended);
+    v1::MissionRef ref;
+    ref.set_mission_id(started.mission_id());
+    v1::MissionReport report;
+    grpc::ClientContext c2;
+    c2.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    EXPECT_TRUE(stub->GetReport(&c2, ref, &report).ok());
+    return report;
+  }
+
+  void ExpectNoKeyAnywhere(const v1::MissionReport& report,
+                           const std::vector<MissionEvent>& events) {
+    EXPECT_NE(logs_.str().find("listening on"), std::string::npos) << "the logs were not captured";
+    EXPECT_EQ(logs_.str().find(kKey), std::string::npos) << "the key is in the logs";
+    EXPECT_EQ(report.DebugString().find(kKey), std::string::npos) << "the key is in the report";
+    for (const MissionEvent& e : events) {
+      EXPECT_EQ(e.message.find(kKey), std::string::npos);
+      EXPECT_EQ(e.decision.reasoning.find(kKey), std::string::npos);
+      if (e.decision.llm) {
+        EXPECT_EQ(e.decision.llm->decision.raw_answer.find(kKey), std::string::npos);
+        EXPECT_EQ(e.decision.llm->decision.fallback_reason.find(kKey), std::string::npos);
+      }
+    }
+  }
+
+  std::ostringstream logs_;
+  std::shared_ptr<spdlog::logger> logger_, previous_;
+};
+
+TEST_F(LlmMissionGrpcTest, AWholeMissionCompletesAgainstAnOpenAiCompatibleEndpoint) {
+  FakeOpenAiServer endpoint(Model);
+  std::vector<MissionEvent> events;
+  const v1::MissionReport report = RunMission(endpoint.base_url(), 5, &events);
+  EXPECT_EQ(report.status().state(), v1::MISSION_STATE_SUCCEEDED) << report.status().message();
+  ASSERT_GT(report.llm_steps_size(), 0);
+  EXPECT_EQ(report.llm_fallbacks(), 0);
+  EXPECT_EQ(report.llm_calls(), static_cast<int>(endpoint.requests().size()));
+  for (const v1::LlmStepRecord& s : report.llm_steps()) {
+    const v1::LlmExchange& x = s.exchange();
+    EXPECT_EQ(x.backend(), "openai");
+    EXPECT_EQ(x.prompt_tokens(), 900);  // from the endpoint's usage
+    EXPECT_EQ(x.completion_tokens(), 40);
+    EXPECT_NE(x.reasoning().find("best frontier per metre"), std::string::npos);
+    EXPECT_NE(x.raw_answer().find("\"next\""), std::string::npos);
+    ASSERT_EQ(x.prompt_size(), 2);
+    EXPECT_NE(x.prompt(1).content().find("the west wing first"), std::string::npos);
+  }
+  int with_llm = 0;
+  for (const MissionEvent& e : events)
+    with_llm += e.decision.llm != nullptr && e.kind == MissionEvent::Kind::kStep;
+  EXPECT_EQ(with_llm, report.llm_steps_size());
+  for (const auto& r : endpoint.requests()) {
+    EXPECT_NE(r.head.find(std::string("Bearer ") + kKey), std::string::npos);
+  }
+  ExpectNoKeyAnywhere(report, events);
+}
+
+TEST_F(LlmMissionGrpcTest, AnEndpointThatRefusesAndEchoesTheKeyFallsBackWithoutLeakingIt) {
+  FakeOpenAiServer endpoint(std::vector<FakeReply>{
+      {401, absl::StrCat(R"({"error":{"message":"invalid key Bearer )", kKey, R"("}})")}});
+  std::vector<MissionEvent> events;
+  const v1::MissionReport report = RunMission(endpoint.base_url(), 5, &events);
+  EXPECT_EQ(report.status().state(), v1::MISSION_STATE_SUCCEEDED) << report.status().message();
+  ASSERT_GT(report.llm_steps_size(), 0);
+  EXPECT_EQ(report.llm_fallbacks(), report.llm_steps_size());
+  const v1::LlmExchange& x = report.llm_steps(0).exchange();
+  EXPECT_TRUE(x.fallback());
+  EXPECT_NE(x.fallback_reason().find("HTTP 401"), std::string::npos) << x.fallback_reason();
+  EXPECT_NE(x.fallback_reason().find("[redacted]"), std::string::npos) << x.fallback_reason();
+  // The gateway logged each fallback with the endpoint's (redacted) words.
+  EXPECT_NE(logs_.str().find("local reasoner decides this step"), std::string::npos);
+  EXPECT_NE(logs_.str().find("invalid key Bearer [redacted]"), std::string::npos);
+  ExpectNoKeyAnywhere(report, events);
+}
+
+TEST(LlmGatewayMetricsTest, DecisionsAreCountedInPrometheus) {
+  FakeOpenAiServer endpoint(std::vector<FakeReply>{
+      test_support::Completion("Go [8, 4]", "", 500, 20), test_support::Completion("nowhere"),
+      test_support::Completion("still nowhere")});
+  LlmGatewayOptions o{.backend = "openai"};
+  o.openai.base_url = endpoint.base_url();
+  o.openai.model = "m";
+  absl::StatusOr<LlmGateway> gateway = LlmGateway::Create(o);
+  ASSERT_TRUE(gateway.ok());
+  prometheus::Registry registry;
+  LlmMetrics metrics(registry);
+  LlmGatewayService service(&*gateway, &metrics);
+  auto server = Serve("llm_gateway", &service);
+  auto stub = v1::LlmGatewayService::NewStub(
+      grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials()));
+  v1::DecideRequest req;
+  *req.add_messages() = [] {
+    v1::ChatMessage m;
+    m.set_role("user");
+    m.set_content("pick");
+    return m;
+  }();
+  v1::Candidate* c = req.add_candidates();
+  c->mutable_position()->set_x(8);
+  c->mutable_position()->set_y(4);
+  c->set_utility(3);
+  for (int i = 0; i < 2; ++i) {  // the first answer is good; the second needs a fallback
+    v1::DecideReply reply;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    ASSERT_TRUE(stub->Decide(&ctx, req, &reply).ok());
+    EXPECT_EQ(reply.fallback(), i == 1);
+    EXPECT_EQ(reply.llm_calls(), i == 0 ? 1 : 2);
+  }
+  auto total = [&](const std::string& name, const std::string& kind = "") {
+    double sum = 0;
+    for (const prometheus::MetricFamily& f : registry.Collect()) {
+      if (f.name != name) continue;
+      for (const prometheus::ClientMetric& m : f.metric) {
+        bool match = kind.empty();
+        for (const prometheus::ClientMetric::Label& l : m.label) {
+          if (l.name == "kind" && l.value == kind) match = true;
+        }
+        if (match)
+          sum += f.type == prometheus::MetricType::Histogram
+                     ? static_cast<double>(m.histogram.sample_count)
+                     : m.counter.value;
+      }
+    }
+    return sum;
+  };
+  EXPECT_EQ(total("helm_llm_calls_total"), 3);
+  EXPECT_EQ(total("helm_llm_fallbacks_total"), 1);
+  EXPECT_EQ(total("helm_llm_tokens_total", "prompt"), 500 + 120 * 2);
+  EXPECT_EQ(total("helm_llm_latency_seconds"), 2);
+}
+
+}  // namespace
+}  // namespace helm

@@ -60,7 +60,7 @@ check "missing folder named" contains "$T/x.err" "does not exist"
 # 4. Bad arguments.
 "$BIN" --generate 1 --planner bogus 2>"$T/p.err" >/dev/null
 check "unknown planner exits 2" test $? -eq 2
-check "unknown planner listed" contains "$T/p.err" "known planners: nearest, greedy, tare_local, optimal"
+check "unknown planner listed" contains "$T/p.err" "known planners: nearest, greedy, tare_local, optimal.*llm"
 "$BIN" --generate zero 2>"$T/g.err" >/dev/null
 check "bad integer exits 2" test $? -eq 2
 "$BIN" --map "$T/maps/rgb.png" --replay "$T/none.csv" 2>"$T/r.err" >/dev/null
@@ -82,6 +82,27 @@ check "helm-episode bad map exits 1" test $? -eq 1
 check "helm-episode bad map named" contains "$T/ep.err" "text.png.*not a PNG"
 "$EP" --planner nope >/dev/null 2>"$T/ep2.err"
 check "helm-episode bad planner exits 2" test $? -eq 2
+
+# 7. The llm planner (local reasoner) and its options.
+TPL="$HERE/../../services/prompt/templates"
+"$BIN" --generate 1 --seed 2 --planner llm --template-dir "$TPL" --quiet --json "$T/l.json" \
+  >"$T/l.txt" 2>"$T/l.err"
+check "llm run exits 0" test $? -eq 0
+check "llm table has the model section" contains "$T/l.txt" "Language model (local backend)"
+check "llm table has prompt tokens" contains "$T/l.txt" "prompt tokens p50 / max"
+check "llm json has its figures" contains "$T/l.json" '"llm_calls":[1-9]'
+check "llm json has prompt tokens" contains "$T/l.json" '"prompt_tokens_max":'
+"$BIN" --generate 1 --planner llm --template-dir "$T/none" 2>"$T/l2.err" >/dev/null
+check "missing templates exit 2" test $? -eq 2
+check "missing templates named" contains "$T/l2.err" "$T/none"
+"$BIN" --generate 1 --planner llm --template-dir "$TPL" --llm-base-url ftp://x --llm-model m \
+  2>"$T/l3.err" >/dev/null
+check "bad endpoint URL exits 2" test $? -eq 2
+check "bad endpoint URL named" contains "$T/l3.err" "base_url"
+"$BIN" --generate 1 --planner llm --template-dir "$TPL" --llm-base-url http://127.0.0.1:1/v1 \
+  2>"$T/l4.err" >/dev/null
+check "endpoint without model exits 2" test $? -eq 2
+check "missing model named" contains "$T/l4.err" "model"
 
 echo "$pass passed, $fails failed"
 [ "$fails" -eq 0 ]

@@ -239,3 +239,25 @@ def test_bad_planner_is_invalid_argument(server):
     assert proc.returncode == 3, describe(proc)
     assert "INVALID_ARGUMENT" in proc.stderr
     assert proc.stdout == ""
+
+
+def test_llm_mission_through_the_client(server, tmp_path):
+    """The paper's planner on the offline reasoner: watch shows its reasoning, report its figures,
+    and a preference change is acknowledged as going to the model."""
+    started = run_script(HELM_MISSION, "start", "--generate", 4, "--planner", "llm",
+                         "--preference", "the rooms on the left first", "--step-interval-ms", 5,
+                         address=server)
+    assert started.returncode == 0, describe(started)
+    mission_id = started.stdout.strip()
+    pref = run_script(SET_PREFERENCE, mission_id, "now the right side", address=server)
+    assert pref.returncode == 0, describe(pref)
+    assert "language model" in pref.stdout, describe(pref)
+    watched = run_script(HELM_MISSION, "watch", mission_id, address=server, timeout=120)
+    assert watched.returncode == 0, describe(watched)
+    assert "local chose" in watched.stdout, describe(watched)
+    assert "utility per metre" in watched.stdout or "frontier per metre" in watched.stdout
+    report = run_script(HELM_MISSION, "report", mission_id, "--out", tmp_path / "llm.png",
+                        address=server)
+    assert report.returncode == 0, describe(report)
+    assert re.search(r"language model\s+\d+ questions \(local\), \d+ calls, 0 fallbacks",
+                     report.stdout), describe(report)

@@ -22,7 +22,7 @@ namespace {
 constexpr char kUsage[] = R"(helm-mission-bench — in-process vs gRPC mission wall time
 
 Usage: helm-mission-bench [--generate N] [--seed S] [--maps DIR] [--planner LIST]
-                          [--motion jump|continuous] [--backend grid|octomap]
+                          [--motion jump|continuous] [--backend grid|octomap] [--repeat R]
   --generate N   N missions per planner (default 5): procedural dungeons with seeds S..S+N-1,
                  or with --maps the DARE maps DIR/S.png .. DIR/(S+N-1).png
   --seed S       first seed / map number (default 1)
@@ -30,6 +30,8 @@ Usage: helm-mission-bench [--generate N] [--seed S] [--maps DIR] [--planner LIST
   --planner LIST comma-separated: nearest, greedy, tare_local, optimal (default tare_local)
   --motion M     jump (the protocol's, default) or continuous
   --backend B    mapping backend: grid (default) or octomap
+  --repeat R     rounds per planner, in-process and gRPC alternating (default 3); the table
+                 shows medians and the range of the ratio
 )";
 
 struct Run {
@@ -78,7 +80,7 @@ Run RunMissions(helm::MissionManager& manager, const Workload& w, const std::str
 int main(int argc, char** argv) {
   using namespace helm;
   Workload w;
-  long long n = 5;
+  long long n = 5, repeat_flag = 3;
   std::vector<std::string> planners = {"tare_local"};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -104,12 +106,14 @@ int main(int argc, char** argv) {
     } else if (a == "--backend" && (v == "grid" || v == "octomap")) {
       w.backend = v;
     } else if ((a == "--generate" && cli::ParseInt(v, 1, 1000, &n)) ||
-               (a == "--seed" && cli::ParseInt(v, 0, 1LL << 62, &w.seed))) {
+               (a == "--seed" && cli::ParseInt(v, 0, 1LL << 62, &w.seed)) ||
+               (a == "--repeat" && cli::ParseInt(v, 1, 100, &repeat_flag))) {
     } else {
       return cli::Fail("helm-mission-bench", "bad option or value: " + a + " " + v);
     }
   }
   w.n = static_cast<int>(n);
+  const int repeat = static_cast<int>(repeat_flag);
   if (!w.maps_dir.empty()) {
     for (int i = 0; i < w.n; ++i) {
       const std::string path = w.maps_dir + "/" + std::to_string(w.seed + i) + ".png";
@@ -154,27 +158,45 @@ int main(int argc, char** argv) {
       "graph servers on loopback\n\n",
       w.n, w.maps_dir.empty() ? "dungeon seeds" : "maps " + w.maps_dir + "/", w.seed,
       w.seed + w.n - 1, w.motion == MotionMode::kGraphJump ? "jump" : "continuous", w.backend);
-  std::cout << absl::StrFormat("%-11s %9s %14s %14s %16s %7s %s\n", "planner", "decisions",
-                               "in-process ms", "gRPC ms", "gRPC cost us", "ratio", "same");
+  std::cout << absl::StrFormat("%-11s %9s %14s %14s %16s %7s  %10s %s\n", "planner", "decisions",
+                               "in-process ms", "gRPC ms", "gRPC cost us", "ratio", "range",
+                               "same");
   bool all_same = true;
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
+  };
   for (const std::string& planner : planners) {
-    const Run local = RunMissions(local_manager, w, planner);
-    const Run remote = RunMissions(remote_manager, w, planner);
+    // Rounds alternate in-process and gRPC so that a slow spell of the machine hits both.
+    std::vector<double> local_s, remote_s, ratios;
     int steps = 0;
     bool same = true;
-    for (size_t i = 0; i < local.distances.size(); ++i) {
-      steps += local.steps[i];
-      same = same && local.distances[i] == remote.distances[i] && local.steps[i] == remote.steps[i];
+    for (int round = 0; round < repeat; ++round) {
+      const Run local = RunMissions(local_manager, w, planner);
+      const Run remote = RunMissions(remote_manager, w, planner);
+      steps = 0;
+      for (size_t i = 0; i < local.distances.size(); ++i) {
+        steps += local.steps[i];
+        same =
+            same && local.distances[i] == remote.distances[i] && local.steps[i] == remote.steps[i];
+      }
+      local_s.push_back(local.wall_s);
+      remote_s.push_back(remote.wall_s);
+      ratios.push_back(remote.wall_s / local.wall_s);
     }
     all_same = all_same && same;
-    const double local_ms = 1000 * local.wall_s / std::max(steps, 1);
-    const double remote_ms = 1000 * remote.wall_s / std::max(steps, 1);
-    std::cout << absl::StrFormat("%-11s %9d %14.3f %14.3f %16.0f %6.2fx %s\n", planner, steps,
-                                 local_ms, remote_ms, 1000 * (remote_ms - local_ms),
-                                 remote.wall_s / local.wall_s, same ? "yes" : "NO");
+    const double local_ms = 1000 * median(local_s) / std::max(steps, 1);
+    const double remote_ms = 1000 * median(remote_s) / std::max(steps, 1);
+    std::cout << absl::StrFormat("%-11s %9d %14.3f %14.3f %16.0f %6.2fx  %5.2f-%.2fx %s\n", planner,
+                                 steps, local_ms, remote_ms, 1000 * (remote_ms - local_ms),
+                                 median(ratios), *std::min_element(ratios.begin(), ratios.end()),
+                                 *std::max_element(ratios.begin(), ratios.end()),
+                                 same ? "yes" : "NO");
   }
-  std::cout << "\nms columns: wall time per decision (whole missions, start to end, divided by the "
-               "decisions); gRPC cost: the difference, per decision; same: identical "
-               "trajectories both ways\n";
+  std::cout << absl::StrFormat(
+      "\nms columns: wall time per decision (whole missions, start to end, divided by the "
+      "decisions), median of %d rounds; gRPC cost: the difference, per decision; ratio: median "
+      "and range of the rounds' gRPC / in-process; same: identical trajectories both ways\n",
+      repeat);
   return all_same ? 0 : 1;
 }

@@ -88,6 +88,23 @@ class MissionGrpcTest : public ::testing::Test {
     EXPECT_TRUE(stub_->GetMission(Ctx().get(), ref, &st).ok());
     return st;
   }
+  void WaitForStep(const std::string& id, int step) {
+    for (int i = 0; i < 200 && Get(id).step() < step; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  // True once the mission is DEGRADED (within 4 s), its message naming `reason`.
+  bool WaitDegraded(const std::string& id, const std::string& reason) {
+    for (int i = 0; i < 200; ++i) {
+      const v1::MissionStatus st = Get(id);
+      if (st.state() == v1::MISSION_STATE_DEGRADED) {
+        EXPECT_NE(st.message().find(reason), std::string::npos) << st.message();
+        return true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  }
   bool WaitFinal(const std::string& id, int timeout_s) {
     for (int i = 0; i < timeout_s * 20; ++i) {
       const v1::MissionState s = Get(id).state();
@@ -214,21 +231,10 @@ TEST_F(MissionGrpcTest, ServiceOutageDegradesThenTheMissionContinues) {
   // Paced at 10 ms a step so that the outage surely falls in the middle of the mission.
   const std::string id = Start(12, "nearest", 0, 10);
   // Let it run a few steps, then take the graph endpoint away.
-  for (int i = 0; i < 200 && Get(id).step() < 5; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  WaitForStep(id, 5);
   graph_server_->Shutdown(0);
   graph_server_.reset();
-  bool degraded = false;
-  for (int i = 0; i < 200 && !degraded; ++i) {
-    const v1::MissionStatus st = Get(id);
-    if (st.state() == v1::MISSION_STATE_DEGRADED) {
-      degraded = true;
-      EXPECT_NE(st.message().find("graph unreachable"), std::string::npos) << st.message();
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  ASSERT_TRUE(degraded) << "state " << Get(id).state();
+  ASSERT_TRUE(WaitDegraded(id, "graph unreachable")) << "state " << Get(id).state();
   const int step_while_down = Get(id).step();
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_EQ(Get(id).step(), step_while_down);  // no spinning through steps
@@ -243,21 +249,10 @@ TEST_F(MissionGrpcTest, MappingOutageDuringTheOverlappedIntegrateIsRecovered) {
   // With the grid backend the graph is updated while mapping integrates the same scans; when
   // mapping is away, the step waits for it (degraded), and the trajectory does not change.
   const std::string id = Start(12, "nearest", 0, 10);
-  for (int i = 0; i < 200 && Get(id).step() < 5; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  WaitForStep(id, 5);
   map_server_->Shutdown(0);
   map_server_.reset();
-  bool degraded = false;
-  for (int i = 0; i < 200 && !degraded; ++i) {
-    const v1::MissionStatus st = Get(id);
-    if (st.state() == v1::MISSION_STATE_DEGRADED) {
-      degraded = true;
-      EXPECT_NE(st.message().find("mapping unreachable"), std::string::npos) << st.message();
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  ASSERT_TRUE(degraded) << "state " << Get(id).state();
+  ASSERT_TRUE(WaitDegraded(id, "mapping unreachable")) << "state " << Get(id).state();
   map_server_ = Serve("mapping", &map_service_, map_port_);
   ASSERT_NE(map_server_, nullptr);
   ASSERT_TRUE(WaitFinal(id, 120));

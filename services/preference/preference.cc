@@ -1,0 +1,487 @@
+#include "services/preference/preference.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <regex>
+#include <set>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_replace.h"
+
+namespace helm {
+namespace {
+
+using Region = PreferenceRegion;
+
+const char kNumber[] = R"(([-+]?\d+(?:\.\d+)?))";
+
+double Num(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
+
+std::string Fmt(double v) { return absl::StrFormat("%g", v); }
+
+Region WorldDisc(double cx, double cy, double r) {
+  Region g;
+  g.name = absl::StrCat("within ", Fmt(r), " m of (", Fmt(cx), ", ", Fmt(cy), ")");
+  g.frame = Region::Frame::kWorld;
+  g.shape = Region::Shape::kDisc;
+  g.cx = cx;
+  g.cy = cy;
+  g.radius = r;
+  return g;
+}
+
+Region WorldBox(double x0, double y0, double x1, double y1) {
+  Region g;
+  g.frame = Region::Frame::kWorld;
+  g.x0 = std::min(x0, x1);
+  g.x1 = std::max(x0, x1);
+  g.y0 = std::min(y0, y1);
+  g.y1 = std::max(y0, y1);
+  g.name =
+      absl::StrCat("box (", Fmt(g.x0), ", ", Fmt(g.y0), ")–(", Fmt(g.x1), ", ", Fmt(g.y1), ")");
+  return g;
+}
+
+Region ExtentBox(std::string name, double x0, double y0, double x1, double y1) {
+  Region g;
+  g.name = std::move(name);
+  g.x0 = x0;
+  g.y0 = y0;
+  g.x1 = x1;
+  g.y1 = y1;
+  return g;
+}
+
+// Direction words: 'v' = vertical (sign in `sign`: -1 bottom, +1 top), 'h' = horizontal
+// (-1 left, +1 right), 'c' = centre.
+struct Dir {
+  char axis = 0;
+  int sign = 0;
+};
+Dir DirectionOf(const std::string& w) {
+  static const std::set<std::string> kBottom = {"bottom", "lower", "south", "southern"};
+  static const std::set<std::string> kTop = {"top", "upper", "north", "northern"};
+  static const std::set<std::string> kLeft = {"left", "west", "western", "leftmost"};
+  static const std::set<std::string> kRight = {"right", "east", "eastern", "rightmost"};
+  if (kBottom.count(w)) return {'v', -1};
+  if (kTop.count(w)) return {'v', +1};
+  if (kLeft.count(w)) return {'h', -1};
+  if (kRight.count(w)) return {'h', +1};
+  if (w == "centre" || w == "center" || w == "middle" || w == "central") return {'c', 0};
+  return {};
+}
+
+bool IsFiller(const std::string& w) {
+  static const std::set<std::string> k = {
+      "corner", "corners", "quadrant", "quadrants", "half",    "halves",   "side", "sides",
+      "part",   "parts",   "portion",  "portions",  "wing",    "wings",    "end",  "ends",
+      "area",   "areas",   "region",   "regions",   "section", "sections", "zone", "zones"};
+  return k.count(w) > 0;
+}
+
+bool IsStopword(const std::string& w) {
+  static const std::set<std::string> k = {"the",
+                                          "a",
+                                          "an",
+                                          "of",
+                                          "map",
+                                          "robot",
+                                          "should",
+                                          "must",
+                                          "please",
+                                          "explore",
+                                          "explores",
+                                          "exploring",
+                                          "exploration",
+                                          "explored",
+                                          "investigate",
+                                          "investigating",
+                                          "cover",
+                                          "covering",
+                                          "go",
+                                          "going",
+                                          "head",
+                                          "move",
+                                          "to",
+                                          "towards",
+                                          "toward",
+                                          "first",
+                                          "firstly",
+                                          "initially",
+                                          "start",
+                                          "starting",
+                                          "begin",
+                                          "beginning",
+                                          "with",
+                                          "and",
+                                          "or",
+                                          "on",
+                                          "in",
+                                          "at",
+                                          "into",
+                                          "those",
+                                          "that",
+                                          "this",
+                                          "these",
+                                          "it",
+                                          "its",
+                                          "is",
+                                          "are",
+                                          "be",
+                                          "i",
+                                          "we",
+                                          "you",
+                                          "want",
+                                          "would",
+                                          "like",
+                                          "let's",
+                                          "lets",
+                                          "let",
+                                          "us",
+                                          "particularly",
+                                          "especially",
+                                          "mainly",
+                                          "mostly",
+                                          "primarily",
+                                          "focus",
+                                          "focusing",
+                                          "prioritize",
+                                          "prioritise",
+                                          "prioritizing",
+                                          "prioritising",
+                                          "priority",
+                                          "give",
+                                          "more",
+                                          "attention",
+                                          "look",
+                                          "check",
+                                          "search",
+                                          "searching",
+                                          "all",
+                                          "everything",
+                                          "rest",
+                                          "remaining",
+                                          "other",
+                                          "whole",
+                                          "entire",
+                                          "from",
+                                          "for",
+                                          "by",
+                                          "there",
+                                          "of",
+                                          "then",
+                                          "its",
+                                          "as",
+                                          "much",
+                                          "possible",
+                                          "try",
+                                          "make",
+                                          "sure",
+                                          "can",
+                                          "could",
+                                          "now",
+                                          "instead",
+                                          "also",
+                                          "too",
+                                          "do",
+                                          "does",
+                                          "done",
+                                          "finish",
+                                          "finishing",
+                                          "complete",
+                                          "completing",
+                                          "area",
+                                          "areas",
+                                          "region",
+                                          "regions",
+                                          "part",
+                                          "parts",
+                                          "space",
+                                          "places",
+                                          "place",
+                                          "once",
+                                          "efficiently",
+                                          "thoroughly",
+                                          "carefully",
+                                          "quickly"};
+  return k.count(w) > 0;
+}
+
+// Words that start a later stage when they lead a clause ("then the right half"); the ones in
+// kTrailing also end a clause that belongs to a later stage ("…, the right half next").
+bool IsStageBreak(const std::string& w) {
+  static const std::set<std::string> k = {"then",   "afterwards", "afterward", "next",
+                                          "later",  "finally",    "lastly",    "last",
+                                          "before", "second",     "secondly",  "subsequently"};
+  return k.count(w) > 0;
+}
+bool IsTrailingStageMark(const std::string& w) {
+  static const std::set<std::string> k = {"next",   "later",    "last",      "lastly",
+                                          "second", "secondly", "afterwards"};
+  return k.count(w) > 0;
+}
+
+bool IsClauseBreak(const std::string& w) {
+  return w == "." || w == "but" || w == "however" || w == "while" || w == "whereas";
+}
+
+std::vector<std::string> Tokenise(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  auto flush = [&] {
+    if (!cur.empty()) out.push_back(std::move(cur));
+    cur.clear();
+  };
+  for (size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '@' || c == '\'') {
+      cur += c;
+    } else if (c == '.' && i + 1 < s.size() && absl::ascii_isdigit(s[i + 1]) && !cur.empty() &&
+               absl::ascii_isdigit(cur.back())) {
+      cur += c;  // a decimal point
+    } else {
+      flush();
+      if (c == ',') out.push_back(",");
+      if (c == '.' || c == ';' || c == '!' || c == '?') out.push_back(".");
+    }
+  }
+  flush();
+  // Compass compounds read as their two halves ("southwest" = "south west").
+  std::vector<std::string> split;
+  for (std::string& w : out) {
+    bool done = false;
+    for (const char* v : {"south", "north"}) {
+      for (const char* h : {"west", "east"}) {
+        if (w == absl::StrCat(v, h) || w == absl::StrCat(v, h, "ern")) {
+          split.push_back(v);
+          split.push_back(h);
+          done = true;
+        }
+      }
+    }
+    if (!done) split.push_back(std::move(w));
+  }
+  return split;
+}
+
+}  // namespace
+
+absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) {
+  StructuredPreference p;
+  p.text = text;
+  // Lower case; typographic apostrophes as ASCII ones ("don’t").
+  std::string s = absl::StrReplaceAll(absl::AsciiStrToLower(text), {{"\xe2\x80\x99", "'"}});
+  if (absl::StripAsciiWhitespace(s).empty()) {
+    return absl::InvalidArgumentError(
+        "preference: empty; say where to explore first, what to avoid or how to move, e.g. "
+        "\"explore the bottom-left corner first\", \"the left half first, then the right half\", "
+        "\"avoid the east side\", \"don't revisit\"");
+  }
+
+  // 1. Regions given with coordinates become placeholder tokens "@r<k>".
+  std::vector<Region> world;
+  auto replace_all = [&](const std::regex& re, auto make) {
+    std::string out;
+    auto begin = std::sregex_iterator(s.begin(), s.end(), re);
+    size_t last = 0;
+    for (auto it = begin; it != std::sregex_iterator(); ++it) {
+      out.append(s, last, it->position() - last);
+      world.push_back(make(*it));
+      absl::StrAppend(&out, " @r", world.size() - 1, " ");
+      last = it->position() + it->length();
+    }
+    out.append(s, last, std::string::npos);
+    s = out;
+  };
+  const std::string n = kNumber;
+  replace_all(std::regex("within\\s+" + n + "\\s*(?:m|metres|meters|metre|meter)?\\s+" +
+                         "(?:of|from|around)\\s+(?:the\\s+point\\s+)?\\(?\\s*" + n + "\\s*,\\s*" +
+                         n + "\\s*\\)?"),
+              [](const std::smatch& m) {
+                return WorldDisc(Num(m[2].str()), Num(m[3].str()), std::abs(Num(m[1].str())));
+              });
+  replace_all(
+      std::regex("(?:near|around|close\\s+to)\\s+\\(\\s*" + n + "\\s*,\\s*" + n + "\\s*\\)"),
+      [](const std::smatch& m) {
+        return WorldDisc(Num(m[1].str()), Num(m[2].str()), 10.0);  // "near": 10 m
+      });
+  replace_all(std::regex("(?:from|between)\\s+\\(\\s*" + n + "\\s*,\\s*" + n +
+                         "\\s*\\)\\s+(?:to|and)\\s+\\(\\s*" + n + "\\s*,\\s*" + n + "\\s*\\)"),
+              [](const std::smatch& m) {
+                return WorldBox(Num(m[1].str()), Num(m[2].str()), Num(m[3].str()), Num(m[4].str()));
+              });
+
+  // 2. Behaviours.
+  static const std::regex kRevisit(
+      "(?:(?:don'?t|do\\s+not|never|avoid|no|without|not|minimi[sz]e)\\s+"
+      "(?:re-?visit\\w*|going\\s+back|go\\s+back|backtrack\\w*|return\\w*)"
+      "(?:\\s+to\\s+(?:visited|explored|old)\\s+\\w+)?)|(?:no\\s+re-?visits?)");
+  if (std::regex_search(s, kRevisit)) {
+    p.avoid_revisit = true;
+    s = std::regex_replace(s, kRevisit, " . ");
+  }
+  static const std::regex kUnknown(
+      "\\b(?:unexplored|unknown|unseen|uncharted|unvisited|new)\\s+"
+      "(?:regions?|areas?|parts?|space|places?|territory|ground|spaces)\\b|"
+      "\\b(?:unexplored|unknown|unseen|uncharted)\\b");
+  if (std::regex_search(s, kUnknown)) {
+    p.prioritize_unknown = true;
+    s = std::regex_replace(s, kUnknown, " ");
+  }
+
+  // 3. Stages, clauses, regions.
+  const std::vector<std::string> t = Tokenise(s);
+  std::vector<PreferenceStage> stages(1);
+  bool avoiding = false;
+  size_t clause_start = 0;  // regions of the current stage added before this clause
+  size_t last_trigger = 0;  // token index of the last avoid word
+  std::vector<std::string> unused;
+  auto add = [&](Region g) {
+    std::vector<Region>& into = avoiding ? p.avoid : stages.back().regions;
+    if (std::none_of(into.begin(), into.end(), [&](const Region& r) { return r.name == g.name; })) {
+      into.push_back(std::move(g));
+    }
+  };
+  for (size_t i = 0; i < t.size(); ++i) {
+    const std::string& w = t[i];
+    const std::string next = i + 1 < t.size() ? t[i + 1] : "";
+    const bool clause_ends = next.empty() || next == "," || IsClauseBreak(next);
+    if (IsTrailingStageMark(w) && clause_ends) {
+      // "the left half first, the right half next": this clause's regions form the next stage.
+      std::vector<Region>& cur = stages.back().regions;
+      if (clause_start > 0 && clause_start < cur.size()) {
+        PreferenceStage later;
+        later.regions.assign(cur.begin() + static_cast<long>(clause_start), cur.end());
+        cur.resize(clause_start);
+        stages.push_back(std::move(later));
+      }
+      clause_start = stages.back().regions.size();
+      continue;
+    }
+    if (IsStageBreak(w) || (w == "after" && (next == "that" || next == "this")) ||
+        (w == "followed" && next == "by") || (w == "and" && next == "then")) {
+      if (w == "after" || w == "followed") ++i;
+      if (!stages.back().regions.empty()) stages.emplace_back();
+      avoiding = false;
+      clause_start = 0;
+      continue;
+    }
+    if (w == "first" || w == "firstly" || w == "initially") {
+      clause_start = stages.back().regions.size();  // what came before is the first stage
+      continue;
+    }
+    if (IsClauseBreak(w) || w == ",") {
+      if (w != ",") avoiding = false;
+      clause_start = stages.back().regions.size();
+      continue;
+    }
+    if (w == "avoid" || w == "skip" || w == "ignore" || w == "except" || w == "excluding" ||
+        w == "exclude" || w == "away" || w == "not" || w == "never" || w == "don't" ||
+        w == "dont" || (w == "stay" && next == "out") || (w == "keep" && next == "out") ||
+        (w == "steer" && next == "clear")) {
+      // "stay away from", "keep out of", "do not go to", "don't enter", "never visit", "not the"
+      avoiding = true;
+      last_trigger = i;
+      if (w == "stay" || w == "keep" || w == "steer") ++i;
+      continue;
+    }
+    static const std::set<std::string> kPositive = {
+        "explore",    "exploring",   "cover",         "covering", "focus", "prioritize",
+        "prioritise", "investigate", "investigating", "head",     "go",    "going",
+        "visit",      "visiting",    "start",         "begin"};
+    if (avoiding && kPositive.count(w) && i > last_trigger + 2) {
+      avoiding = false;  // "avoid the east side, explore the west": a new, positive clause
+    }
+    if (w == "stay" || w == "keep" || w == "steer" || w == "do" || w == "clear" || w == "out" ||
+        w == "enter" || w == "entering" || w == "visit" || w == "visiting" || w == "apart") {
+      continue;  // verbs around an avoid trigger ("do not enter", "keep out of")
+    }
+    if (w.rfind("@r", 0) == 0) {
+      add(world[std::strtoul(w.c_str() + 2, nullptr, 10)]);
+      continue;
+    }
+    const Dir d = DirectionOf(w);
+    if (d.axis == 'c') {
+      add(ExtentBox("centre", 0.25, 0.25, 0.75, 0.75));
+      while (i + 1 < t.size() && IsFiller(t[i + 1])) ++i;
+      continue;
+    }
+    if (d.axis != 0) {
+      const Dir e = DirectionOf(next);
+      const bool pair = (d.axis == 'v' && e.axis == 'h') || (d.axis == 'h' && e.axis == 'v');
+      if (pair) {
+        const int v = d.axis == 'v' ? d.sign : e.sign;
+        const int h = d.axis == 'h' ? d.sign : e.sign;
+        ++i;
+        add(ExtentBox(
+            absl::StrCat(v < 0 ? "bottom" : "top", "-", h < 0 ? "left" : "right", " corner"),
+            h < 0 ? 0.0 : 0.5, v < 0 ? 0.0 : 0.5, h < 0 ? 0.5 : 1.0, v < 0 ? 0.5 : 1.0));
+      } else if (d.axis == 'v') {
+        add(ExtentBox(d.sign < 0 ? "bottom half" : "top half", 0.0, d.sign < 0 ? 0.0 : 0.5, 1.0,
+                      d.sign < 0 ? 0.5 : 1.0));
+      } else {
+        add(ExtentBox(d.sign < 0 ? "left half" : "right half", d.sign < 0 ? 0.0 : 0.5, 0.0,
+                      d.sign < 0 ? 0.5 : 1.0, 1.0));
+      }
+      while (i + 1 < t.size() && IsFiller(t[i + 1])) ++i;
+      continue;
+    }
+    if (w == "," || IsStopword(w) || IsFiller(w)) continue;
+    if (std::find(unused.begin(), unused.end(), w) == unused.end()) unused.push_back(w);
+  }
+  for (PreferenceStage& st : stages) {
+    if (!st.regions.empty()) p.stages.push_back(std::move(st));
+  }
+  p.unused = std::move(unused);
+  if (p.stages.empty() && p.avoid.empty() && !p.avoid_revisit && !p.prioritize_unknown) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "preference: nothing in \"", text,
+        "\" names a region (a half, a corner, the centre, \"within R m of (x, y)\"), an area to "
+        "avoid or a behaviour; say e.g. \"explore the bottom-left corner first\", \"the left half "
+        "first, then the right half\", \"avoid the east side\", \"don't revisit\"",
+        p.unused.empty() ? "" : absl::StrCat("; could not use: ", absl::StrJoin(p.unused, ", "))));
+  }
+  return p;
+}
+
+std::string StructuredPreference::Summary() const {
+  auto names = [](const std::vector<PreferenceRegion>& rs) {
+    std::vector<std::string> n;
+    for (const PreferenceRegion& r : rs) n.push_back(r.name);
+    return absl::StrCat("[", absl::StrJoin(n, " + "), "]");
+  };
+  std::vector<std::string> parts;
+  if (!stages.empty()) {
+    std::vector<std::string> st;
+    for (const PreferenceStage& s : stages) st.push_back(names(s.regions));
+    parts.push_back(absl::StrCat("stages: ", absl::StrJoin(st, " then ")));
+  }
+  if (!avoid.empty()) parts.push_back(absl::StrCat("avoid: ", names(avoid)));
+  if (avoid_revisit) parts.push_back("avoid_revisit");
+  if (prioritize_unknown) parts.push_back("prioritize_unknown");
+  return absl::StrJoin(parts, "; ");
+}
+
+std::string StructuredPreference::Understood() const {
+  std::vector<std::string> parts;
+  for (size_t i = 0; i < stages.size(); ++i) {
+    std::vector<std::string> n;
+    for (const PreferenceRegion& r : stages[i].regions) n.push_back("the " + r.name);
+    parts.push_back(absl::StrCat(i == 0 ? "first " : "then ", absl::StrJoin(n, " and ")));
+  }
+  if (!avoid.empty()) {
+    std::vector<std::string> n;
+    for (const PreferenceRegion& r : avoid) n.push_back("the " + r.name);
+    parts.push_back(absl::StrCat("stay out of ", absl::StrJoin(n, " and ")));
+  }
+  if (avoid_revisit) parts.push_back("do not revisit explored places");
+  if (prioritize_unknown) parts.push_back("unexplored space first");
+  std::string out = absl::StrJoin(parts, "; ");
+  if (!unused.empty()) absl::StrAppend(&out, " (could not use: ", absl::StrJoin(unused, ", "), ")");
+  return out;
+}
+
+}  // namespace helm

@@ -1,0 +1,54 @@
+// Language preferences as structure: ordered stages of regions, regions to avoid, behaviours, and
+// the words that could not be used. The frame is the project's: world x to the right, y up —
+// "up", "top", "upper" and "north" are +y. Named regions (halves, corners, the centre) are
+// fractions of the map's explored-or-known extent at the time they are used; discs and boxes
+// given with coordinates are in world metres. Pure C++, no I/O.
+#ifndef HELM_SERVICES_PREFERENCE_PREFERENCE_H_
+#define HELM_SERVICES_PREFERENCE_PREFERENCE_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+
+namespace helm {
+
+struct PreferenceRegion {
+  enum class Frame { kExtent, kWorld };
+  enum class Shape { kBox, kDisc };
+  std::string name;  // "bottom-left corner", "left half", "centre", "within 15 m of (20, -10)"
+  Frame frame = Frame::kExtent;
+  Shape shape = Shape::kBox;
+  // kBox: [x0, x1] × [y0, y1], fractions of the extent (kExtent) or metres (kWorld).
+  double x0 = 0, y0 = 0, x1 = 1, y1 = 1;
+  // kDisc (always kWorld): centre and radius, metres.
+  double cx = 0, cy = 0, radius = 0;
+  double weight = 1.0;
+};
+
+struct PreferenceStage {
+  std::vector<PreferenceRegion> regions;  // one stage's regions, equally preferred
+};
+
+struct StructuredPreference {
+  std::string text;                     // the person's words, as given
+  std::vector<PreferenceStage> stages;  // stage 1 first
+  std::vector<PreferenceRegion> avoid;  // regions to stay out of
+  bool avoid_revisit = false;           // "don't revisit"
+  bool prioritize_unknown = false;      // "focus on the unexplored regions"
+  std::vector<std::string> unused;      // words the compiler could not use, in order
+
+  // One line: "stages: [bottom-left corner] then [right half]; avoid: [top half]; avoid_revisit;
+  // prioritize_unknown" (parts without content are left out).
+  std::string Summary() const;
+  // What was understood, in words, with the unused words named (the reply to the person).
+  std::string Understood() const;
+};
+
+// The offline, rule-based compiler. INVALID_ARGUMENT explaining what is accepted when the text is
+// empty or names no region, area to avoid or behaviour.
+absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text);
+
+}  // namespace helm
+
+#endif  // HELM_SERVICES_PREFERENCE_PREFERENCE_H_

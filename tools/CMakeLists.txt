@@ -1,4 +1,4 @@
-add_library(helm_bench_lib helm_bench/bench.cc)
+add_library(helm_bench_lib helm_bench/bench.cc helm_bench/preference_meter.cc)
 target_include_directories(helm_bench_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(helm_bench_lib PUBLIC mission_core Threads::Threads PRIVATE helm_warnings)
 

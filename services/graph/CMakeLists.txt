@@ -10,6 +10,7 @@ target_link_libraries(graph_core PUBLIC helm_common PRIVATE helm_warnings)
 
 # Planners: chosen by name, they read the exploration graph (and, for `optimal`, the ground truth).
 add_library(graph_planner
+  planner/compiled.cc
   planner/frontier_planners.cc
   planner/optimal.cc
   planner/planner.cc
@@ -18,7 +19,8 @@ add_library(graph_planner
   planner/viewpoint_sampler.cc
 )
 target_include_directories(graph_planner PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(graph_planner PUBLIC graph_core absl::str_format PRIVATE helm_warnings)
+target_link_libraries(graph_planner PUBLIC graph_core preference_core absl::str_format
+  PRIVATE helm_warnings)
 
 helm_add_test(graph_test
   SOURCES geometry_test.cc exploration_graph_test.cc shortest_path_test.cc sparse_graph_test.cc

@@ -14,6 +14,10 @@ absl::Status GraphCore::CreateGraph(const std::string& session, const std::strin
     s.ground_truth = std::move(ground_truth);
     return sessions_.Insert(session, std::move(s));
   }
+  if (planner == "compiled") {
+    return absl::FailedPreconditionError(
+        "planner: compiled needs the person's preference, which CreateGraph cannot take yet");
+  }
   absl::StatusOr<std::unique_ptr<PlannerInterface>> p =
       CreatePlanner(planner.empty() ? "tare_local" : planner, {.seed = seed == 0 ? 1 : seed});
   if (!p.ok()) return absl::InvalidArgumentError(absl::StrCat("planner: ", p.status().message()));

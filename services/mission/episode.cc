@@ -32,6 +32,7 @@ absl::StatusOr<EpisodeResult> RunEpisode(const World& world, PlannerInterface& p
       result.remaining_at_dare_cap = env.RemainingFree();
     }
     result.steps.push_back(std::move(rec));
+    if (options.on_step) options.on_step(env.belief().grid(), env.robot(), env.travel_distance());
   };
 
   if (absl::Status s = planner.Reset(context()); !s.ok()) return s;

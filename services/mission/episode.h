@@ -4,6 +4,7 @@
 #define HELM_SERVICES_MISSION_EPISODE_H_
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,6 +26,9 @@ struct EpisodeOptions {
   bool stop_on_coverage = false;
   // Keep the final belief and nodes in the result (for pictures).
   bool keep_final_snapshot = false;
+  // Called after the start and after every move with the belief, the robot and the distance so
+  // far (measurements that need more than the recorded state, e.g. coverage of regions).
+  std::function<void(const Grid& belief, const Point2& robot, double distance)> on_step;
 };
 
 struct StepRecord {

@@ -202,6 +202,17 @@ TEST(LlmMissionTest, APreferenceChangeReachesTheNextPrompt) {
   EXPECT_TRUE(asked_after) << "applies from " << ack->applies_from_step;
 }
 
+TEST(LlmMissionTest, TheCompiledPlannerIsRefusedUntilMissionsCarryItsPreference) {
+  test_support::LocalStack stack;
+  MissionSpec spec;
+  spec.world.seed = 1;
+  spec.planner = "compiled";
+  spec.preference = "the bottom-left corner first";
+  absl::StatusOr<std::string> id = stack.manager.Start(spec);
+  EXPECT_EQ(id.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(id.status().message().find("helm-bench"), std::string::npos) << id.status();
+}
+
 TEST(LlmMissionTest, WithoutPromptAndGatewayTheLlmPlannerIsRefused) {
   SimulationCore sc;
   MappingCore mc;

@@ -163,6 +163,11 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
     return absl::InvalidArgumentError("world: give a map_path or a generator_seed");
   }
   const std::vector<std::string>& names = PlannerNames();
+  if (spec.planner == "compiled") {
+    return absl::FailedPreconditionError(
+        "planner: the compiled planner is not wired into missions yet (the graph service cannot "
+        "take a preference); helm-bench --planner compiled --preference TEXT runs it");
+  }
   if (spec.planner == "llm") {
     if (ports_.prompt == nullptr || ports_.llm == nullptr) {
       return absl::FailedPreconditionError(

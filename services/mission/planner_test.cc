@@ -44,9 +44,9 @@ World RoomWorld(int w, int h) {
   return world;
 }
 
-TEST(PlannerTest, NamesAreTheFourBaselines) {
+TEST(PlannerTest, NamesAreTheBaselinesAndCompiled) {
   EXPECT_EQ(PlannerNames(),
-            (std::vector<std::string>{"nearest", "greedy", "tare_local", "optimal"}));
+            (std::vector<std::string>{"nearest", "greedy", "tare_local", "optimal", "compiled"}));
 }
 
 TEST(PlannerTest, CreatesEveryNamedPlanner) {

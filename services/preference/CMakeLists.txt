@@ -1,7 +1,7 @@
 # Language preferences as structure, and the offline rule-based compiler. Pure C++ (no gRPC).
 add_library(preference_core preference.cc)
 target_include_directories(preference_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(preference_core PUBLIC absl::status absl::statusor absl::strings
+target_link_libraries(preference_core PUBLIC helm_common absl::status absl::statusor absl::strings
   PRIVATE helm_warnings)
 
 helm_add_test(preference_test

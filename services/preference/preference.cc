@@ -1,6 +1,7 @@
 #include "services/preference/preference.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <regex>
 #include <set>
@@ -445,6 +446,29 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         p.unused.empty() ? "" : absl::StrCat("; could not use: ", absl::StrJoin(p.unused, ", "))));
   }
   return p;
+}
+
+MapBounds BoundsOf(const Grid& g) {
+  return {g.origin_x(), g.origin_y(), g.origin_x() + (g.width() - 1) * kCellSize,
+          g.origin_y() + (g.height() - 1) * kCellSize};
+}
+
+bool RegionContains(const PreferenceRegion& r, const MapBounds& b, const Point2& p) {
+  if (r.shape == PreferenceRegion::Shape::kDisc) {
+    return std::hypot(p.x - r.cx, p.y - r.cy) <= r.radius;
+  }
+  if (r.frame == PreferenceRegion::Frame::kWorld) {
+    return p.x >= r.x0 && p.x <= r.x1 && p.y >= r.y0 && p.y <= r.y1;
+  }
+  const double w = b.x1 - b.x0, h = b.y1 - b.y0;
+  return p.x >= b.x0 + r.x0 * w && p.x <= b.x0 + r.x1 * w && p.y >= b.y0 + r.y0 * h &&
+         p.y <= b.y0 + r.y1 * h;
+}
+
+bool AnyRegionContains(const std::vector<PreferenceRegion>& regions, const MapBounds& b,
+                       const Point2& p) {
+  return std::any_of(regions.begin(), regions.end(),
+                     [&](const PreferenceRegion& r) { return RegionContains(r, b, p); });
 }
 
 std::string StructuredPreference::Summary() const {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "common/grid.h"
 
 namespace helm {
 
@@ -44,6 +45,18 @@ struct StructuredPreference {
   // What was understood, in words, with the unused words named (the reply to the person).
   std::string Understood() const;
 };
+
+// The map's bounds in world metres: what named regions are fractions of. On the benchmark maps
+// the free space fills the map within 5 % of each side.
+struct MapBounds {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+// The bounds of a grid in its world frame (cell centres).
+MapBounds BoundsOf(const Grid& grid);
+// Whether the point (metres) lies in the region.
+bool RegionContains(const PreferenceRegion& region, const MapBounds& bounds, const Point2& p);
+bool AnyRegionContains(const std::vector<PreferenceRegion>& regions, const MapBounds& bounds,
+                       const Point2& p);
 
 // The offline, rule-based compiler. INVALID_ARGUMENT explaining what is accepted when the text is
 // empty or names no region, area to avoid or behaviour.

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
@@ -113,12 +114,18 @@ absl::StatusOr<std::vector<std::string>> ListMaps(const std::string& dir) {
 absl::StatusOr<std::unique_ptr<PlannerInterface>> CreateBenchPlanner(const std::string& name,
                                                                      uint64_t seed,
                                                                      const RunOptions& options) {
-  if (name != "llm") return CreatePlanner(name, {.seed = seed});
+  const bool none = absl::EndsWith(name, "/none");
+  const std::string base = none ? name.substr(0, name.size() - 5) : name;
+  if (base == "compiled") {
+    return CreatePlanner(base, {.seed = seed, .preference = none ? nullptr : options.compiled});
+  }
+  if (base != "llm") return CreatePlanner(base, {.seed = seed});
   if (!options.composer || !options.gateway) {
     return absl::FailedPreconditionError(
         "the llm planner needs the prompt templates and a gateway");
   }
-  return std::make_unique<LlmPlanner>(options.composer, options.gateway, options.preference);
+  return std::make_unique<LlmPlanner>(options.composer, options.gateway,
+                                      none ? std::string() : options.preference);
 }
 
 bool IsRandomised(const std::string& planner) {
@@ -160,8 +167,14 @@ std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptio
       } else {
         EpisodeOptions eo = options.episode;
         eo.keep_final_snapshot = !options.render_dir.empty();
+        std::optional<PreferenceMeter> meter;
+        if (options.compiled && !options.compiled->stages.empty()) {
+          meter.emplace(*options.compiled, world.ground_truth);
+          eo.on_step = [&](const Grid& b, const Point2& p, double d) { meter->OnStep(b, p, d); };
+        }
         absl::StatusOr<EpisodeResult> r = RunEpisode(world, **planner, eo, row.seed);
         if (auto* llm = dynamic_cast<LlmPlanner*>(planner->get())) row.llm = llm->stats();
+        if (meter) row.preference = meter->figures();
         if (r.ok()) {
           row.result = std::move(*r);
         } else {
@@ -312,6 +325,45 @@ std::vector<PlannerSummary> SummariseAll(const std::vector<EpisodeRow>& rows,
   return out;
 }
 
+void SummarisePreference(const std::vector<EpisodeRow>& rows, std::vector<PlannerSummary>* out) {
+  auto median = [](std::vector<double> v) -> std::optional<double> {
+    if (v.empty()) return std::nullopt;
+    return Summarise(std::move(v)).median;
+  };
+  for (PlannerSummary& s : *out) {
+    const std::string twin = s.name + "/none";
+    std::map<std::pair<std::string, uint64_t>, const EpisodeRow*> none;
+    for (const EpisodeRow& r : rows) {
+      if (r.planner == twin && r.result) none[{r.map, r.seed}] = &r;
+    }
+    if (none.empty()) continue;
+    std::vector<double> ratios, overheads, at_entry, reentries;
+    for (const EpisodeRow& r : rows) {
+      if (r.planner != s.name || !r.result || !r.preference) continue;
+      auto it = none.find({r.map, r.seed});
+      if (it == none.end() || !it->second->preference) continue;
+      const PreferenceFigures& with = *r.preference;
+      const PreferenceFigures& without = *it->second->preference;
+      if (with.initial_coverage < 0.5 && with.d95 && without.d95 && *without.d95 > 0) {
+        ratios.push_back(*with.d95 / *without.d95);
+      }
+      if (r.result->coverage_done && it->second->result->coverage_done) {
+        overheads.push_back(
+            r.result->coverage_done->distance / it->second->result->coverage_done->distance - 1.0);
+      }
+      if (with.stage1_at_entry) {
+        at_entry.push_back(*with.stage1_at_entry);
+        reentries.push_back(with.reentries);
+      }
+    }
+    s.preference_maps = static_cast<int>(ratios.size());
+    s.d95_ratio_median = median(ratios);
+    s.distance_overhead_median = median(overheads);
+    s.stage1_coverage_at_entry_median = median(at_entry);
+    s.reentries_median = median(reentries);
+  }
+}
+
 std::vector<Failure> CollectFailures(const std::vector<MapEntry>& maps,
                                      const std::vector<EpisodeRow>& rows, int max_moves) {
   std::vector<Failure> out;
@@ -385,6 +437,29 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int ma
   row("episode s (median)",
       [](const PlannerSummary& s) { return absl::StrFormat("%.3f", s.episode_wall_s_median); });
   row("total episode s", [](const PlannerSummary& s) { return absl::StrFormat("%.1f", s.wall_s); });
+  if (o.compiled && std::any_of(ss.begin(), ss.end(), [](const PlannerSummary& s) {
+        return s.d95_ratio_median || s.distance_overhead_median;
+      })) {
+    out << "\nPreference \"" << o.compiled->text << "\" understood as: " << o.compiled->Understood()
+        << "\n(against the same planner without it; medians over maps)\n";
+    auto pref = [](const std::optional<double>& v, const char* fmt) {
+      return v ? absl::StrFormat(fmt, *v) : std::string("-");
+    };
+    row("D95 ratio (maps)", [&](const PlannerSummary& s) {
+      return s.d95_ratio_median
+                 ? absl::StrFormat("%.2f (%d)", *s.d95_ratio_median, s.preference_maps)
+                 : std::string("-");
+    });
+    row("distance overhead", [&](const PlannerSummary& s) {
+      return s.distance_overhead_median
+                 ? absl::StrFormat("%.1f %%", *s.distance_overhead_median * 100)
+                 : std::string("-");
+    });
+    row("stage-1 coverage at entry 2",
+        [&](const PlannerSummary& s) { return pref(s.stage1_coverage_at_entry_median, "%.2f"); });
+    row("re-entries into stage 1",
+        [&](const PlannerSummary& s) { return pref(s.reentries_median, "%.0f"); });
+  }
   if (std::any_of(ss.begin(), ss.end(), [](const PlannerSummary& s) { return s.has_llm; })) {
     const std::string backend = o.gateway ? o.gateway->backend() : "-";
     out << "\nLanguage model (" << backend << " backend"
@@ -422,7 +497,13 @@ void WriteJson(std::ostream& out, const std::vector<PlannerSummary>& ss,
   auto opt = [](const std::optional<double>& v) {
     return v ? JsonNumber(*v) : std::string("null");
   };
-  out << "{\"criterion\":\"coverage\",\"max_moves\":" << o.episode.max_moves
+  out << "{";
+  if (o.compiled) {
+    out << "\"preference\":{\"text\":\"" << JsonEscape(o.compiled->text) << "\",\"understood\":\""
+        << JsonEscape(o.compiled->Understood()) << "\",\"structured\":\""
+        << JsonEscape(o.compiled->Summary()) << "\"},";
+  }
+  out << "\"criterion\":\"coverage\",\"max_moves\":" << o.episode.max_moves
       << ",\"seeds\":" << std::max(1, o.seeds) << ",\"planners\":[";
   for (size_t i = 0; i < ss.size(); ++i) {
     const PlannerSummary& s = ss[i];
@@ -447,6 +528,13 @@ void WriteJson(std::ostream& out, const std::vector<PlannerSummary>& ss,
         << ",\"successes\":" << s.utility_successes << "}"
         << ",\"gap_to_optimal\":" << opt(s.gap_to_optimal)
         << ",\"published_distance\":" << opt(s.published);
+    if (o.compiled) {
+      out << ",\"d95_ratio_median\":" << opt(s.d95_ratio_median)
+          << ",\"distance_overhead_median\":" << opt(s.distance_overhead_median)
+          << ",\"stage1_coverage_at_entry_median\":" << opt(s.stage1_coverage_at_entry_median)
+          << ",\"reentries_median\":" << opt(s.reentries_median)
+          << ",\"preference_maps\":" << s.preference_maps;
+    }
     if (s.has_llm) {
       out << ",\"llm_calls\":" << s.llm_calls << ",\"llm_retries\":" << s.llm_retries
           << ",\"llm_fallbacks\":" << s.llm_fallbacks

@@ -16,6 +16,7 @@
 #include "services/mission/llm_planner.h"
 #include "services/prompt/prompt_core.h"
 #include "services/simulation/world.h"
+#include "tools/helm_bench/preference_meter.h"
 
 namespace helm::bench {
 
@@ -44,6 +45,9 @@ struct RunOptions {
   std::shared_ptr<const PromptComposer> composer;
   std::shared_ptr<const LlmGateway> gateway;
   std::string preference;
+  // The preference compiled (for the compiled planner and the measurement); a planner named
+  // "<name>/none" runs without it (--compare-none).
+  std::shared_ptr<const StructuredPreference> compiled;
 };
 
 // The planner named `name`: the graph's planners, or "llm" over options.composer/gateway
@@ -60,7 +64,8 @@ struct EpisodeRow {
   std::optional<EpisodeResult> result;
   std::string error;  // planner failure
   double wall_s = 0.0;
-  std::optional<LlmCallStats> llm;  // the llm planner's model calls
+  std::optional<LlmCallStats> llm;              // the llm planner's model calls
+  std::optional<PreferenceFigures> preference;  // with a staged preference given
 };
 
 // Runs every (map, planner, seed) episode. Maps that failed to load are skipped (they are in the
@@ -101,7 +106,17 @@ struct PlannerSummary {
   bool has_llm = false;
   int llm_calls = 0, llm_retries = 0, llm_fallbacks = 0;
   double prompt_tokens_p50 = 0, prompt_tokens_max = 0, llm_ms_p50 = 0;
+  // With a preference and --compare-none, against the same planner without it (per map, then the
+  // median): D95 ratio over maps whose stage 1 was less than half seen at the start, total
+  // distance overhead, and for staged preferences stage-1 coverage at the first entry into
+  // stage 2 and re-entries into stage 1.
+  int preference_maps = 0;
+  std::optional<double> d95_ratio_median, distance_overhead_median;
+  std::optional<double> stage1_coverage_at_entry_median, reentries_median;
 };
+
+// Fills the preference figures of the planners that have a "/none" twin in `rows`.
+void SummarisePreference(const std::vector<EpisodeRow>& rows, std::vector<PlannerSummary>* out);
 
 std::vector<PlannerSummary> SummariseAll(const std::vector<EpisodeRow>& rows,
                                          const std::vector<std::string>& planners, int max_moves);

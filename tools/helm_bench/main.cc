@@ -25,7 +25,8 @@ Usage:
   --maps DIR       DARE-format maps (*.png), taken in string-sorted order (episode i = entry i)
   --limit N        only the first N maps of DIR
   --generate N     N procedural dungeons, seeds S, S+1, ... (default S = 1)
-  --planner LIST   comma-separated: nearest, greedy, tare_local, optimal, llm (default nearest)
+  --planner LIST   comma-separated: nearest, greedy, tare_local, optimal, compiled, llm
+                   (default nearest)
   --jobs J         worker threads (default: number of cores)
   --seeds K        seeds 1..K for the randomised planners (tare_local, optimal); default 1
   --max-moves M    move cap (default 512; the original's cap of 128 is reported beside it)
@@ -41,7 +42,12 @@ The llm planner (the paper's: the sparse graph described to a model, which picks
                        the built-in offline reasoner decides (the "local" backend)
   --llm-model NAME     the model (required with --llm-base-url); key from HELM_LLM_API_KEY
   --llm-timeout-ms MS  per request (default 60000)
-  --preference TEXT    the person's preference given to the model
+  --preference TEXT    the person's preference: given to the llm planner's model, compiled for
+                       the compiled planner (an unusable text is an error), and measured
+                       (coverage of its stage-1 regions, D95)
+  --compare-none       also run compiled / llm without the preference, per map, and report the
+                       D95 ratio, the distance overhead and (staged) stage-1 coverage at the
+                       first entry into stage 2 and re-entries
   --template-dir DIR   the prompt templates (default services/prompt/templates)
 
 Exit status: 0 when at least one episode ran; 2 for bad arguments; 1 when nothing could run.
@@ -60,6 +66,7 @@ int main(int argc, char** argv) {
   RunOptions options;
   options.planners = {"nearest"};
   std::string template_dir = "services/prompt/templates";
+  bool compare_none = false;
   OpenAiOptions llm;
   std::vector<std::string> args(argv + 1, argv + argc);
   for (size_t i = 0; i < args.size(); ++i) {
@@ -70,6 +77,10 @@ int main(int argc, char** argv) {
     }
     if (a == "--quiet") {
       options.progress = false;
+      continue;
+    }
+    if (a == "--compare-none") {
+      compare_none = true;
       continue;
     }
     if (i + 1 >= args.size()) return Fail("option " + a + " needs a value (see --help)");
@@ -136,6 +147,20 @@ int main(int argc, char** argv) {
   }
   if (maps_dir.empty() == (generate < 0))
     return Fail("give exactly one of --maps DIR or --generate N");
+  if (!options.preference.empty()) {
+    absl::StatusOr<StructuredPreference> p = CompilePreference(options.preference);
+    if (!p.ok()) return Fail("--preference: " + std::string(p.status().message()));
+    options.compiled = std::make_shared<const StructuredPreference>(std::move(*p));
+  }
+  if (compare_none) {
+    if (options.preference.empty()) return Fail("--compare-none needs --preference TEXT");
+    std::vector<std::string> with_twins;
+    for (const std::string& p : options.planners) {
+      with_twins.push_back(p);
+      if (p == "compiled" || p == "llm") with_twins.push_back(p + "/none");
+    }
+    options.planners = with_twins;
+  }
   if (std::find(options.planners.begin(), options.planners.end(), "llm") !=
       options.planners.end()) {
     absl::StatusOr<PromptComposer> composer = PromptComposer::FromDirectory(template_dir);
@@ -212,8 +237,9 @@ int main(int argc, char** argv) {
   }
 
   const std::vector<EpisodeRow> rows = RunAll(maps, options);
-  const std::vector<PlannerSummary> summaries =
+  std::vector<PlannerSummary> summaries =
       SummariseAll(rows, options.planners, options.episode.max_moves);
+  SummarisePreference(rows, &summaries);
   const std::vector<Failure> failures = CollectFailures(maps, rows, options.episode.max_moves);
   PrintTable(std::cout, summaries, loaded, options);
   if (!failures.empty()) {

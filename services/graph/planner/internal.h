@@ -23,6 +23,7 @@ std::unique_ptr<PlannerInterface> MakeNearest();
 std::unique_ptr<PlannerInterface> MakeGreedy();
 std::unique_ptr<PlannerInterface> MakeTareLocal(uint64_t seed);
 std::unique_ptr<PlannerInterface> MakeOptimal(uint64_t seed);
+std::unique_ptr<PlannerInterface> MakeCompiled(std::shared_ptr<const StructuredPreference> p);
 
 }  // namespace helm::planner_internal
 

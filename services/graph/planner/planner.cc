@@ -23,7 +23,8 @@ int NearestUtilityNode(const NodeStore& store, const ShortestPathTree& tree) {
 }  // namespace planner_internal
 
 const std::vector<std::string>& PlannerNames() {
-  static const std::vector<std::string> kNames = {"nearest", "greedy", "tare_local", "optimal"};
+  static const std::vector<std::string> kNames = {"nearest", "greedy", "tare_local", "optimal",
+                                                  "compiled"};
   return kNames;
 }
 
@@ -34,6 +35,7 @@ absl::StatusOr<std::unique_ptr<PlannerInterface>> CreatePlanner(const std::strin
   if (name == "greedy") return MakeGreedy();
   if (name == "tare_local") return MakeTareLocal(options.seed);
   if (name == "optimal") return MakeOptimal(options.seed);
+  if (name == "compiled") return MakeCompiled(options.preference);
   return absl::InvalidArgumentError(absl::StrCat(
       "unknown planner '", name, "'; known planners: ", absl::StrJoin(PlannerNames(), ", ")));
 }

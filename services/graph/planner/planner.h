@@ -1,5 +1,6 @@
-// Planners: one interface, chosen by name (nearest, greedy, tare_local, optimal). A planner picks
-// the next node each decision step; the environment jumps there (one graph edge per step, §9).
+// Planners: one interface, chosen by name (nearest, greedy, tare_local, optimal, compiled). A
+// planner picks the next node each decision step; the environment jumps there (one graph edge per
+// step, §9).
 #ifndef HELM_SERVICES_MISSION_PLANNER_PLANNER_H_
 #define HELM_SERVICES_MISSION_PLANNER_PLANNER_H_
 
@@ -11,6 +12,7 @@
 #include "absl/status/statusor.h"
 #include "common/grid.h"
 #include "services/graph/exploration_graph.h"
+#include "services/preference/preference.h"
 
 namespace helm {
 
@@ -48,6 +50,8 @@ class PlannerInterface {
 
 struct PlannerOptions {
   uint64_t seed = 1;  // for the randomised planners (tare_local, optimal)
+  // For `compiled`: the person's preference, compiled (null: plain greedy exploration).
+  std::shared_ptr<const StructuredPreference> preference;
 };
 
 // The names CreatePlanner accepts, in display order.

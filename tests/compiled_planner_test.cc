@@ -1,0 +1,56 @@
+// The compiled planner: a corner preference brings the corner's coverage forward.
+#include "gtest/gtest.h"
+#include "services/graph/planner/planner.h"
+#include "services/mission/episode.h"
+#include "services/simulation/world.h"
+#include "tools/helm_bench/preference_meter.h"
+
+namespace helm {
+namespace {
+
+// D95 of the preference's stage 1 on generated dungeon `seed`, with or without the preference.
+double D95(uint64_t seed, const StructuredPreference& pref, bool with) {
+  absl::StatusOr<World> world = GenerateWorld(seed);
+  EXPECT_TRUE(world.ok());
+  auto planner = CreatePlanner(
+      "compiled",
+      {.seed = 1,
+       .preference = with ? std::make_shared<const StructuredPreference>(pref) : nullptr});
+  EXPECT_TRUE(planner.ok());
+  bench::PreferenceMeter meter(pref, world->ground_truth);
+  EpisodeOptions o;
+  o.stop_on_coverage = true;
+  o.on_step = [&](const Grid& b, const Point2& p, double d) { meter.OnStep(b, p, d); };
+  absl::StatusOr<EpisodeResult> r = RunEpisode(*world, **planner, o);
+  EXPECT_TRUE(r.ok()) << r.status();
+  EXPECT_TRUE(r->coverage_done.has_value());
+  return meter.figures().d95.value_or(1e9);
+}
+
+TEST(CompiledPlannerTest, ACornerPreferenceCoversTheCornerSooner) {
+  for (const char* text : {"the bottom-left corner first", "the top-right corner first"}) {
+    absl::StatusOr<StructuredPreference> pref = CompilePreference(text);
+    ASSERT_TRUE(pref.ok());
+    double with_sum = 0, without_sum = 0;
+    for (uint64_t seed : {1, 2, 3, 4}) {
+      with_sum += D95(seed, *pref, true);
+      without_sum += D95(seed, *pref, false);
+    }
+    EXPECT_LT(with_sum, 0.8 * without_sum) << text;
+  }
+}
+
+TEST(CompiledPlannerTest, WithoutAPreferenceItIsGreedy) {
+  absl::StatusOr<World> world = GenerateWorld(5);
+  ASSERT_TRUE(world.ok());
+  auto compiled = CreatePlanner("compiled", {});
+  auto greedy = CreatePlanner("greedy", {});
+  ASSERT_TRUE(compiled.ok() && greedy.ok());
+  absl::StatusOr<EpisodeResult> a = RunEpisode(*world, **compiled, {.stop_on_coverage = true});
+  absl::StatusOr<EpisodeResult> b = RunEpisode(*world, **greedy, {.stop_on_coverage = true});
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->trajectory, b->trajectory);
+}
+
+}  // namespace
+}  // namespace helm

@@ -1,0 +1,43 @@
+// How far a preference steered an episode: the coverage of the preferred regions (ground-truth free
+// cells in stage 1's regions that the belief knows) against travel distance, D95 (the distance at
+// which stage 1 is 95 % covered), and for staged preferences the stage-1 coverage when the robot
+// first enters a stage-2 region and how often it enters stage 1 again afterwards.
+#ifndef HELM_TOOLS_HELM_BENCH_PREFERENCE_METER_H_
+#define HELM_TOOLS_HELM_BENCH_PREFERENCE_METER_H_
+
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "common/grid.h"
+#include "services/preference/preference.h"
+
+namespace helm::bench {
+
+struct PreferenceFigures {
+  double initial_coverage = 0;            // of stage 1, at the start
+  std::optional<double> d95;              // metres; none if stage 1 never reached 95 %
+  std::optional<double> stage1_at_entry;  // staged preferences, once the robot entered stage 2
+  int reentries = 0;                      // entries into stage-1 regions after that
+  std::vector<std::pair<double, double>> curve;  // (distance, stage-1 coverage) per step
+};
+
+class PreferenceMeter {
+ public:
+  // `preference` must have at least one stage (the meter measures nothing otherwise).
+  PreferenceMeter(const StructuredPreference& preference, const Grid& ground_truth);
+  void OnStep(const Grid& belief, const Point2& robot, double distance);
+  const PreferenceFigures& figures() const { return f_; }
+
+ private:
+  std::vector<uint32_t> stage1_cells_;  // ground-truth free cells inside stage 1's regions
+  std::vector<PreferenceRegion> stage1_, stage2_;
+  MapBounds bounds_;
+  bool entered_stage2_ = false;
+  bool inside_stage1_ = false;
+  PreferenceFigures f_;
+};
+
+}  // namespace helm::bench
+
+#endif  // HELM_TOOLS_HELM_BENCH_PREFERENCE_METER_H_

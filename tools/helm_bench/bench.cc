@@ -326,6 +326,8 @@ std::vector<PlannerSummary> SummariseAll(const std::vector<EpisodeRow>& rows,
 }
 
 void SummarisePreference(const std::vector<EpisodeRow>& rows, std::vector<PlannerSummary>* out) {
+  // A map counts for the D95 ratio when the start's scans saw (almost) none of stage 1.
+  constexpr double kNotSeenCoverage = 0.05;
   auto median = [](std::vector<double> v) -> std::optional<double> {
     if (v.empty()) return std::nullopt;
     return Summarise(std::move(v)).median;
@@ -344,7 +346,7 @@ void SummarisePreference(const std::vector<EpisodeRow>& rows, std::vector<Planne
       if (it == none.end() || !it->second->preference) continue;
       const PreferenceFigures& with = *r.preference;
       const PreferenceFigures& without = *it->second->preference;
-      if (with.initial_coverage < 0.5 && with.d95 && without.d95 && *without.d95 > 0) {
+      if (with.initial_coverage < kNotSeenCoverage && with.d95 && without.d95 && *without.d95 > 0) {
         ratios.push_back(*with.d95 / *without.d95);
       }
       if (r.result->coverage_done && it->second->result->coverage_done) {

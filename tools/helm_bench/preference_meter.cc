@@ -24,12 +24,17 @@ void PreferenceMeter::OnStep(const Grid& belief, const Point2& robot, double dis
   f_.curve.push_back({distance, coverage});
   if (!f_.d95 && coverage >= 0.95) f_.d95 = distance;
   const bool in1 = AnyRegionContains(stage1_, bounds_, robot);
-  if (!stage2_.empty() && !entered_stage2_ && !in1 && AnyRegionContains(stage2_, bounds_, robot)) {
-    entered_stage2_ = true;
-    f_.stage1_at_entry = coverage;
-  } else if (entered_stage2_ && in1 && !inside_stage1_) {
-    ++f_.reentries;
+  const bool in2 = !stage2_.empty() && !in1 && AnyRegionContains(stage2_, bounds_, robot);
+  // An entry is a move from outside into the region (starting inside one is not an entry).
+  if (f_.curve.size() > 1) {
+    if (!entered_stage2_ && in2 && !inside_stage2_) {
+      entered_stage2_ = true;
+      f_.stage1_at_entry = coverage;
+    } else if (entered_stage2_ && in1 && !inside_stage1_) {
+      ++f_.reentries;
+    }
   }
+  inside_stage2_ = in2;
   inside_stage1_ = in1;
 }
 

@@ -35,6 +35,7 @@ class PreferenceMeter {
   MapBounds bounds_;
   bool entered_stage2_ = false;
   bool inside_stage1_ = false;
+  bool inside_stage2_ = false;
   PreferenceFigures f_;
 };
 

@@ -164,8 +164,24 @@ TEST_F(ServicesTest, MappingAndGraphValidateTheirInput) {
   EXPECT_NE(s.error_message().find("nearest"), std::string::npos) << s.error_message();
   cg.set_planner("optimal");
   EXPECT_EQ(graph_->CreateGraph(Ctx().get(), cg, &gi).error_code(), StatusCode::INVALID_ARGUMENT);
+  cg.set_planner("compiled");
+  cg.set_preference("the kitchen, please");
+  s = graph_->CreateGraph(Ctx().get(), cg, &gi);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("could not use: kitchen"), std::string::npos)
+      << s.error_message();
+  cg.set_preference("");
   cg.set_planner("nearest");
   ASSERT_TRUE(graph_->CreateGraph(Ctx().get(), cg, &gi).ok());
+  v1::SetGraphPreferenceRequest sp;
+  sp.set_session_id("g");
+  sp.set_text("the left half first");
+  v1::GraphPreferenceReply spr;
+  s = graph_->SetPreference(Ctx().get(), sp, &spr);
+  EXPECT_EQ(s.error_code(), StatusCode::FAILED_PRECONDITION);  // a nearest session
+  EXPECT_NE(s.error_message().find("compiled"), std::string::npos) << s.error_message();
+  sp.set_session_id("nope");
+  EXPECT_EQ(graph_->SetPreference(Ctx().get(), sp, &spr).error_code(), StatusCode::NOT_FOUND);
   v1::PlanRequest pr;
   pr.set_session_id("g");
   v1::PlanReply plan;

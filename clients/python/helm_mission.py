@@ -349,7 +349,8 @@ def build_parser():
     world.add_argument("--generate", metavar="SEED", type=non_negative_int,
                        help="a procedural dungeon with this seed")
     p.add_argument("--planner", default="tare_local",
-                   help="nearest, greedy, tare_local, optimal, or llm (a language model picks "
+                   help="nearest, greedy, tare_local, optimal, compiled (the preference, "
+                        "compiled into regions, steers greedy), or llm (a language model picks "
                         "the next node; the gateway's offline reasoner by default) "
                         "(default: tare_local)")
     p.add_argument("--preference", default="", help="the person's words (default: none)")

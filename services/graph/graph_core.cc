@@ -7,19 +7,33 @@
 
 namespace helm {
 
+namespace {
+
+// The text compiled; none for empty text.
+absl::StatusOr<std::shared_ptr<const StructuredPreference>> Compiled(const std::string& text) {
+  if (text.empty()) return std::shared_ptr<const StructuredPreference>();
+  absl::StatusOr<StructuredPreference> p = CompilePreference(text);
+  if (!p.ok()) return p.status();
+  return std::make_shared<const StructuredPreference>(std::move(*p));
+}
+
+}  // namespace
+
 absl::Status GraphCore::CreateGraph(const std::string& session, const std::string& planner,
-                                    uint64_t seed, std::optional<Grid> ground_truth) {
+                                    uint64_t seed, std::optional<Grid> ground_truth,
+                                    const std::string& preference) {
   if (planner == kNoPlanner) {  // the mission decides (llm planner): the graph only keeps up
     Session s;
     s.ground_truth = std::move(ground_truth);
     return sessions_.Insert(session, std::move(s));
   }
-  if (planner == "compiled") {
-    return absl::FailedPreconditionError(
-        "planner: compiled needs the person's preference, which CreateGraph cannot take yet");
-  }
+  absl::StatusOr<std::shared_ptr<const StructuredPreference>> pref =
+      planner == "compiled" ? Compiled(preference)
+                            : absl::StatusOr<std::shared_ptr<const StructuredPreference>>(nullptr);
+  if (!pref.ok()) return pref.status();
   absl::StatusOr<std::unique_ptr<PlannerInterface>> p =
-      CreatePlanner(planner.empty() ? "tare_local" : planner, {.seed = seed == 0 ? 1 : seed});
+      CreatePlanner(planner.empty() ? "tare_local" : planner,
+                    {.seed = seed == 0 ? 1 : seed, .preference = *pref});
   if (!p.ok()) return absl::InvalidArgumentError(absl::StrCat("planner: ", p.status().message()));
   if ((*p)->name() == "optimal" && !ground_truth) {
     return absl::InvalidArgumentError(
@@ -27,8 +41,38 @@ absl::Status GraphCore::CreateGraph(const std::string& session, const std::strin
   }
   Session s;
   s.planner = std::move(*p);
+  s.planner_name = s.planner->name();
   s.ground_truth = std::move(ground_truth);
   return sessions_.Insert(session, std::move(s));
+}
+
+absl::StatusOr<StructuredPreference> GraphCore::SetPreference(const std::string& session,
+                                                              const std::string& text) {
+  auto entry = sessions_.Find(session);
+  if (!entry.ok()) return entry.status();
+  std::lock_guard<std::mutex> lock((*entry)->mu);
+  Session& s = (*entry)->value;
+  if (s.planner_name != "compiled") {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "preference: this session's planner is ", s.planner_name.empty() ? "none" : s.planner_name,
+        "; only the compiled planner takes a structured preference"));
+  }
+  absl::StatusOr<std::shared_ptr<const StructuredPreference>> pref = Compiled(text);
+  if (!pref.ok()) return pref.status();
+  absl::StatusOr<std::unique_ptr<PlannerInterface>> p =
+      CreatePlanner("compiled", {.preference = *pref});
+  if (!p.ok()) return p.status();
+  if (s.updates > 0) {
+    const PlannerContext ctx{s.ground_truth ? &*s.ground_truth : nullptr, s.belief, s.graph,
+                             s.robot, s.step};
+    if (absl::Status st = (*p)->Reset(ctx); !st.ok()) return st;
+  }
+  s.planner = std::move(*p);
+  if (!*pref) {
+    StructuredPreference none;
+    return none;
+  }
+  return **pref;
 }
 
 absl::StatusOr<GraphUpdate> GraphCore::Update(const std::string& session, Grid belief,

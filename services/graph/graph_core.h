@@ -70,7 +70,11 @@ class GraphCore {
   // INVALID_ARGUMENT for an unknown planner (or kNoPlanner); ALREADY_EXISTS if the session has a
   // graph.
   absl::Status CreateGraph(const std::string& session, const std::string& planner, uint64_t seed,
-                           std::optional<Grid> ground_truth);
+                           std::optional<Grid> ground_truth, const std::string& preference = "");
+  // The compiled planner's new preference (its stages start over). INVALID_ARGUMENT for words
+  // that name nothing usable; FAILED_PRECONDITION for a session with another planner.
+  absl::StatusOr<StructuredPreference> SetPreference(const std::string& session,
+                                                     const std::string& text);
   // One update after the robot arrived at `robot`, optionally followed by the planner's next
   // move. INVALID_ARGUMENT if the robot is outside the belief or the belief's size changed.
   absl::StatusOr<GraphUpdate> Update(const std::string& session, Grid belief, const Point2& robot,
@@ -93,6 +97,7 @@ class GraphCore {
   struct Session {
     ExplorationGraph graph;
     std::unique_ptr<PlannerInterface> planner;
+    std::string planner_name;
     std::optional<Grid> ground_truth;
     Grid belief;
     Point2 robot;

@@ -18,7 +18,8 @@ grpc::ServerUnaryReactor* GraphService::CreateGraph(grpc::CallbackServerContext*
       gt = std::move(*g);
     }
     const std::string planner = req->planner().empty() ? "tare_local" : req->planner();
-    if (absl::Status s = core_->CreateGraph(req->session_id(), planner, req->seed(), std::move(gt));
+    if (absl::Status s = core_->CreateGraph(req->session_id(), planner, req->seed(), std::move(gt),
+                                            req->preference());
         !s.ok()) {
       return s;
     }
@@ -137,6 +138,19 @@ grpc::ServerUnaryReactor* GraphService::DropGraph(grpc::CallbackServerContext* c
     if (req->session_id().empty())
       return absl::InvalidArgumentError("session_id: must not be empty");
     resp->set_existed(core_->DropGraph(req->session_id()));
+    return absl::OkStatus();
+  });
+}
+
+grpc::ServerUnaryReactor* GraphService::SetPreference(grpc::CallbackServerContext* ctx,
+                                                      const v1::SetGraphPreferenceRequest* req,
+                                                      v1::GraphPreferenceReply* resp) {
+  return Unary(ctx, "SetPreference", [&]() -> absl::Status {
+    absl::StatusOr<StructuredPreference> p = core_->SetPreference(req->session_id(), req->text());
+    if (!p.ok()) return p.status();
+    resp->set_understood(req->text().empty() ? "no preference" : p->Understood());
+    resp->set_structured(p->Summary());
+    for (const std::string& w : p->unused) resp->add_unused(w);
     return absl::OkStatus();
   });
 }

@@ -25,6 +25,9 @@ class GraphService final : public v1::GraphService::CallbackService {
                                          v1::ShortestPathReply* resp) override;
   grpc::ServerUnaryReactor* DropGraph(grpc::CallbackServerContext* ctx, const v1::GraphRequest* req,
                                       v1::DropReply* resp) override;
+  grpc::ServerUnaryReactor* SetPreference(grpc::CallbackServerContext* ctx,
+                                          const v1::SetGraphPreferenceRequest* req,
+                                          v1::GraphPreferenceReply* resp) override;
 
  private:
   GraphCore* core_;

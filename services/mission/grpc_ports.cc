@@ -268,15 +268,30 @@ class RemoteGraph final : public GraphPort {
       : stub_(v1::GraphService::NewStub(ch)), deadline_ms_(deadline_ms) {}
 
   absl::Status CreateGraph(const std::string& session, const std::string& planner, uint64_t seed,
-                           std::optional<Grid> ground_truth) override {
+                           std::optional<Grid> ground_truth,
+                           const std::string& preference) override {
     v1::CreateGraphRequest req;
     req.set_session_id(session);
     req.set_planner(planner);
     req.set_seed(seed);
+    req.set_preference(preference);
     if (ground_truth) rpc::ToProto(*ground_truth, req.mutable_ground_truth());
     v1::GraphInfo reply;
     Deadline d(deadline_ms_);
     return FromGrpcStatus(stub_->CreateGraph(d.get(), req, &reply), "graph.CreateGraph");
+  }
+
+  absl::StatusOr<std::string> SetPreference(const std::string& session,
+                                            const std::string& text) override {
+    v1::SetGraphPreferenceRequest req;
+    req.set_session_id(session);
+    req.set_text(text);
+    v1::GraphPreferenceReply reply;
+    Deadline d(deadline_ms_);
+    if (grpc::Status s = stub_->SetPreference(d.get(), req, &reply); !s.ok()) {
+      return FromGrpcStatus(s, "graph.SetPreference");
+    }
+    return reply.understood();
   }
 
   absl::StatusOr<GraphUpdate> Update(const std::string& session, const Grid& belief,

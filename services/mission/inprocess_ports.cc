@@ -65,9 +65,16 @@ class LocalMapping final : public MappingPort {
 class LocalGraph final : public GraphPort {
  public:
   explicit LocalGraph(GraphCore* core) : core_(core) {}
+  absl::StatusOr<std::string> SetPreference(const std::string& session,
+                                            const std::string& text) override {
+    absl::StatusOr<StructuredPreference> p = core_->SetPreference(session, text);
+    if (!p.ok()) return p.status();
+    return p->stages.empty() && text.empty() ? std::string("no preference") : p->Understood();
+  }
   absl::Status CreateGraph(const std::string& session, const std::string& planner, uint64_t seed,
-                           std::optional<Grid> ground_truth) override {
-    return core_->CreateGraph(session, planner, seed, std::move(ground_truth));
+                           std::optional<Grid> ground_truth,
+                           const std::string& preference) override {
+    return core_->CreateGraph(session, planner, seed, std::move(ground_truth), preference);
   }
   absl::StatusOr<GraphUpdate> Update(const std::string& session, const Grid& belief,
                                      const Point2& robot, bool plan) override {

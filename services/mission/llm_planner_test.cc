@@ -202,15 +202,60 @@ TEST(LlmMissionTest, APreferenceChangeReachesTheNextPrompt) {
   EXPECT_TRUE(asked_after) << "applies from " << ack->applies_from_step;
 }
 
-TEST(LlmMissionTest, TheCompiledPlannerIsRefusedUntilMissionsCarryItsPreference) {
+TEST(CompiledMissionTest, APreferenceChangeReachesTheGraphPlanner) {
+  test_support::LocalStack stack;
+  MissionSpec spec;
+  spec.world.seed = 3;
+  spec.planner = "compiled";
+  spec.preference = "explore the bottom-left corner first";
+  spec.step_interval_ms = 10;
+  absl::StatusOr<std::string> id = stack.manager.Start(spec);
+  ASSERT_TRUE(id.ok()) << id.status();
+  for (int i = 0; i < 2000 && stack.manager.Get(*id)->step < 10; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  absl::StatusOr<PreferenceAck> ack =
+      stack.manager.SetPreference(*id, "now the bottom-right corner first");
+  ASSERT_TRUE(ack.ok()) << ack.status();
+  EXPECT_EQ(ack->understood, "first the bottom-right corner");
+  ASSERT_TRUE(stack.manager.WaitUntilEnded(*id, 120000));
+  EXPECT_EQ(stack.manager.Get(*id)->state, MissionState::kSucceeded);
+  bool ended = false;
+  absl::StatusOr<std::vector<MissionEvent>> events = stack.manager.Events(*id, 0, &ended);
+  ASSERT_TRUE(events.ok());
+  int left = 0, right_before = 0, right_after = 0;
+  for (const MissionEvent& e : *events) {
+    if (e.kind != MissionEvent::Kind::kStep) continue;
+    const bool bl = e.decision.reasoning.find("(bottom-left corner)") != std::string::npos;
+    const bool br = e.decision.reasoning.find("(bottom-right corner)") != std::string::npos;
+    left += bl && e.step < ack->applies_from_step;
+    (e.step < ack->applies_from_step ? right_before : right_after) += br;
+    if (e.step >= ack->applies_from_step) {
+      EXPECT_FALSE(bl) << "step " << e.step;
+    }
+  }
+  EXPECT_GT(left, 0);
+  EXPECT_EQ(right_before, 0);
+  EXPECT_GT(right_after, 0);
+}
+
+TEST(CompiledMissionTest, WordsThatNameNothingAreRefusedWithAnExplanation) {
   test_support::LocalStack stack;
   MissionSpec spec;
   spec.world.seed = 1;
   spec.planner = "compiled";
-  spec.preference = "the bottom-left corner first";
+  spec.preference = "explore the kitchen";
   absl::StatusOr<std::string> id = stack.manager.Start(spec);
-  EXPECT_EQ(id.status().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_NE(id.status().message().find("helm-bench"), std::string::npos) << id.status();
+  EXPECT_EQ(id.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(id.status().message().find("could not use: kitchen"), std::string::npos);
+  spec.preference = "";
+  spec.step_interval_ms = 20;
+  id = stack.manager.Start(spec);
+  ASSERT_TRUE(id.ok()) << id.status();
+  absl::StatusOr<PreferenceAck> ack = stack.manager.SetPreference(*id, "hurry");
+  EXPECT_EQ(ack.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(stack.manager.Get(*id)->preference, "");  // unchanged
+  ASSERT_TRUE(stack.manager.Stop(*id).ok());
 }
 
 TEST(LlmMissionTest, WithoutPromptAndGatewayTheLlmPlannerIsRefused) {

@@ -163,10 +163,10 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
     return absl::InvalidArgumentError("world: give a map_path or a generator_seed");
   }
   const std::vector<std::string>& names = PlannerNames();
-  if (spec.planner == "compiled") {
-    return absl::FailedPreconditionError(
-        "planner: the compiled planner is not wired into missions yet (the graph service cannot "
-        "take a preference); helm-bench --planner compiled --preference TEXT runs it");
+  if (spec.planner == "compiled" && !spec.preference.empty()) {
+    if (absl::StatusOr<StructuredPreference> p = CompilePreference(spec.preference); !p.ok()) {
+      return p.status();
+    }
   }
   if (spec.planner == "llm") {
     if (ports_.prompt == nullptr || ports_.llm == nullptr) {
@@ -314,6 +314,10 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   const std::string graph_planner = llm ? kNoPlanner : spec.planner;
   LlmPolicy policy;
 
+  auto CurrentPreference = [&] {
+    std::lock_guard<std::mutex> l(m.mu);
+    return m.snap.preference;
+  };
   auto note = [&](const std::string& text) {
     {
       std::lock_guard<std::mutex> l(m.mu);
@@ -345,8 +349,11 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     }
     if (absl::Status st = Retry(m, "graph",
                                 [&] {
+                                  // The preference in force now (the compiled planner's stages
+                                  // start over).
                                   return ports_.graph->CreateGraph(id, graph_planner, spec.seed,
-                                                                   h.ground_truth);
+                                                                   h.ground_truth,
+                                                                   CurrentPreference());
                                 });
         !st.ok()) {
       return st;
@@ -387,9 +394,11 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     if (!g.ok()) return g.status();
     h.ground_truth = std::move(*g);
   }
-  if (absl::Status s = Retry(
-          m, "graph",
-          [&] { return ports_.graph->CreateGraph(id, graph_planner, spec.seed, h.ground_truth); });
+  if (absl::Status s = Retry(m, "graph",
+                             [&] {
+                               return ports_.graph->CreateGraph(id, graph_planner, spec.seed,
+                                                                h.ground_truth, spec.preference);
+                             });
       !s.ok()) {
     return s;
   }
@@ -507,6 +516,12 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     } else if (update->plan && version == plan_preference_version) {
       plan = *update->plan;
     } else {
+      if (spec.planner == "compiled" && version != plan_preference_version) {
+        const std::string text = CurrentPreference();
+        absl::StatusOr<std::string> understood =
+            call("graph", [&] { return ports_.graph->SetPreference(id, text); });
+        if (!understood.ok()) return understood.status();
+      }
       plan = call("graph", [&] { return ports_.graph->Plan(id); });
       if (!plan.ok()) return plan.status();
     }
@@ -611,6 +626,13 @@ absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& i
   absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
   if (!m.ok()) return m.status();
   PreferenceAck ack;
+  // The compiled planner acts on the structured form: words that name nothing are refused.
+  std::optional<StructuredPreference> compiled;
+  if ((*m)->spec.planner == "compiled" && !text.empty()) {
+    absl::StatusOr<StructuredPreference> p = CompilePreference(text);
+    if (!p.ok()) return p.status();
+    compiled = std::move(*p);
+  }
   {
     std::lock_guard<std::mutex> l((*m)->mu);
     if (IsFinal((*m)->snap.state)) {
@@ -623,6 +645,8 @@ absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& i
     ack.applies_from_step = (*m)->snap.step + ((*m)->deciding ? 2 : 1);
     if (text.empty()) {
       ack.understood = "no preference: plain exploration";
+    } else if ((*m)->snap.planner == "compiled") {
+      ack.understood = compiled->Understood();
     } else if ((*m)->snap.planner == "llm") {
       ack.understood = absl::StrCat("given to the language model from step ", ack.applies_from_step,
                                     " (it decides afresh then): \"", text, "\"");

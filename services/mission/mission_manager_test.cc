@@ -217,8 +217,12 @@ class RestartingPorts {
    public:
     GraphWrap(RestartingPorts* o, GraphCore* c) : o_(o), c_(c), inner_(InProcessGraph(c)) {}
     absl::Status CreateGraph(const std::string& s, const std::string& p, uint64_t seed,
-                             std::optional<Grid> gt) override {
-      return inner_->CreateGraph(s, p, seed, std::move(gt));
+                             std::optional<Grid> gt, const std::string& pref) override {
+      return inner_->CreateGraph(s, p, seed, std::move(gt), pref);
+    }
+    absl::StatusOr<std::string> SetPreference(const std::string& s,
+                                              const std::string& text) override {
+      return inner_->SetPreference(s, text);
     }
     absl::StatusOr<GraphUpdate> Update(const std::string& s, const Grid& b, const Point2& r,
                                        bool plan) override {

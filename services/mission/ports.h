@@ -60,8 +60,13 @@ class MappingPort {
 class GraphPort {
  public:
   virtual ~GraphPort() = default;
+  // `preference`: the person's words, for the compiled planner.
   virtual absl::Status CreateGraph(const std::string& session, const std::string& planner,
-                                   uint64_t seed, std::optional<Grid> ground_truth) = 0;
+                                   uint64_t seed, std::optional<Grid> ground_truth,
+                                   const std::string& preference) = 0;
+  // The compiled planner's new preference; what was understood, in words.
+  virtual absl::StatusOr<std::string> SetPreference(const std::string& session,
+                                                    const std::string& text) = 0;
   virtual absl::StatusOr<GraphUpdate> Update(const std::string& session, const Grid& belief,
                                              const Point2& robot, bool plan) = 0;
   virtual absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& session,

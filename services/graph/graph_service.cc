@@ -148,7 +148,7 @@ grpc::ServerUnaryReactor* GraphService::SetPreference(grpc::CallbackServerContex
   return Unary(ctx, "SetPreference", [&]() -> absl::Status {
     absl::StatusOr<StructuredPreference> p = core_->SetPreference(req->session_id(), req->text());
     if (!p.ok()) return p.status();
-    resp->set_understood(req->text().empty() ? "no preference" : p->Understood());
+    resp->set_understood(p->Understood());
     resp->set_structured(p->Summary());
     for (const std::string& w : p->unused) resp->add_unused(w);
     return absl::OkStatus();

@@ -69,7 +69,7 @@ class LocalGraph final : public GraphPort {
                                             const std::string& text) override {
     absl::StatusOr<StructuredPreference> p = core_->SetPreference(session, text);
     if (!p.ok()) return p.status();
-    return p->stages.empty() && text.empty() ? std::string("no preference") : p->Understood();
+    return p->Understood();
   }
   absl::Status CreateGraph(const std::string& session, const std::string& planner, uint64_t seed,
                            std::optional<Grid> ground_truth,

@@ -503,6 +503,7 @@ std::string StructuredPreference::Understood() const {
   }
   if (avoid_revisit) parts.push_back("do not revisit explored places");
   if (prioritize_unknown) parts.push_back("unexplored space first");
+  if (parts.empty()) return "no preference: plain exploration";
   std::string out = absl::StrJoin(parts, "; ");
   if (!unused.empty()) absl::StrAppend(&out, " (could not use: ", absl::StrJoin(unused, ", "), ")");
   return out;

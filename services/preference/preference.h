@@ -42,7 +42,8 @@ struct StructuredPreference {
   // One line: "stages: [bottom-left corner] then [right half]; avoid: [top half]; avoid_revisit;
   // prioritize_unknown" (parts without content are left out).
   std::string Summary() const;
-  // What was understood, in words, with the unused words named (the reply to the person).
+  // What was understood, in words, with the unused words named (the reply to the person);
+  // "no preference: plain exploration" when there is nothing.
   std::string Understood() const;
 };
 

@@ -48,7 +48,7 @@ class CompiledPlanner final : public PlannerInterface {
     // be reached through frontier outside them). Then it is done for good; what is left there
     // goes to the free exploration after the stages.
     constexpr int kStall = 6;
-    std::vector<std::pair<int, int>> serving;
+    std::vector<int> serving;
     while (stage_ < stages.size()) {
       int known = 0;
       const std::vector<Point2> frontier =
@@ -70,16 +70,12 @@ class CompiledPlanner final : public PlannerInterface {
       stall_ = 0;
     }
     const bool staged = stage_ < stages.size();
-    std::vector<std::pair<int, int>> pool = serving;  // (goal, frontier cells of the stage seen)
-    if (!staged || serving.empty()) {
-      pool.clear();
-      for (int i : goals) pool.push_back({i, 0});
-    }
+    // In a stage that goals can see into, only those goals; otherwise all.
+    const std::vector<int>& pool = staged && !serving.empty() ? serving : goals;
     int best = -1;
     double best_score = 0;
     bool best_avoided = true;
-    for (const auto& [i, seen] : pool) {
-      (void)seen;
+    for (int i : pool) {
       const GraphNode& n = store.node(i);
       const double d = tree.dist_cm[i] / 100.0;
       const bool avoided = p_ && AnyRegionContains(p_->avoid, bounds, n.position);
@@ -168,18 +164,18 @@ class CompiledPlanner final : public PlannerInterface {
     return out;
   }
 
-  // The goals that can see into the stage — within utility range of its frontier cells — with
-  // how many of those cells each has in range (line of sight not checked: a proxy for the
-  // stage's share of its utility).
-  static std::vector<std::pair<int, int>> Serving(const std::vector<int>& goals,
-                                                  const NodeStore& store,
-                                                  const std::vector<Point2>& frontier) {
-    std::vector<std::pair<int, int>> out;
+  // The goals that can see into the stage: within utility range of one of its frontier cells
+  // (line of sight not checked).
+  static std::vector<int> Serving(const std::vector<int>& goals, const NodeStore& store,
+                                  const std::vector<Point2>& frontier) {
+    std::vector<int> out;
     for (int i : goals) {
       const Point2& q = store.node(i).position;
-      int n = 0;
-      for (const Point2& f : frontier) n += std::hypot(f.x - q.x, f.y - q.y) < kUtilityRange;
-      if (n > 0) out.push_back({i, n});
+      if (std::any_of(frontier.begin(), frontier.end(), [&](const Point2& f) {
+            return std::hypot(f.x - q.x, f.y - q.y) < kUtilityRange;
+          })) {
+        out.push_back(i);
+      }
     }
     return out;
   }

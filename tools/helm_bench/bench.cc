@@ -560,11 +560,20 @@ void WriteCsv(std::ostream& out, const std::vector<EpisodeRow>& rows, int max_mo
          "remaining_free,success_coverage_cap"
       << max_moves << ",success_utility_cap" << max_moves
       << ",success_coverage_cap128,success_utility_cap128,dist_after_128_moves_m,"
-         "remaining_free_after_128_moves,decision_ms_p50,error\n";
+         "remaining_free_after_128_moves,decision_ms_p50,error,pref_initial_coverage,pref_d95_m,"
+         "pref_stage1_at_entry,pref_reentries\n";
   for (const EpisodeRow& row : rows) {
     out << row.map_index << "," << row.map << "," << row.planner << "," << row.seed << ",";
+    // The preference's figures, empty without one.
+    std::string pref = ",,,";
+    if (row.preference) {
+      const PreferenceFigures& f = *row.preference;
+      pref = absl::StrFormat(
+          "%.5f,%s,%s,%d", f.initial_coverage, f.d95 ? absl::StrFormat("%.3f", *f.d95) : "",
+          f.stage1_at_entry ? absl::StrFormat("%.5f", *f.stage1_at_entry) : "", f.reentries);
+    }
     if (!row.result) {
-      out << std::string(14, ',') << CsvQuote(row.error) << "\n";
+      out << std::string(14, ',') << CsvQuote(row.error) << "," << pref << "\n";
       continue;
     }
     const EpisodeResult& r = *row.result;
@@ -580,7 +589,19 @@ void WriteCsv(std::ostream& out, const std::vector<EpisodeRow>& rows, int max_mo
         << r.coverage_success(kDareMoveCap) << "," << r.utility_success(kDareMoveCap) << ","
         << (past128 ? absl::StrFormat("%.3f", r.at_dare_cap.distance) : "") << ","
         << (past128 ? absl::StrCat(r.remaining_at_dare_cap) : "") << ","
-        << absl::StrFormat("%.3f", Percentile(d, 50)) << ",\n";
+        << absl::StrFormat("%.3f", Percentile(d, 50)) << ",," << pref << "\n";
+  }
+}
+
+void WriteCurves(std::ostream& out, const std::vector<EpisodeRow>& rows) {
+  out << "map_file,planner,seed,step,distance_m,stage1_coverage\n";
+  for (const EpisodeRow& row : rows) {
+    if (!row.preference) continue;
+    const auto& curve = row.preference->curve;
+    for (size_t i = 0; i < curve.size(); ++i) {
+      out << row.map << "," << row.planner << "," << row.seed << "," << i << ","
+          << absl::StrFormat("%.3f,%.5f", curve[i].first, curve[i].second) << "\n";
+    }
   }
 }
 

@@ -133,7 +133,10 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& summaries,
                 const RunOptions& options);
 void WriteJson(std::ostream& out, const std::vector<PlannerSummary>& summaries,
                const std::vector<Failure>& failures, const RunOptions& options);
+// Per-episode rows; with a preference, its per-map figures in the last four columns.
 void WriteCsv(std::ostream& out, const std::vector<EpisodeRow>& rows, int max_moves);
+// With a preference: stage 1's coverage against travel distance, one row per step and episode.
+void WriteCurves(std::ostream& out, const std::vector<EpisodeRow>& rows);
 
 // The reference traces' header and one row in their exact format (§13).
 extern const char kTraceHeader[];

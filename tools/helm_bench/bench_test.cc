@@ -588,6 +588,11 @@ TEST(BenchTest, WriteCsvHeaderAndOneRowPerEpisode) {
   }
 }
 
+// The index of a column by its header name (the header's size if absent).
+size_t ColumnOf(const std::vector<std::string>& header, const std::string& name) {
+  return std::find(header.begin(), header.end(), name) - header.begin();
+}
+
 TEST(BenchTest, WriteCsvErrorRowHasTheHeaderColumnCount) {
   std::vector<EpisodeRow> rows(1);
   rows[0].map_index = 4;
@@ -602,11 +607,54 @@ TEST(BenchTest, WriteCsvErrorRowHasTheHeaderColumnCount) {
   const std::vector<std::string> header = CsvFields(lines[0]);
   const std::vector<std::string> f = CsvFields(lines[1]);
   EXPECT_EQ(f.size(), header.size()) << lines[1];
-  ASSERT_FALSE(f.empty());
-  EXPECT_EQ(header.back(), "error");
-  EXPECT_EQ(f.back(), rows[0].error) << "the error must sit in the 'error' column";
+  const size_t error = ColumnOf(header, "error");
+  ASSERT_LT(error, f.size());
+  EXPECT_EQ(f[error], rows[0].error) << "the error must sit in the 'error' column";
   EXPECT_EQ(f[0], "4");
   EXPECT_EQ(f[1], "x.png");
+}
+
+TEST(BenchTest, WriteCsvCarriesThePreferenceFiguresPerMap) {
+  std::vector<EpisodeRow> rows(2);
+  rows[0].map = "a.png";
+  rows[0].planner = "nearest";
+  rows[0].error = "no";
+  rows[0].preference = PreferenceFigures{
+      .initial_coverage = 0.02, .d95 = 123.4567, .stage1_at_entry = 0.9125, .reentries = 2};
+  rows[1].map = "b.png";
+  rows[1].planner = "nearest";
+  rows[1].error = "no";
+  std::ostringstream out;
+  WriteCsv(out, rows, 512);
+  const std::vector<std::string> lines = Lines(out.str());
+  ASSERT_EQ(lines.size(), 3u);
+  const std::vector<std::string> header = CsvFields(lines[0]);
+  const std::vector<std::string> with = CsvFields(lines[1]);
+  const std::vector<std::string> without = CsvFields(lines[2]);
+  ASSERT_EQ(with.size(), header.size()) << lines[1];
+  ASSERT_EQ(without.size(), header.size()) << lines[2];
+  EXPECT_EQ(with[ColumnOf(header, "pref_initial_coverage")], "0.02000");
+  EXPECT_EQ(with[ColumnOf(header, "pref_d95_m")], "123.457");
+  EXPECT_EQ(with[ColumnOf(header, "pref_stage1_at_entry")], "0.91250");
+  EXPECT_EQ(with[ColumnOf(header, "pref_reentries")], "2");
+  EXPECT_EQ(without[ColumnOf(header, "pref_d95_m")], "") << "no preference, no figures";
+}
+
+TEST(BenchTest, WriteCurvesListsEachStepOfEachEpisodeWithAPreference) {
+  std::vector<EpisodeRow> rows(2);
+  rows[0].map = "a.png";
+  rows[0].planner = "compiled";
+  rows[0].seed = 1;
+  rows[0].preference = PreferenceFigures{.curve = {{0.0, 0.0}, {4.0, 0.25}, {9.66, 0.5}}};
+  rows[1].map = "b.png";
+  rows[1].planner = "compiled";
+  std::ostringstream out;
+  WriteCurves(out, rows);
+  EXPECT_EQ(out.str(),
+            "map_file,planner,seed,step,distance_m,stage1_coverage\n"
+            "a.png,compiled,1,0,0.000,0.00000\n"
+            "a.png,compiled,1,1,4.000,0.25000\n"
+            "a.png,compiled,1,2,9.660,0.50000\n");
 }
 
 TEST(BenchTest, WriteCsvErrorFieldEscapesQuotes) {
@@ -620,8 +668,9 @@ TEST(BenchTest, WriteCsvErrorFieldEscapesQuotes) {
   const std::vector<std::string> lines = Lines(out.str());
   ASSERT_EQ(lines.size(), 2u);
   const std::vector<std::string> f = CsvFields(lines[1]);
-  ASSERT_FALSE(f.empty());
-  EXPECT_EQ(f.back(), rows[0].error) << lines[1];
+  const size_t error = ColumnOf(CsvFields(lines[0]), "error");
+  ASSERT_LT(error, f.size());
+  EXPECT_EQ(f[error], rows[0].error) << lines[1];
 }
 
 // ----- Traces -----

@@ -20,6 +20,7 @@ constexpr char kUsage[] =
 Usage:
   helm-bench (--maps DIR [--limit N] | --generate N [--seed S]) [--planner a,b,c]
              [--jobs J] [--seeds K] [--max-moves M] [--csv FILE] [--json FILE] [--render DIR]
+             [--preference TEXT [--compare-none] [--curves FILE]]
   helm-bench --map FILE.png --replay TRACE.csv
 
   --maps DIR       DARE-format maps (*.png), taken in string-sorted order (episode i = entry i)
@@ -30,7 +31,8 @@ Usage:
   --jobs J         worker threads (default: number of cores)
   --seeds K        seeds 1..K for the randomised planners (tare_local, optimal); default 1
   --max-moves M    move cap (default 512; the original's cap of 128 is reported beside it)
-  --csv FILE       per-episode rows (protocol §12)
+  --csv FILE       per-episode rows (protocol §12; with --preference also its per-map figures)
+  --curves FILE    with --preference: stage 1's coverage against travel distance, per step
   --json FILE      per-planner summary and failures
   --render DIR     one PNG per episode: belief, trajectory, nodes by utility (+y up)
   --replay TRACE   replay a trace's recorded positions on --map FILE and print the per-step
@@ -60,7 +62,7 @@ int Fail(const std::string& msg, int code = 2) { return helm::cli::Fail("helm-be
 int main(int argc, char** argv) {
   using namespace helm;
   using namespace helm::bench;
-  std::string maps_dir, map_file, replay, csv, json, render;
+  std::string maps_dir, map_file, replay, csv, json, render, curves;
   long long limit = -1, generate = -1, seed = 1,
             jobs = std::max(1u, std::thread::hardware_concurrency());
   RunOptions options;
@@ -94,6 +96,8 @@ int main(int argc, char** argv) {
       replay = v;
     } else if (a == "--csv") {
       csv = v;
+    } else if (a == "--curves") {
+      curves = v;
     } else if (a == "--json") {
       json = v;
     } else if (a == "--render") {
@@ -154,6 +158,11 @@ int main(int argc, char** argv) {
   }
   if (compare_none) {
     if (options.preference.empty()) return Fail("--compare-none needs --preference TEXT");
+  }
+  if (!curves.empty() && options.preference.empty()) {
+    return Fail("--curves needs --preference TEXT (it is the preferred region's coverage)");
+  }
+  if (compare_none) {
     std::vector<std::string> with_twins;
     for (const std::string& p : options.planners) {
       with_twins.push_back(p);
@@ -255,6 +264,11 @@ int main(int argc, char** argv) {
     std::ofstream out(csv);
     if (!out) return Fail("cannot write --csv file '" + csv + "'", 1);
     WriteCsv(out, rows, options.episode.max_moves);
+  }
+  if (!curves.empty()) {
+    std::ofstream out(curves);
+    if (!out) return Fail("cannot write --curves file '" + curves + "'", 1);
+    WriteCurves(out, rows);
   }
   int ran = 0;
   for (const EpisodeRow& r : rows) ran += r.result ? 1 : 0;

@@ -14,15 +14,17 @@ namespace {
 constexpr char kUsage[] = R"(helm-episode — one exploration episode, step by step
 
 Usage: helm-episode (--map FILE.png | --generate SEED) [--planner NAME] [--seed S]
-                    [--max-moves M] [--every N] [--render FILE.png]
+                    [--max-moves M] [--every N] [--render FILE.png] [--preference TEXT]
 
   --map FILE.png   a DARE-format map
   --generate SEED  a procedural dungeon with this seed (default: --generate 1)
-  --planner NAME   nearest, greedy, tare_local or optimal (default tare_local)
+  --planner NAME   nearest, greedy, tare_local, optimal or compiled (default tare_local)
   --seed S         planner seed for the randomised planners (default 1)
   --max-moves M    move cap (default 512)
   --every N        print every Nth step (default 10; 1 = every decision)
   --render FILE    write the episode picture (belief, trajectory, nodes; +y up)
+  --preference T   the person's preference for the compiled planner, e.g. "explore the
+                   bottom-left corner first" (an unusable text is an error)
 )";
 
 int Fail(const std::string& msg, int code = 2) {
@@ -33,7 +35,7 @@ int Fail(const std::string& msg, int code = 2) {
 
 int main(int argc, char** argv) {
   using namespace helm;
-  std::string map_file, planner_name = "tare_local", render;
+  std::string map_file, planner_name = "tare_local", render, preference;
   long long generate = 1, seed = 1, max_moves = kDefaultMoveCap, every = 10;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -49,6 +51,8 @@ int main(int argc, char** argv) {
       planner_name = v;
     } else if (a == "--render") {
       render = v;
+    } else if (a == "--preference") {
+      preference = v;
     } else if (a == "--generate" || a == "--seed") {
       if (!helm::cli::ParseInt(v, 0, 1LL << 62, a == "--seed" ? &seed : &generate)) {
         return Fail("option " + a + " expects a non-negative integer, got '" + v + "'");
@@ -63,8 +67,19 @@ int main(int argc, char** argv) {
   }
   absl::StatusOr<World> world = map_file.empty() ? GenerateWorld(generate) : LoadDareMap(map_file);
   if (!world.ok()) return Fail(std::string(world.status().message()), 1);
+  std::shared_ptr<const StructuredPreference> compiled;
+  if (!preference.empty()) {
+    if (planner_name != "compiled") {
+      return Fail("--preference steers the compiled planner only (got --planner " + planner_name +
+                  ")");
+    }
+    absl::StatusOr<StructuredPreference> p = CompilePreference(preference);
+    if (!p.ok()) return Fail("--preference: " + std::string(p.status().message()));
+    std::cout << "preference understood as: " << p->Understood() << "\n";
+    compiled = std::make_shared<const StructuredPreference>(std::move(*p));
+  }
   absl::StatusOr<std::unique_ptr<PlannerInterface>> planner =
-      CreatePlanner(planner_name, {.seed = static_cast<uint64_t>(seed)});
+      CreatePlanner(planner_name, {.seed = static_cast<uint64_t>(seed), .preference = compiled});
   if (!planner.ok()) return Fail(std::string(planner.status().message()));
 
   std::cout << absl::StrFormat("world %s: %d free cells (%.0f m²), start at (0, 0); planner %s\n",

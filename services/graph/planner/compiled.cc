@@ -1,10 +1,20 @@
 // `compiled`: the structured preference drives a fast planner every step. The base is `greedy`
-// (utility per metre of path). Stages take precedence in order: the robot heads for the current
-// stage's regions (path plus three times the remaining distance), then explores them through the
-// goals that can see their frontier, and moves on when none is left and the regions stopped
-// growing; a finished stage is never returned to on purpose. After the last stage the whole map is
-// explored. Goals inside an avoid region are taken only when no other goal is left; with
-// avoid_revisit a goal already visited counts half.
+// (utility per metre of path). Stages take precedence in order:
+// - heading for a stage that no goal sees into yet: the path plus three times the remaining
+//   distance to its regions;
+// - in a stage: the unknown cells of its regions a scan from the goal could see (rays through
+//   unknown space, stopped by known obstacles; region weights multiply), plus a tenth of all
+//   unknown cells in view, per metre^0.7 of path (a sub-linear distance term: a large unseen part
+//   of the region further away beats a sliver next door);
+// - a stage ends when the robot has stood in it and no goal sees at least max(16, 3 % of its
+//   known cells) of its unknown cells, or its known cells stopped growing for 12 decisions; a
+//   finished stage is never returned to on purpose;
+// - with several stages, moves into the other stages' regions cost three times their length, a
+//   goal in another stage's regions is taken only when nothing else is left, and stepping into a
+//   later stage's regions after standing in the current one commits to that later stage.
+// After the last stage the whole map is explored (utility per metre; with prioritize_unknown, all
+// unknown cells in view per metre). Goals inside an avoid region are taken only when no other goal
+// is left; with avoid_revisit a goal already visited counts half.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -26,6 +36,7 @@ class CompiledPlanner final : public PlannerInterface {
     reached_ = false;
     known_ = 0;
     stall_ = 0;
+    mask_stage_ = -1;
     return absl::OkStatus();
   }
 
@@ -42,17 +53,25 @@ class CompiledPlanner final : public PlannerInterface {
     }
     const std::vector<PreferenceStage> empty;
     const std::vector<PreferenceStage>& stages = p_ ? p_->stages : empty;
-    // A stage lasts while the robot has not stood in its regions yet (it is heading there), or
-    // some goal can see frontier inside them, or heading for them still teaches something about
-    // them (their known cells grew within the last kStall decisions: their unexplored parts may
-    // be reached through frontier outside them). Then it is done for good; what is left there
-    // goes to the free exploration after the stages.
-    constexpr int kStall = 6;
-    std::vector<int> serving;
+    const bool multi = stages.size() > 1;
+    if (multi && stage_ < stages.size() && reached_ &&
+        !AnyRegionContains(stages[stage_].regions, bounds, ctx.robot)) {
+      for (size_t j = stage_ + 1; j < stages.size(); ++j) {
+        if (AnyRegionContains(stages[j].regions, bounds, ctx.robot)) {
+          Advance(j);
+          break;
+        }
+      }
+    }
+    std::vector<double> gain(goals.size(), 0.0);
+    double best_gain = 0;
+    double min_gain = kMinStageGain;
     while (stage_ < stages.size()) {
+      const std::vector<float>& weight = StageMask(ctx.belief, bounds, static_cast<int>(stage_));
       int known = 0;
-      const std::vector<Point2> frontier =
-          RegionFrontier(ctx.belief, bounds, stages[stage_], &known);
+      for (size_t k = 0; k < weight.size(); ++k) {
+        known += weight[k] > 0 && ctx.belief.cells()[k] != kUnknown;
+      }
       if (!reached_ && AnyRegionContains(stages[stage_].regions, bounds, ctx.robot)) {
         reached_ = true;
       }
@@ -62,54 +81,107 @@ class CompiledPlanner final : public PlannerInterface {
       } else {
         ++stall_;
       }
-      serving = Serving(goals, store, frontier);
-      if (!goals.empty() && (!reached_ || !serving.empty() || stall_ < kStall)) break;
-      ++stage_;
-      reached_ = false;
-      known_ = 0;
-      stall_ = 0;
+      best_gain = 0;
+      for (size_t k = 0; k < goals.size(); ++k) {
+        gain[k] = VisibleUnknown(ctx.belief, store.node(goals[k]).position, &weight);
+        best_gain = std::max(best_gain, gain[k]);
+      }
+      min_gain = std::max(kMinStageGain, kMinStageGainShare * known);
+      const bool teaching = best_gain >= min_gain && stall_ < kStall;
+      if (!goals.empty() && (!reached_ || teaching)) break;
+      Advance(stage_ + 1);
     }
     const bool staged = stage_ < stages.size();
-    // In a stage that goals can see into, only those goals; otherwise all.
-    const std::vector<int>& pool = staged && !serving.empty() ? serving : goals;
+    const bool seeing = staged && best_gain >= min_gain;
+    ShortestPathTree weighted;
+    if (staged && multi) {
+      Adjacency adj = store.adjacency();
+      for (std::vector<Edge>& edges : adj) {
+        for (Edge& e : edges) {
+          if (InOtherStage(stages, bounds, store.node(e.to).position)) {
+            e.cost_cm = static_cast<int64_t>(std::llround(e.cost_cm * kDetour));
+          }
+        }
+      }
+      weighted = Dijkstra(adj, robot);
+    }
+    const ShortestPathTree& route = weighted.source >= 0 ? weighted : tree;
     int best = -1;
     double best_score = 0;
-    bool best_avoided = true;
-    for (int i : pool) {
+    int best_rank = 0;
+    for (size_t k = 0; k < goals.size(); ++k) {
+      const int i = goals[k];
       const GraphNode& n = store.node(i);
-      const double d = tree.dist_cm[i] / 100.0;
-      const bool avoided = p_ && AnyRegionContains(p_->avoid, bounds, n.position);
-      // In a stage: the stage's frontier in range per metre. Heading for a stage nobody can see
-      // into yet: the path plus three times the remaining distance to its regions (utility
-      // breaking ties). Otherwise utility per metre.
-      double score = n.utility / d;
-      if (staged && serving.empty()) {
+      const double d = route.dist_cm[i] / 100.0;
+      double score;
+      if (seeing) {
+        score = (gain[k] + kAllUnknownShare * VisibleUnknown(ctx.belief, n.position, nullptr)) /
+                std::pow(d, kDistanceExponent);
+      } else if (staged) {
         score = -(d + 3.0 * DistanceToRegions(stages[stage_].regions, bounds, n.position)) +
                 1e-3 * n.utility;
+      } else if (p_ && p_->prioritize_unknown) {
+        score = VisibleUnknown(ctx.belief, n.position, nullptr) / d;
+      } else {
+        score = n.utility / d;
       }
       if (p_ && p_->avoid_revisit && n.visited) score = score > 0 ? score * 0.5 : score * 2.0;
-      // An avoided goal only when nothing else is left.
-      if (best < 0 || (best_avoided && !avoided) ||
-          (avoided == best_avoided && score > best_score)) {
+      // Lexicographic: goals outside avoid regions first, then (several stages) goals not in
+      // another stage's regions, then the score.
+      const bool avoided = p_ && AnyRegionContains(p_->avoid, bounds, n.position);
+      const bool elsewhere = staged && multi && InOtherStage(stages, bounds, n.position);
+      const int rank = (avoided ? 2 : 0) + (elsewhere ? 1 : 0);
+      if (best < 0 || rank < best_rank || (rank == best_rank && score > best_score)) {
         best = i;
         best_score = score;
-        best_avoided = avoided;
+        best_rank = rank;
       }
     }
     if (best < 0) return Stay(ctx, "no reachable node with utility; staying");
     const GraphNode& g = store.node(best);
     const std::string why =
-        staged ? absl::StrFormat("stage %d of %d (%s)", stage_ + 1, stages.size(),
-                                 stages[stage_].regions.front().name)
-               : (stages.empty() ? std::string("no stage") : std::string("stages done"));
+        staged
+            ? absl::StrFormat("stage %d of %d (%s%s)", stage_ + 1, stages.size(),
+                              stages[stage_].regions.front().name, seeing ? "" : ", heading there")
+            : (stages.empty() ? std::string("no stage") : std::string("stages done"));
     return Decision{
-        store.node(FirstStep(tree.PathTo(best))).position,
+        store.node(FirstStep(route.PathTo(best))).position,
         absl::StrFormat("%s: (%.1f, %.1f) u=%d at %.2f m%s", why, g.position.x, g.position.y,
                         g.utility, tree.dist_cm[best] / 100.0,
-                        best_avoided ? " (in an avoided region: nothing else left)" : "")};
+                        best_rank >= 2 ? " (in an avoided region: nothing else left)" : "")};
   }
 
  private:
+  // A stage stays open while some goal sees at least this many of its unknown cells (16 cells:
+  // about 2.6 m²) and this share of its known cells.
+  static constexpr double kMinStageGain = 16;
+  static constexpr double kMinStageGainShare = 0.03;
+  // Decisions without a new known cell in the stage before it is given up (a guard: rays through
+  // unknown space may promise cells that turn out to be walls).
+  static constexpr int kStall = 12;
+  static constexpr double kAllUnknownShare = 0.1;
+  static constexpr double kDistanceExponent = 0.7;
+  static constexpr double kDetour = 3.0;  // cost factor of moves into other stages' regions
+  static constexpr int kRays = 360;
+  static constexpr double kSensorRange = 20.0;  // metres, the protocol's LiDAR range
+
+  void Advance(size_t stage) {
+    stage_ = stage;
+    reached_ = false;
+    known_ = 0;
+    stall_ = 0;
+  }
+
+  // Whether p lies in the regions of a stage other than the current one, and not in its own.
+  bool InOtherStage(const std::vector<PreferenceStage>& stages, const MapBounds& b,
+                    const Point2& p) const {
+    if (AnyRegionContains(stages[stage_].regions, b, p)) return false;
+    for (size_t j = 0; j < stages.size(); ++j) {
+      if (j != stage_ && AnyRegionContains(stages[j].regions, b, p)) return true;
+    }
+    return false;
+  }
+
   // Metres from p to the nearest of the regions (0 inside one).
   static double DistanceToRegions(const std::vector<PreferenceRegion>& regions, const MapBounds& b,
                                   const Point2& p) {
@@ -136,48 +208,64 @@ class CompiledPlanner final : public PlannerInterface {
     return best;
   }
 
-  // Frontier within this distance of a stage's regions counts as theirs (0: inside only; 6 and
-  // 12 m were measured and did not help the D95 ratio, they only added distance).
-  static constexpr double kFrontierMarginM = 0.0;
-
-  // The frontier cells (known free cells next to unknown ones) in or next to the stage's regions.
-  // `known` receives the number of known cells in them.
-  static std::vector<Point2> RegionFrontier(const Grid& belief, const MapBounds& b,
-                                            const PreferenceStage& stage, int* known) {
-    std::vector<Point2> out;
-    *known = 0;
+  // Per cell of the belief, the weight of the stage's region it lies in (0 outside them; the
+  // largest where regions overlap). Cached per stage: the map's bounds do not change.
+  const std::vector<float>& StageMask(const Grid& belief, const MapBounds& b, int stage) {
+    if (mask_stage_ == stage && mask_.size() == belief.cells().size()) return mask_;
+    mask_.assign(belief.cells().size(), 0.0f);
     for (int r = 0; r < belief.height(); ++r) {
       for (int c = 0; c < belief.width(); ++c) {
-        const uint8_t v = belief.at(c, r);
-        if (v != kUnknown && AnyRegionContains(stage.regions, b, belief.WorldOf(c, r))) ++*known;
-        if (v != kFree) continue;
-        if (!((c > 0 && belief.at(c - 1, r) == kUnknown) ||
-              (c + 1 < belief.width() && belief.at(c + 1, r) == kUnknown) ||
-              (r > 0 && belief.at(c, r - 1) == kUnknown) ||
-              (r + 1 < belief.height() && belief.at(c, r + 1) == kUnknown))) {
-          continue;
+        const Point2 q = belief.WorldOf(c, r);
+        for (const PreferenceRegion& region : p_->stages[stage].regions) {
+          if (RegionContains(region, b, q)) {
+            float& m = mask_[static_cast<size_t>(r) * belief.width() + c];
+            m = std::max(m, static_cast<float>(std::max(region.weight, 1e-3)));
+          }
         }
-        const Point2 p = belief.WorldOf(c, r);
-        if (DistanceToRegions(stage.regions, b, p) <= kFrontierMarginM) out.push_back(p);
       }
     }
-    return out;
+    mask_stage_ = stage;
+    return mask_;
   }
 
-  // The goals that can see into the stage: within utility range of one of its frontier cells
-  // (line of sight not checked).
-  static std::vector<int> Serving(const std::vector<int>& goals, const NodeStore& store,
-                                  const std::vector<Point2>& frontier) {
-    std::vector<int> out;
-    for (int i : goals) {
-      const Point2& q = store.node(i).position;
-      if (std::any_of(frontier.begin(), frontier.end(), [&](const Point2& f) {
-            return std::hypot(f.x - q.x, f.y - q.y) < kUtilityRange;
-          })) {
-        out.push_back(i);
+  // The unknown cells a scan from p could see (rays every degree out to the sensor's range,
+  // stopped by known obstacles, passing through unknown space: an optimistic estimate), each
+  // counted once, weighted by `weight` (null: all count 1).
+  double VisibleUnknown(const Grid& belief, const Point2& p, const std::vector<float>* weight) {
+    if (seen_.size() != belief.cells().size()) {
+      seen_.assign(belief.cells().size(), 0);
+      tag_ = 0;
+    }
+    if (++tag_ == 0) {
+      std::fill(seen_.begin(), seen_.end(), 0);
+      tag_ = 1;
+    }
+    const Cell o = belief.CellOf(p);
+    const int steps = static_cast<int>(kSensorRange / kCellSize);
+    double total = 0;
+    for (int a = 0; a < kRays; ++a) {
+      const double th = 2.0 * M_PI * a / kRays;
+      const double dc = std::cos(th), dr = std::sin(th);
+      int pc = o.c, pr = o.r;
+      for (int t = 1; t <= steps; ++t) {
+        const int c = o.c + static_cast<int>(std::lround(t * dc));
+        const int r = o.r + static_cast<int>(std::lround(t * dr));
+        if (!belief.Contains(c, r)) break;
+        // A diagonal step between two obstacles touching at their corners is blocked.
+        if (c != pc && r != pr && belief.at(c, pr) == kOccupied && belief.at(pc, r) == kOccupied) {
+          break;
+        }
+        pc = c;
+        pr = r;
+        const size_t k = static_cast<size_t>(r) * belief.width() + c;
+        const uint8_t v = belief.cells()[k];
+        if (v == kOccupied) break;
+        if (v != kUnknown || seen_[k] == tag_) continue;
+        seen_[k] = tag_;
+        total += weight ? (*weight)[k] : 1.0f;
       }
     }
-    return out;
+    return total;
   }
 
   std::shared_ptr<const StructuredPreference> p_;
@@ -185,6 +273,10 @@ class CompiledPlanner final : public PlannerInterface {
   bool reached_ = false;  // the robot has stood in the current stage's regions
   int known_ = 0;         // the most known cells in them so far
   int stall_ = 0;         // decisions since that grew
+  int mask_stage_ = -1;   // the stage mask_ belongs to
+  std::vector<float> mask_;
+  std::vector<uint32_t> seen_;  // VisibleUnknown's visit stamps
+  uint32_t tag_ = 0;
 };
 
 }  // namespace

@@ -202,6 +202,55 @@ TEST_F(ServicesTest, MappingAndGraphValidateTheirInput) {
   EXPECT_EQ(s.error_code(), StatusCode::FAILED_PRECONDITION) << s.error_message();
 }
 
+// The compiled planner takes an already compiled preference (e.g. a model's) in CreateGraph and
+// SetPreference, checks it, and prefers it to the words.
+TEST_F(ServicesTest, TheGraphFollowsAStructuredPreferenceAndChecksIt) {
+  v1::CreateGraphRequest cg;
+  cg.set_session_id("s");
+  cg.set_planner("compiled");
+  cg.set_preference("where the kitchen is");  // the rule compiler cannot use these words
+  v1::PreferenceRegion* r = cg.mutable_structured()->add_stages()->add_regions();
+  r->set_name("bottom-right corner");
+  r->set_frame(v1::PreferenceRegion::FRAME_EXTENT);
+  r->set_x0(0.5);
+  r->set_x1(1.5);  // out of range
+  r->set_y1(0.5);
+  v1::GraphInfo gi;
+  grpc::Status s = graph_->CreateGraph(Ctx().get(), cg, &gi);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(s.error_message(),
+            "structured: stages[0].regions[0] \"bottom-right corner\": x1 1.5 is outside 0..1 "
+            "(extent boxes are fractions of the map's extent)");
+  r->set_x1(1);
+  ASSERT_TRUE(graph_->CreateGraph(Ctx().get(), cg, &gi).ok());
+
+  v1::SetGraphPreferenceRequest sp;
+  sp.set_session_id("s");
+  sp.set_text("the sunny side");
+  v1::PreferenceRegion* d = sp.mutable_structured()->add_avoid();
+  d->set_name("within 5 m of (2, 3)");
+  d->set_shape(v1::PreferenceRegion::SHAPE_DISC);
+  d->set_frame(v1::PreferenceRegion::FRAME_WORLD);
+  d->set_cx(2);
+  d->set_cy(3);
+  d->set_radius(5);
+  sp.mutable_structured()->set_avoid_revisit(true);
+  v1::GraphPreferenceReply spr;
+  ASSERT_TRUE(graph_->SetPreference(Ctx().get(), sp, &spr).ok());
+  EXPECT_EQ(spr.understood(),
+            "stay out of the within 5 m of (2, 3); do not revisit explored places");
+  EXPECT_EQ(spr.structured(), "avoid: [within 5 m of (2, 3)]; avoid_revisit");
+  d->set_frame(v1::PreferenceRegion::FRAME_EXTENT);
+  s = graph_->SetPreference(Ctx().get(), sp, &spr);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("structured: avoid[0]"), std::string::npos) << s.error_message();
+  d->set_shape(static_cast<v1::PreferenceRegion::Shape>(9));
+  s = graph_->SetPreference(Ctx().get(), sp, &spr);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("structured.avoid[0].shape: unknown value 9"), std::string::npos)
+      << s.error_message();
+}
+
 // Drives `moves` decisions of `planner` through the three services and returns the poses.
 TEST_F(ServicesTest, ExplorationOverGrpcMatchesInProcess) {
   const uint64_t seed = 11;

@@ -32,6 +32,7 @@ target_include_directories(graph_service_core PUBLIC $<BUILD_INTERFACE:${PROJECT
 target_link_libraries(graph_service_core PUBLIC graph_planner PRIVATE helm_warnings)
 
 add_library(graph_service graph_service.cc)
-target_link_libraries(graph_service PUBLIC graph_service_core helm_rpc PRIVATE helm_warnings)
+target_link_libraries(graph_service PUBLIC graph_service_core helm_rpc preference_proto
+  PRIVATE helm_warnings)
 add_executable(helm-graph main.cc)
 target_link_libraries(helm-graph PRIVATE graph_service helm_warnings)

@@ -9,8 +9,17 @@ namespace helm {
 
 namespace {
 
-// The text compiled; none for empty text.
-absl::StatusOr<std::shared_ptr<const StructuredPreference>> Compiled(const std::string& text) {
+// `structured` if given and valid, else the text compiled; none for empty text.
+absl::StatusOr<std::shared_ptr<const StructuredPreference>> Compiled(
+    const std::string& text, const StructuredPreference* structured) {
+  if (structured != nullptr) {
+    if (absl::Status s = ValidatePreference(*structured); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("structured: ", s.message()));
+    }
+    auto p = std::make_shared<StructuredPreference>(*structured);
+    if (!text.empty()) p->text = text;
+    return std::shared_ptr<const StructuredPreference>(std::move(p));
+  }
   if (text.empty()) return std::shared_ptr<const StructuredPreference>();
   absl::StatusOr<StructuredPreference> p = CompilePreference(text);
   if (!p.ok()) return p.status();
@@ -21,14 +30,15 @@ absl::StatusOr<std::shared_ptr<const StructuredPreference>> Compiled(const std::
 
 absl::Status GraphCore::CreateGraph(const std::string& session, const std::string& planner,
                                     uint64_t seed, std::optional<Grid> ground_truth,
-                                    const std::string& preference) {
+                                    const std::string& preference,
+                                    const StructuredPreference* structured) {
   if (planner == kNoPlanner) {  // the mission decides (llm planner): the graph only keeps up
     Session s;
     s.ground_truth = std::move(ground_truth);
     return sessions_.Insert(session, std::move(s));
   }
   absl::StatusOr<std::shared_ptr<const StructuredPreference>> pref =
-      planner == "compiled" ? Compiled(preference)
+      planner == "compiled" ? Compiled(preference, structured)
                             : absl::StatusOr<std::shared_ptr<const StructuredPreference>>(nullptr);
   if (!pref.ok()) return pref.status();
   absl::StatusOr<std::unique_ptr<PlannerInterface>> p =
@@ -46,8 +56,8 @@ absl::Status GraphCore::CreateGraph(const std::string& session, const std::strin
   return sessions_.Insert(session, std::move(s));
 }
 
-absl::StatusOr<StructuredPreference> GraphCore::SetPreference(const std::string& session,
-                                                              const std::string& text) {
+absl::StatusOr<StructuredPreference> GraphCore::SetPreference(
+    const std::string& session, const std::string& text, const StructuredPreference* structured) {
   auto entry = sessions_.Find(session);
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
@@ -57,7 +67,7 @@ absl::StatusOr<StructuredPreference> GraphCore::SetPreference(const std::string&
         "preference: this session's planner is ", s.planner_name.empty() ? "none" : s.planner_name,
         "; only the compiled planner takes a structured preference"));
   }
-  absl::StatusOr<std::shared_ptr<const StructuredPreference>> pref = Compiled(text);
+  absl::StatusOr<std::shared_ptr<const StructuredPreference>> pref = Compiled(text, structured);
   if (!pref.ok()) return pref.status();
   absl::StatusOr<std::unique_ptr<PlannerInterface>> p =
       CreatePlanner("compiled", {.preference = *pref});

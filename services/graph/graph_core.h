@@ -68,13 +68,17 @@ inline constexpr char kNoPlanner[] = "none";
 class GraphCore {
  public:
   // INVALID_ARGUMENT for an unknown planner (or kNoPlanner); ALREADY_EXISTS if the session has a
-  // graph.
+  // graph. The compiled planner follows `structured` when given (INVALID_ARGUMENT "structured: …"
+  // if ValidatePreference refuses it), else `preference` compiled by the rule-based compiler.
   absl::Status CreateGraph(const std::string& session, const std::string& planner, uint64_t seed,
-                           std::optional<Grid> ground_truth, const std::string& preference = "");
-  // The compiled planner's new preference (its stages start over). INVALID_ARGUMENT for words
-  // that name nothing usable; FAILED_PRECONDITION for a session with another planner.
-  absl::StatusOr<StructuredPreference> SetPreference(const std::string& session,
-                                                     const std::string& text);
+                           std::optional<Grid> ground_truth, const std::string& preference = "",
+                           const StructuredPreference* structured = nullptr);
+  // The compiled planner's new preference (its stages start over): `structured` when given, else
+  // `text` compiled. INVALID_ARGUMENT for words that name nothing usable or an invalid
+  // `structured`; FAILED_PRECONDITION for a session with another planner.
+  absl::StatusOr<StructuredPreference> SetPreference(
+      const std::string& session, const std::string& text,
+      const StructuredPreference* structured = nullptr);
   // One update after the robot arrived at `robot`, optionally followed by the planner's next
   // move. INVALID_ARGUMENT if the robot is outside the belief or the belief's size changed.
   absl::StatusOr<GraphUpdate> Update(const std::string& session, Grid belief, const Point2& robot,

@@ -1,7 +1,10 @@
 #include "services/graph/graph_service.h"
 
+#include <optional>
+
 #include "common/rpc/convert.h"
 #include "common/rpc/unary.h"
+#include "services/preference/preference_proto.h"
 
 namespace helm {
 
@@ -18,8 +21,14 @@ grpc::ServerUnaryReactor* GraphService::CreateGraph(grpc::CallbackServerContext*
       gt = std::move(*g);
     }
     const std::string planner = req->planner().empty() ? "tare_local" : req->planner();
+    std::optional<StructuredPreference> structured;
+    if (req->has_structured()) {
+      absl::StatusOr<StructuredPreference> p = FromProto(req->structured(), "structured");
+      if (!p.ok()) return p.status();
+      structured = std::move(*p);
+    }
     if (absl::Status s = core_->CreateGraph(req->session_id(), planner, req->seed(), std::move(gt),
-                                            req->preference());
+                                            req->preference(), structured ? &*structured : nullptr);
         !s.ok()) {
       return s;
     }
@@ -146,7 +155,14 @@ grpc::ServerUnaryReactor* GraphService::SetPreference(grpc::CallbackServerContex
                                                       const v1::SetGraphPreferenceRequest* req,
                                                       v1::GraphPreferenceReply* resp) {
   return Unary(ctx, "SetPreference", [&]() -> absl::Status {
-    absl::StatusOr<StructuredPreference> p = core_->SetPreference(req->session_id(), req->text());
+    std::optional<StructuredPreference> structured;
+    if (req->has_structured()) {
+      absl::StatusOr<StructuredPreference> given = FromProto(req->structured(), "structured");
+      if (!given.ok()) return given.status();
+      structured = std::move(*given);
+    }
+    absl::StatusOr<StructuredPreference> p =
+        core_->SetPreference(req->session_id(), req->text(), structured ? &*structured : nullptr);
     if (!p.ok()) return p.status();
     resp->set_understood(p->Understood());
     resp->set_structured(p->Summary());

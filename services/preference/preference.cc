@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <initializer_list>
 #include <regex>
 #include <set>
+#include <utility>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
@@ -446,6 +448,90 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         p.unused.empty() ? "" : absl::StrCat("; could not use: ", absl::StrJoin(p.unused, ", "))));
   }
   return p;
+}
+
+namespace {
+
+constexpr double kMaxMetres = 1e6;
+constexpr size_t kMaxRegions = 32;
+
+absl::Status CheckRegion(const PreferenceRegion& r, const std::string& path) {
+  auto bad = [&](const std::string& why) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, r.name.empty() ? "" : absl::StrCat(" \"", r.name, "\""), ": ", why));
+  };
+  if (r.name.empty()) return bad("name: must not be empty");
+  if (r.name.size() > 120) return bad("name: longer than 120 characters");
+  if (!std::isfinite(r.weight) || r.weight <= 0) {
+    return bad(absl::StrCat("weight ", Fmt(r.weight), " must be > 0"));
+  }
+  auto finite = [](std::initializer_list<double> vs) {
+    return std::all_of(vs.begin(), vs.end(),
+                       [](double v) { return std::isfinite(v) && std::abs(v) <= kMaxMetres; });
+  };
+  if (r.shape == PreferenceRegion::Shape::kDisc) {
+    if (r.frame != PreferenceRegion::Frame::kWorld) {
+      return bad("a disc is given in world metres (frame world), not as fractions of the extent");
+    }
+    if (!finite({r.cx, r.cy, r.radius})) {
+      return bad("cx, cy, radius: must be finite metres within 1e6");
+    }
+    if (r.radius <= 0) return bad(absl::StrCat("radius ", Fmt(r.radius), " m must be > 0"));
+    return absl::OkStatus();
+  }
+  if (!finite({r.x0, r.y0, r.x1, r.y1})) return bad("x0, y0, x1, y1: must be finite within 1e6");
+  if (r.frame == PreferenceRegion::Frame::kExtent) {
+    for (auto [key, v] : {std::pair{"x0", r.x0}, std::pair{"y0", r.y0}, std::pair{"x1", r.x1},
+                          std::pair{"y1", r.y1}}) {
+      if (v < 0 || v > 1) {
+        return bad(absl::StrCat(
+            key, " ", Fmt(v), " is outside 0..1 (extent boxes are fractions of the map's extent)"));
+      }
+    }
+  }
+  if (!(r.x0 < r.x1)) return bad(absl::StrCat("x0 ", Fmt(r.x0), " must be < x1 ", Fmt(r.x1)));
+  if (!(r.y0 < r.y1)) return bad(absl::StrCat("y0 ", Fmt(r.y0), " must be < y1 ", Fmt(r.y1)));
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status ValidatePreference(const StructuredPreference& p) {
+  if (p.stages.size() > kMaxRegions) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("stages: ", p.stages.size(), " stages; at most ", kMaxRegions));
+  }
+  for (size_t i = 0; i < p.stages.size(); ++i) {
+    const std::vector<PreferenceRegion>& rs = p.stages[i].regions;
+    if (rs.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat("stages[", i, "]: has no region"));
+    }
+    if (rs.size() > kMaxRegions) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("stages[", i, "].regions: ", rs.size(), " regions; at most ", kMaxRegions));
+    }
+    for (size_t k = 0; k < rs.size(); ++k) {
+      if (absl::Status s = CheckRegion(rs[k], absl::StrCat("stages[", i, "].regions[", k, "]"));
+          !s.ok()) {
+        return s;
+      }
+    }
+  }
+  if (p.avoid.size() > kMaxRegions) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("avoid: ", p.avoid.size(), " regions; at most ", kMaxRegions));
+  }
+  for (size_t k = 0; k < p.avoid.size(); ++k) {
+    if (absl::Status s = CheckRegion(p.avoid[k], absl::StrCat("avoid[", k, "]")); !s.ok()) {
+      return s;
+    }
+  }
+  if (p.stages.empty() && p.avoid.empty() && !p.avoid_revisit && !p.prioritize_unknown) {
+    return absl::InvalidArgumentError(
+        "names no region to explore, region to avoid or behaviour (avoid_revisit, "
+        "prioritize_unknown)");
+  }
+  return absl::OkStatus();
 }
 
 MapBounds BoundsOf(const Grid& g) {

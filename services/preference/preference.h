@@ -59,6 +59,15 @@ bool RegionContains(const PreferenceRegion& region, const MapBounds& bounds, con
 bool AnyRegionContains(const std::vector<PreferenceRegion>& regions, const MapBounds& bounds,
                        const Point2& p);
 
+// Checks a structured preference that came from outside the rule compiler (a language model, a
+// client): every region has a name; extent boxes lie within 0..1 with x0 < x1 and y0 < y1; world
+// boxes have x0 < x1 and y0 < y1; discs are in the world frame with a radius > 0; coordinates are
+// finite (|v| <= 1e6 m), weights > 0; every stage has a region; at most 32 stages, regions per
+// stage and avoid regions; and there is at least one stage, avoid region or behaviour.
+// INVALID_ARGUMENT naming the first offence by its path ("stages[0].regions[1]: x0 0.7 must be
+// < x1 0.5 ...").
+absl::Status ValidatePreference(const StructuredPreference& preference);
+
 // The offline, rule-based compiler. INVALID_ARGUMENT explaining what is accepted when the text is
 // empty or names no region, area to avoid or behaviour.
 absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text);

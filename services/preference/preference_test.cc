@@ -1,5 +1,8 @@
 #include "services/preference/preference.h"
 
+#include <cmath>
+#include <string>
+
 #include "gtest/gtest.h"
 
 namespace helm {
@@ -26,6 +29,7 @@ TEST_P(CompilerTable, Understands) {
   EXPECT_EQ(p->Summary(), c.summary) << c.text;
   EXPECT_EQ(Unused(*p), c.unused) << c.text;
   EXPECT_EQ(p->text, c.text);
+  EXPECT_TRUE(ValidatePreference(*p).ok()) << c.text << ": " << ValidatePreference(*p);
 }
 
 constexpr char kBL[] = "stages: [bottom-left corner]";
@@ -143,6 +147,79 @@ TEST(CompilerTest, TheReplySaysWhatWasUnderstoodAndWhatNot) {
   EXPECT_EQ(p->Understood(),
             "first the left half; then the right half; stay out of the centre; do not revisit "
             "explored places (could not use: kitchen)");
+}
+
+PreferenceRegion Box(double x0, double y0, double x1, double y1) {
+  PreferenceRegion r;
+  r.name = "box";
+  r.x0 = x0;
+  r.y0 = y0;
+  r.x1 = x1;
+  r.y1 = y1;
+  return r;
+}
+
+std::string Invalid(const StructuredPreference& p) {
+  const absl::Status s = ValidatePreference(p);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+  return std::string(s.message());
+}
+
+TEST(ValidatePreferenceTest, AcceptsWellFormedRegionsAndBehaviours) {
+  StructuredPreference p;
+  p.stages.push_back({{Box(0.5, 0, 1, 0.5)}});
+  PreferenceRegion disc;
+  disc.name = "within 5 m of (2, 3)";
+  disc.frame = PreferenceRegion::Frame::kWorld;
+  disc.shape = PreferenceRegion::Shape::kDisc;
+  disc.cx = 2;
+  disc.cy = 3;
+  disc.radius = 5;
+  p.stages.push_back({{disc}});
+  PreferenceRegion world = Box(-40, -3, 12, 9.5);  // metres may be negative and beyond 1
+  world.frame = PreferenceRegion::Frame::kWorld;
+  p.avoid.push_back(world);
+  EXPECT_TRUE(ValidatePreference(p).ok()) << ValidatePreference(p);
+  StructuredPreference behaviour;
+  behaviour.avoid_revisit = true;
+  EXPECT_TRUE(ValidatePreference(behaviour).ok());
+}
+
+TEST(ValidatePreferenceTest, NamesTheFirstOffenceByItsPath) {
+  StructuredPreference p;
+  p.stages.push_back({{Box(0, 0, 0.5, 0.5), Box(0.5, 0, 1.4, 0.5)}});
+  EXPECT_EQ(Invalid(p),
+            "stages[0].regions[1] \"box\": x1 1.4 is outside 0..1 (extent boxes are fractions of "
+            "the map's extent)");
+  p.stages[0].regions[1] = Box(0.7, 0, 0.5, 1);
+  EXPECT_EQ(Invalid(p), "stages[0].regions[1] \"box\": x0 0.7 must be < x1 0.5");
+  p.stages[0].regions[1] = Box(0, 0.5, 1, 0.5);
+  EXPECT_EQ(Invalid(p), "stages[0].regions[1] \"box\": y0 0.5 must be < y1 0.5");
+  p.stages[0].regions[1] = Box(0, 0, 1, 1);
+  p.stages[0].regions[1].name = "";
+  EXPECT_EQ(Invalid(p), "stages[0].regions[1]: name: must not be empty");
+  p.stages[0].regions.pop_back();
+
+  PreferenceRegion disc;
+  disc.name = "disc";
+  disc.shape = PreferenceRegion::Shape::kDisc;
+  disc.frame = PreferenceRegion::Frame::kWorld;
+  disc.radius = 0;
+  p.avoid = {disc};
+  EXPECT_EQ(Invalid(p), "avoid[0] \"disc\": radius 0 m must be > 0");
+  p.avoid[0].radius = 3;
+  p.avoid[0].frame = PreferenceRegion::Frame::kExtent;
+  EXPECT_NE(Invalid(p).find("world metres"), std::string::npos);
+  p.avoid[0].frame = PreferenceRegion::Frame::kWorld;
+  p.avoid[0].cx = std::nan("");
+  EXPECT_NE(Invalid(p).find("finite"), std::string::npos);
+  p.avoid.clear();
+
+  p.stages.emplace_back();
+  EXPECT_EQ(Invalid(p), "stages[1]: has no region");
+  StructuredPreference nothing;
+  nothing.unused = {"kitchen"};
+  EXPECT_NE(Invalid(nothing).find("names no region"), std::string::npos);
 }
 
 }  // namespace

@@ -1,0 +1,107 @@
+#include "services/preference/preference_proto.h"
+
+#include <string>
+
+#include "absl/strings/str_cat.h"
+
+namespace helm {
+namespace {
+
+void RegionToProto(const PreferenceRegion& r, v1::PreferenceRegion* out) {
+  out->set_name(r.name);
+  out->set_frame(r.frame == PreferenceRegion::Frame::kWorld ? v1::PreferenceRegion::FRAME_WORLD
+                                                            : v1::PreferenceRegion::FRAME_EXTENT);
+  if (r.shape == PreferenceRegion::Shape::kDisc) {
+    out->set_shape(v1::PreferenceRegion::SHAPE_DISC);
+    out->set_cx(r.cx);
+    out->set_cy(r.cy);
+    out->set_radius(r.radius);
+  } else {
+    out->set_shape(v1::PreferenceRegion::SHAPE_BOX);
+    out->set_x0(r.x0);
+    out->set_y0(r.y0);
+    out->set_x1(r.x1);
+    out->set_y1(r.y1);
+  }
+  out->set_weight(r.weight);
+}
+
+absl::StatusOr<PreferenceRegion> RegionFromProto(const v1::PreferenceRegion& r,
+                                                 const std::string& path) {
+  PreferenceRegion out;
+  out.name = r.name();
+  switch (r.frame()) {
+    case v1::PreferenceRegion::FRAME_UNSPECIFIED:
+    case v1::PreferenceRegion::FRAME_EXTENT:
+      out.frame = PreferenceRegion::Frame::kExtent;
+      break;
+    case v1::PreferenceRegion::FRAME_WORLD:
+      out.frame = PreferenceRegion::Frame::kWorld;
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ".frame: unknown value ", r.frame(), "; FRAME_EXTENT or FRAME_WORLD"));
+  }
+  switch (r.shape()) {
+    case v1::PreferenceRegion::SHAPE_UNSPECIFIED:
+    case v1::PreferenceRegion::SHAPE_BOX:
+      out.shape = PreferenceRegion::Shape::kBox;
+      out.x0 = r.x0();
+      out.y0 = r.y0();
+      out.x1 = r.x1();
+      out.y1 = r.y1();
+      break;
+    case v1::PreferenceRegion::SHAPE_DISC:
+      out.shape = PreferenceRegion::Shape::kDisc;
+      out.cx = r.cx();
+      out.cy = r.cy();
+      out.radius = r.radius();
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ".shape: unknown value ", r.shape(), "; SHAPE_BOX or SHAPE_DISC"));
+  }
+  out.weight = r.weight() == 0 ? 1.0 : r.weight();
+  return out;
+}
+
+}  // namespace
+
+void ToProto(const StructuredPreference& p, v1::StructuredPreference* out) {
+  out->set_text(p.text);
+  for (const PreferenceStage& s : p.stages) {
+    v1::PreferenceStage* stage = out->add_stages();
+    for (const PreferenceRegion& r : s.regions) RegionToProto(r, stage->add_regions());
+  }
+  for (const PreferenceRegion& r : p.avoid) RegionToProto(r, out->add_avoid());
+  out->set_avoid_revisit(p.avoid_revisit);
+  out->set_prioritize_unknown(p.prioritize_unknown);
+  for (const std::string& w : p.unused) out->add_unused(w);
+}
+
+absl::StatusOr<StructuredPreference> FromProto(const v1::StructuredPreference& p,
+                                               const char* field) {
+  StructuredPreference out;
+  out.text = p.text();
+  for (int i = 0; i < p.stages_size(); ++i) {
+    PreferenceStage& stage = out.stages.emplace_back();
+    for (int k = 0; k < p.stages(i).regions_size(); ++k) {
+      absl::StatusOr<PreferenceRegion> r = RegionFromProto(
+          p.stages(i).regions(k), absl::StrCat(field, ".stages[", i, "].regions[", k, "]"));
+      if (!r.ok()) return r.status();
+      stage.regions.push_back(std::move(*r));
+    }
+  }
+  for (int k = 0; k < p.avoid_size(); ++k) {
+    absl::StatusOr<PreferenceRegion> r =
+        RegionFromProto(p.avoid(k), absl::StrCat(field, ".avoid[", k, "]"));
+    if (!r.ok()) return r.status();
+    out.avoid.push_back(std::move(*r));
+  }
+  out.avoid_revisit = p.avoid_revisit();
+  out.prioritize_unknown = p.prioritize_unknown();
+  out.unused.assign(p.unused().begin(), p.unused().end());
+  return out;
+}
+
+}  // namespace helm

@@ -1,0 +1,61 @@
+#include "services/preference/preference_proto.h"
+
+#include "gtest/gtest.h"
+
+namespace helm {
+namespace {
+
+TEST(PreferenceProtoTest, RoundTripKeepsEveryField) {
+  absl::StatusOr<StructuredPreference> p = CompilePreference(
+      "the bottom-left corner first, then within 15 m of (20, -10); avoid the area from (1, 2) to "
+      "(5, 8); don't revisit; the unexplored regions; hurry");
+  ASSERT_TRUE(p.ok()) << p.status();
+  v1::StructuredPreference proto;
+  ToProto(*p, &proto);
+  ASSERT_EQ(proto.stages_size(), 2);
+  EXPECT_EQ(proto.stages(0).regions(0).frame(), v1::PreferenceRegion::FRAME_EXTENT);
+  EXPECT_EQ(proto.stages(1).regions(0).shape(), v1::PreferenceRegion::SHAPE_DISC);
+  EXPECT_EQ(proto.stages(1).regions(0).radius(), 15);
+  EXPECT_EQ(proto.avoid(0).frame(), v1::PreferenceRegion::FRAME_WORLD);
+  absl::StatusOr<StructuredPreference> back = FromProto(proto, "structured");
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->text, p->text);
+  EXPECT_EQ(back->Summary(), p->Summary());
+  EXPECT_EQ(back->Understood(), p->Understood());
+  EXPECT_EQ(back->unused, p->unused);
+  const PreferenceRegion& a = back->avoid[0];
+  EXPECT_EQ(a.frame, PreferenceRegion::Frame::kWorld);
+  EXPECT_EQ(a.shape, PreferenceRegion::Shape::kBox);
+  EXPECT_EQ(a.x0, 1);
+  EXPECT_EQ(a.y0, 2);
+  EXPECT_EQ(a.x1, 5);
+  EXPECT_EQ(a.y1, 8);
+  const PreferenceRegion& d = back->stages[1].regions[0];
+  EXPECT_EQ(d.cx, 20);
+  EXPECT_EQ(d.cy, -10);
+  EXPECT_TRUE(back->avoid_revisit);
+  EXPECT_TRUE(back->prioritize_unknown);
+}
+
+TEST(PreferenceProtoTest, UnspecifiedMeansExtentBoxWeightOneAndUnknownEnumsAreNamed) {
+  v1::StructuredPreference proto;
+  v1::PreferenceRegion* r = proto.add_stages()->add_regions();
+  r->set_name("right half");
+  r->set_x0(0.5);
+  r->set_x1(1);
+  r->set_y1(1);
+  absl::StatusOr<StructuredPreference> p = FromProto(proto, "structured");
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_EQ(p->stages[0].regions[0].frame, PreferenceRegion::Frame::kExtent);
+  EXPECT_EQ(p->stages[0].regions[0].shape, PreferenceRegion::Shape::kBox);
+  EXPECT_EQ(p->stages[0].regions[0].weight, 1.0);
+  EXPECT_TRUE(ValidatePreference(*p).ok());
+  r->set_shape(static_cast<v1::PreferenceRegion::Shape>(7));
+  p = FromProto(proto, "structured");
+  EXPECT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(p.status().message().find("structured.stages[0].regions[0].shape"), std::string::npos)
+      << p.status();
+}
+
+}  // namespace
+}  // namespace helm

@@ -3,9 +3,11 @@
 #include <chrono>
 #include <cmath>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "services/llm_gateway/answer.h"
+#include "services/llm_gateway/preference_answer.h"
 #include "spdlog/spdlog.h"
 
 namespace helm {
@@ -162,6 +164,58 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input) const 
   local.latency_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return local;
+}
+
+absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(
+    const std::string& text) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed_ms = [&] {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
+  PreferenceCompileOutput out;
+  out.backend = backend_;
+  std::string failure;
+  // Empty words need no model: the rule compiler says what is accepted.
+  if (openai_ && !absl::StripAsciiWhitespace(text).empty()) {
+    const std::string& mode = openai_->options().response_format;
+    int retries = 0;
+    absl::StatusOr<ChatReply> reply =
+        openai_->Chat(PreferenceMessages(text, mode), &retries, PreferenceResponseFormat(mode));
+    out.llm_calls = 1;
+    out.retries = retries;
+    if (!reply.ok()) {
+      failure = absl::StrCat("the endpoint failed: ", reply.status().message());
+    } else {
+      out.prompt_tokens = reply->prompt_tokens;
+      out.completion_tokens = reply->completion_tokens;
+      out.raw_answer = openai_->Redact(reply->raw);
+      absl::StatusOr<StructuredPreference> p = ReadPreferenceAnswer(reply->content, text);
+      if (p.ok()) {
+        out.structured = std::move(*p);
+        out.source = "llm";
+        out.latency_ms = elapsed_ms();
+        return out;
+      }
+      failure = openai_->Redact(std::string(p.status().message()));
+    }
+  }
+  absl::StatusOr<StructuredPreference> rules = ::helm::CompilePreference(text);
+  if (!rules.ok()) {
+    if (failure.empty()) return rules.status();
+    return absl::InvalidArgumentError(
+        absl::StrCat(rules.status().message(),
+                     " (the language model gave nothing usable either: ", failure, ")"));
+  }
+  if (!failure.empty()) {
+    spdlog::warn("llm_gateway: the rule compiler compiles the preference after {} call(s): {}",
+                 out.llm_calls, failure);
+    out.fallback = true;
+    out.fallback_reason = failure;
+  }
+  out.structured = std::move(*rules);
+  out.source = "rules";
+  out.latency_ms = elapsed_ms();
+  return out;
 }
 
 absl::StatusOr<CompleteOutput> LlmGateway::Complete(const std::vector<ChatTurn>& messages) const {

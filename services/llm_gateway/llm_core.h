@@ -10,6 +10,7 @@
 
 #include "absl/status/statusor.h"
 #include "services/llm_gateway/openai_client.h"
+#include "services/preference/preference.h"
 #include "services/prompt/prompt_core.h"
 
 namespace helm {
@@ -45,6 +46,21 @@ struct CompleteOutput {
   std::string backend;
 };
 
+// A preference compiled into structure, and by what.
+struct PreferenceCompileOutput {
+  StructuredPreference structured;  // valid (ValidatePreference); `text` is the words given
+  std::string source;               // "llm" (the model's answer) or "rules" (the rule compiler)
+  bool fallback = false;            // the rule compiler stood in for an unusable answer
+  std::string fallback_reason;      // why, when fallback
+  std::string raw_answer;           // the model's text, when it was asked
+  int llm_calls = 0;                // chat completions made (0 with the local backend)
+  int retries = 0;
+  int prompt_tokens = 0;
+  int completion_tokens = 0;
+  double latency_ms = 0;
+  std::string backend;  // "local" or "openai"
+};
+
 // The deterministic offline reasoner: it weighs each candidate's utility against its distance,
 // prefers unvisited nodes, and writes its reasoning in the spirit of the paper's decision example.
 DecideOutput LocalDecide(const DecideInput& input);
@@ -67,6 +83,13 @@ class LlmGateway {
   // more with a correction, and if that fails too — or the endpoint fails — the local reasoner
   // decides and the output says so (fallback, fallback_reason). Never fails for the model's sake.
   absl::StatusOr<DecideOutput> Decide(const DecideInput& input) const;
+  // The person's preference as structure. local: the rule compiler. openai: the model is asked
+  // for the structured form as JSON (OpenAiOptions::response_format says how), and its answer is
+  // read strictly (ReadPreferenceAnswer); an endpoint failure or an unusable answer falls back to
+  // the rule compiler (fallback, fallback_reason; logged at warn). INVALID_ARGUMENT with the rule
+  // compiler's explanation for empty text, or when the rule compiler rejects the text and the
+  // model gave nothing usable either. Never contains the API key.
+  absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string& text) const;
   // FAILED_PRECONDITION with the local backend, which only decides among candidates; the
   // endpoint's error (see OpenAiClient::Chat) with openai.
   absl::StatusOr<CompleteOutput> Complete(const std::vector<ChatTurn>& messages) const;

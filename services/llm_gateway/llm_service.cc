@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "common/rpc/convert.h"
 #include "common/rpc/unary.h"
+#include "services/preference/preference_proto.h"
 
 namespace helm {
 namespace {
@@ -31,7 +32,8 @@ LlmMetrics::LlmMetrics(prometheus::Registry& r)
                    .Register(r)),
       fallbacks_(prometheus::BuildCounter()
                      .Name("helm_llm_fallbacks_total")
-                     .Help("Decisions the local reasoner took after an unusable answer")
+                     .Help("Decisions the local reasoner took, or preferences the rule compiler "
+                           "compiled, after an unusable answer or a failed endpoint")
                      .Register(r)),
       tokens_(prometheus::BuildCounter()
                   .Name("helm_llm_tokens_total")
@@ -39,7 +41,8 @@ LlmMetrics::LlmMetrics(prometheus::Registry& r)
                   .Register(r)),
       latency_(prometheus::BuildHistogram()
                    .Name("helm_llm_latency_seconds")
-                   .Help("Latency of a Decide or Complete, all attempts together")
+                   .Help("Latency of a Decide, Complete or CompilePreference, all attempts "
+                         "together")
                    .Register(r)) {}
 
 void LlmMetrics::Record(const char* rpc, const std::string& backend, int calls, int retries,
@@ -67,6 +70,7 @@ std::map<std::string, std::string> GatewayConfigDefaults(const std::string& pref
           {prefix + "timeout_ms", absl::StrCat(o.timeout_ms)},
           {prefix + "retries", absl::StrCat(o.retries)},
           {prefix + "backoff_ms", absl::StrCat(o.backoff_ms)},
+          {prefix + "response_format", o.response_format},
           {"llm_api_key", ""},
           {"llm_api_key_file", ""}};
 }
@@ -90,6 +94,7 @@ absl::StatusOr<LlmGatewayOptions> GatewayOptionsFromConfig(const Config& config,
     if (!v.ok()) return v.status();
     *field = *v;
   }
+  o.response_format = config.Get(prefix + "response_format");
   o.api_key = config.Get("llm_api_key");
   const std::string& file = config.Get("llm_api_key_file");
   if (o.api_key.empty() && !file.empty()) {
@@ -162,6 +167,40 @@ DecideOutput FromProto(const v1::DecideReply& r) {
   return d;
 }
 
+void ToProto(const PreferenceCompileOutput& c, v1::CompilePreferenceReply* out) {
+  ToProto(c.structured, out->mutable_structured());
+  out->set_understood(c.structured.Understood());
+  for (const std::string& w : c.structured.unused) out->add_unused(w);
+  out->set_source(c.source);
+  out->set_fallback(c.fallback);
+  out->set_fallback_reason(c.fallback_reason);
+  out->set_raw_answer(c.raw_answer);
+  out->set_latency_ms(c.latency_ms);
+  out->set_prompt_tokens(c.prompt_tokens);
+  out->set_completion_tokens(c.completion_tokens);
+  out->set_llm_calls(c.llm_calls);
+  out->set_retries(c.retries);
+  out->set_backend(c.backend);
+}
+
+absl::StatusOr<PreferenceCompileOutput> FromProto(const v1::CompilePreferenceReply& r) {
+  absl::StatusOr<StructuredPreference> p = FromProto(r.structured(), "structured");
+  if (!p.ok()) return p.status();
+  PreferenceCompileOutput c;
+  c.structured = std::move(*p);
+  c.source = r.source();
+  c.fallback = r.fallback();
+  c.fallback_reason = r.fallback_reason();
+  c.raw_answer = r.raw_answer();
+  c.latency_ms = r.latency_ms();
+  c.prompt_tokens = r.prompt_tokens();
+  c.completion_tokens = r.completion_tokens();
+  c.llm_calls = r.llm_calls();
+  c.retries = r.retries();
+  c.backend = r.backend();
+  return c;
+}
+
 grpc::ServerUnaryReactor* LlmGatewayService::Complete(grpc::CallbackServerContext* ctx,
                                                       const v1::CompleteRequest* req,
                                                       v1::CompleteReply* resp) {
@@ -192,6 +231,21 @@ grpc::ServerUnaryReactor* LlmGatewayService::Decide(grpc::CallbackServerContext*
     if (metrics_) {
       metrics_->Record("Decide", out->backend, out->llm_calls, out->retries, out->fallback,
                        out->prompt_tokens, out->completion_tokens, out->latency_ms);
+    }
+    ToProto(*out, resp);
+    return absl::OkStatus();
+  });
+}
+
+grpc::ServerUnaryReactor* LlmGatewayService::CompilePreference(
+    grpc::CallbackServerContext* ctx, const v1::CompilePreferenceRequest* req,
+    v1::CompilePreferenceReply* resp) {
+  return rpc::Unary(ctx, "CompilePreference", [&]() -> absl::Status {
+    absl::StatusOr<PreferenceCompileOutput> out = gateway_->CompilePreference(req->text());
+    if (!out.ok()) return out.status();
+    if (metrics_) {
+      metrics_->Record("CompilePreference", out->backend, out->llm_calls, out->retries,
+                       out->fallback, out->prompt_tokens, out->completion_tokens, out->latency_ms);
     }
     ToProto(*out, resp);
     return absl::OkStatus();

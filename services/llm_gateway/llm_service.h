@@ -41,6 +41,9 @@ class LlmGatewayService final : public v1::LlmGatewayService::CallbackService {
                                      v1::CompleteReply* resp) override;
   grpc::ServerUnaryReactor* Decide(grpc::CallbackServerContext* ctx, const v1::DecideRequest* req,
                                    v1::DecideReply* resp) override;
+  grpc::ServerUnaryReactor* CompilePreference(grpc::CallbackServerContext* ctx,
+                                              const v1::CompilePreferenceRequest* req,
+                                              v1::CompilePreferenceReply* resp) override;
 
  private:
   const LlmGateway* gateway_;
@@ -48,9 +51,9 @@ class LlmGatewayService final : public v1::LlmGatewayService::CallbackService {
 };
 
 // The gateway's configuration keys, each `prefix` + name: backend, base_url, model, temperature,
-// max_tokens, timeout_ms, retries, backoff_ms; and, whatever the prefix, llm_api_key (so its
-// environment variable is HELM_LLM_API_KEY) and llm_api_key_file (a file holding the key). Both
-// key values are redacted in configuration dumps and never logged.
+// max_tokens, timeout_ms, retries, backoff_ms, response_format; and, whatever the prefix,
+// llm_api_key (so its environment variable is HELM_LLM_API_KEY) and llm_api_key_file (a file
+// holding the key). Both key values are redacted in configuration dumps and never logged.
 std::map<std::string, std::string> GatewayConfigDefaults(const std::string& prefix);
 // INVALID_ARGUMENT naming the key for a bad value or an unreadable key file.
 absl::StatusOr<LlmGatewayOptions> GatewayOptionsFromConfig(const Config& config,
@@ -60,6 +63,9 @@ void ToProto(const DecideInput& in, v1::DecideRequest* out);
 DecideInput FromProto(const v1::DecideRequest& req);
 void ToProto(const DecideOutput& d, v1::DecideReply* out);
 DecideOutput FromProto(const v1::DecideReply& reply);
+void ToProto(const PreferenceCompileOutput& c, v1::CompilePreferenceReply* out);
+// INVALID_ARGUMENT if the structured form cannot be read (see FromProto of StructuredPreference).
+absl::StatusOr<PreferenceCompileOutput> FromProto(const v1::CompilePreferenceReply& reply);
 
 }  // namespace helm
 

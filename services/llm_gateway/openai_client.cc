@@ -170,6 +170,13 @@ absl::StatusOr<OpenAiClient> OpenAiClient::Create(OpenAiOptions o) {
   if (o.max_response_bytes < 1024) {
     return absl::InvalidArgumentError("max_response_bytes: must be >= 1024");
   }
+  if (o.response_format != "json_schema" && o.response_format != "json_object" &&
+      o.response_format != "none") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("response_format: '", o.response_format,
+                     "' is none of json_schema (OpenAI, vLLM, llama.cpp server, recent Ollama), "
+                     "json_object (DeepSeek) or none (the schema only in the prompt)"));
+  }
   while (absl::EndsWith(o.base_url, "/")) o.base_url.pop_back();
   return OpenAiClient(std::move(o));
 }
@@ -182,12 +189,20 @@ std::string OpenAiClient::Redact(std::string text) const {
 }
 
 absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messages,
-                                             int* retries_out) const {
+                                             int* retries_out,
+                                             const std::string& response_format) const {
   if (messages.empty()) return absl::InvalidArgumentError("messages: must not be empty");
   Json request = {{"model", options_.model},
                   {"temperature", options_.temperature},
                   {"max_tokens", options_.max_tokens},
                   {"stream", false}};
+  if (!response_format.empty()) {
+    Json format = Json::parse(response_format, nullptr, /*allow_exceptions=*/false);
+    if (!format.is_object()) {
+      return absl::InvalidArgumentError("response_format: not a JSON object");
+    }
+    request["response_format"] = std::move(format);
+  }
   Json& msgs = request["messages"] = Json::array();
   for (const ChatTurn& m : messages) msgs.push_back({{"role", m.role}, {"content", m.content}});
   const std::string payload = request.dump(-1, ' ', false, Json::error_handler_t::replace);

@@ -27,6 +27,11 @@ struct OpenAiOptions {
   int backoff_ms = 500;                 // before the first retry; doubles each time, ±25% jitter
   int max_backoff_ms = 20000;           // cap on a backoff, and on a Retry-After wait
   size_t max_response_bytes = 4 << 20;  // a longer reply is an error (not retried)
+  // How a request for structured output (LlmGateway::CompilePreference) asks for JSON:
+  // "json_schema" (response_format with the JSON Schema, strict; OpenAI, vLLM, llama.cpp server,
+  // recent Ollama), "json_object" (response_format {"type": "json_object"}, the schema described in
+  // the prompt; DeepSeek) or "none" (no response_format; the schema only in the prompt).
+  std::string response_format = "json_schema";
 };
 
 struct ChatReply {
@@ -42,16 +47,18 @@ struct ChatReply {
 class OpenAiClient {
  public:
   // INVALID_ARGUMENT naming the option: base_url not http(s)://…, empty model, non-positive
-  // timeout, negative retries or backoff, temperature outside 0..2, max_tokens < 1.
+  // timeout, negative retries or backoff, temperature outside 0..2, max_tokens < 1, an unknown
+  // response_format.
   static absl::StatusOr<OpenAiClient> Create(OpenAiOptions options);
 
   // UNAVAILABLE (with the last cause) when every attempt failed for a retryable reason;
   // UNAUTHENTICATED / PERMISSION_DENIED for 401 / 403; INVALID_ARGUMENT for another 4xx, with the
   // endpoint's error message; RESOURCE_EXHAUSTED for a reply over max_response_bytes;
   // DATA_LOSS for a 200 reply that is not a chat completion. `retries` (if given) receives the
-  // number of retries made, also on failure.
-  absl::StatusOr<ChatReply> Chat(const std::vector<ChatTurn>& messages,
-                                 int* retries = nullptr) const;
+  // number of retries made, also on failure. `response_format` (if not empty) is a JSON object
+  // sent as the request's response_format; INVALID_ARGUMENT if it is not one.
+  absl::StatusOr<ChatReply> Chat(const std::vector<ChatTurn>& messages, int* retries = nullptr,
+                                 const std::string& response_format = "") const;
 
   const OpenAiOptions& options() const { return options_; }
   // The endpoint URL requests go to.

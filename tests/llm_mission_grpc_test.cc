@@ -2,6 +2,7 @@
 // loopback, the gateway's openai backend pointed at a scripted OpenAI-compatible server that reads
 // the prompt and names a candidate. Also: the API key never shows in logs, errors, events or
 // reports, even when the endpoint echoes it back.
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -106,7 +107,7 @@ class LlmMissionGrpcTest : public ::testing::Test {
     auto map = GrpcMapping(ch(*s2), 5000);
     auto graph = GrpcGraph(ch(*s3), 5000);
     auto prompt = GrpcPrompt(ch(*s4), 5000);
-    auto llm = GrpcLlm(ch(*s5), 60000);
+    auto llm = GrpcLlm(ch(*s5), 60000, 10000);
     MissionManager manager({sim.get(), map.get(), graph.get(), prompt.get(), llm.get()});
     MissionService mission(&manager);
     auto s6 = Serve("mission", &mission);
@@ -197,6 +198,27 @@ TEST_F(LlmMissionGrpcTest, AnEndpointThatRefusesAndEchoesTheKeyFallsBackWithoutL
   ExpectNoKeyAnywhere(report, events);
 }
 
+// Counter or histogram-count total of a family, over the metrics whose labels include `labels`.
+double Total(prometheus::Registry& registry, const std::string& name,
+             const std::map<std::string, std::string>& labels) {
+  double sum = 0;
+  for (const prometheus::MetricFamily& f : registry.Collect()) {
+    if (f.name != name) continue;
+    for (const prometheus::ClientMetric& m : f.metric) {
+      size_t matched = 0;
+      for (const prometheus::ClientMetric::Label& l : m.label) {
+        auto it = labels.find(l.name);
+        matched += it != labels.end() && it->second == l.value;
+      }
+      if (matched != labels.size()) continue;
+      sum += f.type == prometheus::MetricType::Histogram
+                 ? static_cast<double>(m.histogram.sample_count)
+                 : m.counter.value;
+    }
+  }
+  return sum;
+}
+
 TEST(LlmGatewayMetricsTest, DecisionsAreCountedInPrometheus) {
   FakeOpenAiServer endpoint(std::vector<FakeReply>{
       test_support::Completion("Go [8, 4]", "", 500, 20), test_support::Completion("nowhere"),
@@ -231,27 +253,191 @@ TEST(LlmGatewayMetricsTest, DecisionsAreCountedInPrometheus) {
     EXPECT_EQ(reply.fallback(), i == 1);
     EXPECT_EQ(reply.llm_calls(), i == 0 ? 1 : 2);
   }
-  auto total = [&](const std::string& name, const std::string& kind = "") {
-    double sum = 0;
-    for (const prometheus::MetricFamily& f : registry.Collect()) {
-      if (f.name != name) continue;
-      for (const prometheus::ClientMetric& m : f.metric) {
-        bool match = kind.empty();
-        for (const prometheus::ClientMetric::Label& l : m.label) {
-          if (l.name == "kind" && l.value == kind) match = true;
-        }
-        if (match)
-          sum += f.type == prometheus::MetricType::Histogram
-                     ? static_cast<double>(m.histogram.sample_count)
-                     : m.counter.value;
-      }
-    }
-    return sum;
+  EXPECT_EQ(Total(registry, "helm_llm_calls_total", {}), 3);
+  EXPECT_EQ(Total(registry, "helm_llm_fallbacks_total", {}), 1);
+  EXPECT_EQ(Total(registry, "helm_llm_tokens_total", {{"kind", "prompt"}}), 500 + 120 * 2);
+  EXPECT_EQ(Total(registry, "helm_llm_latency_seconds", {}), 2);
+}
+
+constexpr char kBottomRightAnswer[] =
+    R"({"stages": [{"regions": [{"name": "bottom-right corner", "shape": "box",
+        "frame": "extent", "x0": 0.5, "y0": 0, "x1": 1, "y1": 0.5}]}], "avoid": [],
+        "avoid_revisit": false, "prioritize_unknown": false, "unused": []})";
+
+grpc::Status CompileOverGrpc(v1::LlmGatewayService::Stub& stub, const std::string& text,
+                             v1::CompilePreferenceReply* reply) {
+  v1::CompilePreferenceRequest req;
+  req.set_text(text);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  return stub.CompilePreference(&ctx, req, reply);
+}
+
+TEST(LlmGatewayCompilePreferenceTest, TheRpcAnswersTheStructuredFormItsSourceAndIsCounted) {
+  FakeOpenAiServer endpoint(
+      std::vector<FakeReply>{test_support::Completion(kBottomRightAnswer, "", 400, 60),
+                             test_support::Completion("{\"stages\": \"the corner\"}")});
+  LlmGatewayOptions o{.backend = "openai"};
+  o.openai.base_url = endpoint.base_url();
+  o.openai.model = "m";
+  absl::StatusOr<LlmGateway> gateway = LlmGateway::Create(o);
+  ASSERT_TRUE(gateway.ok()) << gateway.status();
+  prometheus::Registry registry;
+  LlmMetrics metrics(registry);
+  LlmGatewayService service(&*gateway, &metrics);
+  auto server = Serve("llm_gateway", &service);
+  auto stub = v1::LlmGatewayService::NewStub(
+      grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials()));
+
+  v1::CompilePreferenceReply reply;
+  ASSERT_TRUE(CompileOverGrpc(*stub, "the south-east first", &reply).ok());
+  EXPECT_EQ(reply.source(), "llm");
+  EXPECT_FALSE(reply.fallback());
+  EXPECT_EQ(reply.understood(), "first the bottom-right corner");
+  EXPECT_EQ(reply.backend(), "openai");
+  EXPECT_EQ(reply.llm_calls(), 1);
+  EXPECT_EQ(reply.prompt_tokens(), 400);
+  EXPECT_EQ(reply.structured().text(), "the south-east first");
+  ASSERT_EQ(reply.structured().stages_size(), 1);
+  const v1::PreferenceRegion& r = reply.structured().stages(0).regions(0);
+  EXPECT_EQ(r.name(), "bottom-right corner");
+  EXPECT_EQ(r.frame(), v1::PreferenceRegion::FRAME_EXTENT);
+  EXPECT_EQ(r.shape(), v1::PreferenceRegion::SHAPE_BOX);
+  EXPECT_EQ(r.x0(), 0.5);
+  EXPECT_EQ(r.y1(), 0.5);
+
+  // An answer off the schema: the rule compiler's form, and why.
+  reply.Clear();
+  ASSERT_TRUE(CompileOverGrpc(*stub, "the bottom-left corner first, then the rest", &reply).ok());
+  EXPECT_EQ(reply.source(), "rules");
+  EXPECT_TRUE(reply.fallback());
+  EXPECT_EQ(reply.fallback_reason(),
+            "the answer does not fit the schema: answer: \"avoid\" is missing");
+  EXPECT_EQ(reply.understood(), "first the bottom-left corner");
+  EXPECT_EQ(reply.structured().stages(0).regions(0).name(), "bottom-left corner");
+
+  // Words nothing can use: INVALID_ARGUMENT with what is accepted.
+  const grpc::Status s = CompileOverGrpc(*stub, "the kitchen", &reply);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("could not use: kitchen"), std::string::npos)
+      << s.error_message();
+  EXPECT_NE(s.error_message().find("bottom-left corner first"), std::string::npos);
+
+  const std::map<std::string, std::string> rpc = {{"rpc", "CompilePreference"}};
+  EXPECT_EQ(Total(registry, "helm_llm_calls_total", rpc), 2);
+  EXPECT_EQ(Total(registry, "helm_llm_fallbacks_total", rpc), 1);
+  EXPECT_EQ(Total(registry, "helm_llm_latency_seconds", rpc), 2);
+  EXPECT_EQ(
+      Total(registry, "helm_llm_tokens_total", {{"rpc", "CompilePreference"}, {"kind", "prompt"}}),
+      400 + 120);
+}
+
+TEST(LlmGatewayCompilePreferenceTest, TheLocalBackendIsTheRuleCompilerOverGrpcToo) {
+  absl::StatusOr<LlmGateway> gateway = LlmGateway::Create("local");
+  ASSERT_TRUE(gateway.ok());
+  LlmGatewayService service(&*gateway);
+  auto server = Serve("llm_gateway", &service);
+  auto stub = v1::LlmGatewayService::NewStub(
+      grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials()));
+  v1::CompilePreferenceReply reply;
+  ASSERT_TRUE(CompileOverGrpc(*stub, "within 15 m of (20, -10); don't revisit", &reply).ok());
+  EXPECT_EQ(reply.source(), "rules");
+  EXPECT_FALSE(reply.fallback());
+  EXPECT_EQ(reply.llm_calls(), 0);
+  const v1::PreferenceRegion& d = reply.structured().stages(0).regions(0);
+  EXPECT_EQ(d.shape(), v1::PreferenceRegion::SHAPE_DISC);
+  EXPECT_EQ(d.frame(), v1::PreferenceRegion::FRAME_WORLD);
+  EXPECT_EQ(d.radius(), 15);
+  EXPECT_TRUE(reply.structured().avoid_revisit());
+  const grpc::Status s = CompileOverGrpc(*stub, "", &reply);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("empty"), std::string::npos) << s.error_message();
+}
+
+// A compiled mission over gRPC: the mission asks the gateway (openai, against the scripted
+// endpoint) to compile, sends the structured form to the graph service, and the reply and the
+// watched events say the model compiled it.
+TEST_F(LlmMissionGrpcTest, ACompiledMissionGetsItsPreferenceFromTheModelOverGrpc) {
+  FakeOpenAiServer endpoint(std::vector<FakeReply>{test_support::Completion(kBottomRightAnswer)});
+  LlmGatewayOptions o{.backend = "openai"};
+  o.openai.base_url = endpoint.base_url();
+  o.openai.model = "fake-model";
+  o.openai.api_key = kKey;
+  absl::StatusOr<LlmGateway> gateway = LlmGateway::Create(o);
+  ASSERT_TRUE(gateway.ok()) << gateway.status();
+  SimulationCore sc;
+  MappingCore mc;
+  GraphCore gc;
+  SimulationService ss(&sc);
+  MappingService ms(&mc);
+  GraphService gs(&gc);
+  LlmGatewayService ls(&*gateway);
+  auto s1 = Serve("simulation", &ss), s2 = Serve("mapping", &ms), s3 = Serve("graph", &gs),
+       s5 = Serve("llm_gateway", &ls);
+  auto ch = [](const rpc::RpcServer& s) {
+    return grpc::CreateChannel(s.address(), grpc::InsecureChannelCredentials());
   };
-  EXPECT_EQ(total("helm_llm_calls_total"), 3);
-  EXPECT_EQ(total("helm_llm_fallbacks_total"), 1);
-  EXPECT_EQ(total("helm_llm_tokens_total", "prompt"), 500 + 120 * 2);
-  EXPECT_EQ(total("helm_llm_latency_seconds"), 2);
+  auto sim = GrpcSimulation(ch(*s1), 5000);
+  auto map = GrpcMapping(ch(*s2), 5000);
+  auto graph = GrpcGraph(ch(*s3), 5000);
+  auto llm = GrpcLlm(ch(*s5), 10000, 10000);
+  MissionManager manager({sim.get(), map.get(), graph.get(), nullptr, llm.get()});
+  MissionService mission(&manager);
+  auto s6 = Serve("mission", &mission);
+  auto stub = v1::MissionService::NewStub(ch(*s6));
+
+  v1::StartMissionRequest req;
+  req.mutable_world()->set_generator_seed(3);
+  req.set_planner("compiled");
+  req.set_preference("the kitchen first");  // the rule compiler could not use these words
+  req.mutable_limits()->set_step_interval_ms(5);
+  v1::StartMissionReply started;
+  grpc::ClientContext c1;
+  c1.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  ASSERT_TRUE(stub->StartMission(&c1, req, &started).ok());
+  v1::SetPreferenceRequest sp;
+  sp.set_mission_id(started.mission_id());
+  sp.set_text("the pantry next");
+  v1::SetPreferenceReply ack;
+  grpc::ClientContext c2;
+  c2.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  ASSERT_TRUE(stub->SetPreference(&c2, sp, &ack).ok());
+  EXPECT_EQ(ack.source(), "llm");
+  EXPECT_FALSE(ack.fallback());
+  EXPECT_EQ(ack.understood(), "first the bottom-right corner");
+  EXPECT_EQ(ack.structured().text(), "the pantry next");
+  EXPECT_EQ(ack.structured().stages(0).regions(0).name(), "bottom-right corner");
+  EXPECT_GE(ack.applies_from_step(), 1);
+  ASSERT_TRUE(manager.WaitUntilEnded(started.mission_id(), 120000));
+
+  v1::MissionRef ref;
+  ref.set_mission_id(started.mission_id());
+  grpc::ClientContext c3;
+  c3.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  auto reader = stub->WatchMission(&c3, ref);
+  v1::MissionEvent e;
+  std::vector<v1::MissionEvent> events;
+  while (reader->Read(&e)) events.push_back(e);
+  ASSERT_TRUE(reader->Finish().ok());
+  int with_preference = 0, in_corner = 0;
+  for (const v1::MissionEvent& ev : events) {
+    if (ev.kind() == v1::MissionEvent::KIND_STARTED ||
+        ev.kind() == v1::MissionEvent::KIND_PREFERENCE_CHANGED) {
+      ++with_preference;
+      EXPECT_EQ(ev.preference().source(), "llm") << ev.DebugString();
+      EXPECT_EQ(ev.preference().understood(), "first the bottom-right corner");
+      EXPECT_EQ(ev.preference().structured().stages(0).regions(0).x0(), 0.5);
+    }
+    if (ev.kind() == v1::MissionEvent::KIND_PREFERENCE_CHANGED) {
+      EXPECT_EQ(ev.preference().text(), "the pantry next");
+      EXPECT_EQ(ev.preference().applies_from_step(), ack.applies_from_step());
+    }
+    in_corner += ev.decision().reasoning().find("(bottom-right corner)") != std::string::npos;
+  }
+  EXPECT_EQ(with_preference, 2);
+  EXPECT_GT(in_corner, 0);  // the graph service's planner followed the model's region
+  EXPECT_EQ(endpoint.requests().size(), 2u);
+  EXPECT_EQ(logs_.str().find(kKey), std::string::npos);
 }
 
 }  // namespace

@@ -142,6 +142,14 @@ def event_line(ev):
     line = f"[step {ev.step}] {head}"
     if ev.message:
         line += f" - {ev.message}"
+    pref = ev.preference
+    if pref.understood and (kind == MissionEvent.KIND_PREFERENCE_CHANGED or pref.source):
+        line += f" (understood: {pref.understood}"
+        if pref.source:
+            line += f"; by {pref.source}"
+            if pref.fallback:
+                line += f", fallback: {pref.fallback_reason}"
+        line += ")"
     return line
 
 

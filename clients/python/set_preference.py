@@ -21,7 +21,8 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog=PROG, formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Replace a mission's preference (it applies from the next decision) and "
-                    "print what the mission understood.",
+                    "print what the mission understood and, for the compiled planner, who "
+                    "compiled it (llm or rules).",
         epilog=EXIT_CODES_HELP.replace("  1  watch: the mission failed or was stopped "
                                        "(report: the file could not be written)\n", ""))
     parser.add_argument("mission_id", metavar="MISSION_ID")
@@ -30,10 +31,24 @@ def build_parser():
     return parser
 
 
+def source_line(reply):
+    """Who compiled the preference (compiled planner), and why the rules did if they stood in."""
+    if not reply.source:
+        return None
+    who = {"llm": "llm (the language model)", "rules": "rules (the rule-based compiler)"}
+    line = f"source: {who.get(reply.source, reply.source)}"
+    if reply.fallback:
+        line += f"; fallback: {reply.fallback_reason}"
+    return line
+
+
 def run(client, args):
-    understood, applies_from_step = client.set_preference(args.mission_id, args.text)
-    print(f"understood: {understood}")
-    print(f"applies from step: {applies_from_step}")
+    reply = client.set_preference_reply(args.mission_id, args.text)
+    print(f"understood: {reply.understood}")
+    line = source_line(reply)
+    if line:
+        print(line)
+    print(f"applies from step: {reply.applies_from_step}")
     return EXIT_OK
 
 

@@ -4,12 +4,14 @@
 #include <map>
 #include <mutex>
 
+#include "absl/strings/str_cat.h"
 #include "common/rpc/convert.h"
 #include "common/rpc/status.h"
 #include "helm/v1/graph.grpc.pb.h"
 #include "helm/v1/mapping.grpc.pb.h"
 #include "helm/v1/simulation.grpc.pb.h"
 #include "services/llm_gateway/llm_service.h"
+#include "services/preference/preference_proto.h"
 #include "services/prompt/prompt_service.h"
 
 namespace helm {
@@ -268,24 +270,26 @@ class RemoteGraph final : public GraphPort {
       : stub_(v1::GraphService::NewStub(ch)), deadline_ms_(deadline_ms) {}
 
   absl::Status CreateGraph(const std::string& session, const std::string& planner, uint64_t seed,
-                           std::optional<Grid> ground_truth,
-                           const std::string& preference) override {
+                           std::optional<Grid> ground_truth, const std::string& preference,
+                           const StructuredPreference* structured) override {
     v1::CreateGraphRequest req;
     req.set_session_id(session);
     req.set_planner(planner);
     req.set_seed(seed);
     req.set_preference(preference);
+    if (structured) ToProto(*structured, req.mutable_structured());
     if (ground_truth) rpc::ToProto(*ground_truth, req.mutable_ground_truth());
     v1::GraphInfo reply;
     Deadline d(deadline_ms_);
     return FromGrpcStatus(stub_->CreateGraph(d.get(), req, &reply), "graph.CreateGraph");
   }
 
-  absl::StatusOr<std::string> SetPreference(const std::string& session,
-                                            const std::string& text) override {
+  absl::StatusOr<std::string> SetPreference(const std::string& session, const std::string& text,
+                                            const StructuredPreference* structured) override {
     v1::SetGraphPreferenceRequest req;
     req.set_session_id(session);
     req.set_text(text);
+    if (structured) ToProto(*structured, req.mutable_structured());
     v1::GraphPreferenceReply reply;
     Deadline d(deadline_ms_);
     if (grpc::Status s = stub_->SetPreference(d.get(), req, &reply); !s.ok()) {
@@ -414,8 +418,10 @@ class RemotePrompt final : public PromptPort {
 
 class RemoteLlm final : public LlmPort {
  public:
-  RemoteLlm(std::shared_ptr<grpc::Channel> ch, int deadline_ms)
-      : stub_(v1::LlmGatewayService::NewStub(ch)), deadline_ms_(deadline_ms) {}
+  RemoteLlm(std::shared_ptr<grpc::Channel> ch, int deadline_ms, int compile_deadline_ms)
+      : stub_(v1::LlmGatewayService::NewStub(ch)),
+        deadline_ms_(deadline_ms),
+        compile_deadline_ms_(compile_deadline_ms) {}
   absl::StatusOr<DecideOutput> Decide(const DecideInput& in) override {
     v1::DecideRequest req;
     ToProto(in, &req);
@@ -426,10 +432,26 @@ class RemoteLlm final : public LlmPort {
     }
     return FromProto(reply);
   }
+  absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string& text) override {
+    v1::CompilePreferenceRequest req;
+    req.set_text(text);
+    v1::CompilePreferenceReply reply;
+    Deadline d(compile_deadline_ms_);
+    if (grpc::Status s = stub_->CompilePreference(d.get(), req, &reply); !s.ok()) {
+      return FromGrpcStatus(s, "llm_gateway.CompilePreference");
+    }
+    absl::StatusOr<PreferenceCompileOutput> out = FromProto(reply);
+    if (!out.ok()) {  // the gateway's fault, not the caller's words
+      return absl::DataLossError(absl::StrCat("llm_gateway.CompilePreference: unreadable reply: ",
+                                              out.status().message()));
+    }
+    return out;
+  }
 
  private:
   std::unique_ptr<v1::LlmGatewayService::Stub> stub_;
   int deadline_ms_;
+  int compile_deadline_ms_;
 };
 
 }  // namespace
@@ -448,8 +470,9 @@ std::unique_ptr<GraphPort> GrpcGraph(std::shared_ptr<grpc::Channel> channel, int
 std::unique_ptr<PromptPort> GrpcPrompt(std::shared_ptr<grpc::Channel> channel, int deadline_ms) {
   return std::make_unique<RemotePrompt>(std::move(channel), deadline_ms);
 }
-std::unique_ptr<LlmPort> GrpcLlm(std::shared_ptr<grpc::Channel> channel, int deadline_ms) {
-  return std::make_unique<RemoteLlm>(std::move(channel), deadline_ms);
+std::unique_ptr<LlmPort> GrpcLlm(std::shared_ptr<grpc::Channel> channel, int deadline_ms,
+                                 int compile_deadline_ms) {
+  return std::make_unique<RemoteLlm>(std::move(channel), deadline_ms, compile_deadline_ms);
 }
 
 }  // namespace helm

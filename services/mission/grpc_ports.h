@@ -17,7 +17,10 @@ std::unique_ptr<MappingPort> GrpcMapping(std::shared_ptr<grpc::Channel> channel,
 std::unique_ptr<GraphPort> GrpcGraph(std::shared_ptr<grpc::Channel> channel, int deadline_ms);
 std::unique_ptr<PromptPort> GrpcPrompt(std::shared_ptr<grpc::Channel> channel, int deadline_ms);
 // The gateway's own timeouts and retries happen inside one Decide: give it a long deadline.
-std::unique_ptr<LlmPort> GrpcLlm(std::shared_ptr<grpc::Channel> channel, int deadline_ms);
+// CompilePreference has its own (`compile_deadline_ms`): a person waits for its answer, and when
+// it passes the mission compiles with its rule compiler.
+std::unique_ptr<LlmPort> GrpcLlm(std::shared_ptr<grpc::Channel> channel, int deadline_ms,
+                                 int compile_deadline_ms);
 
 }  // namespace helm
 

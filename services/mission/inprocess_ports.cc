@@ -65,16 +65,17 @@ class LocalMapping final : public MappingPort {
 class LocalGraph final : public GraphPort {
  public:
   explicit LocalGraph(GraphCore* core) : core_(core) {}
-  absl::StatusOr<std::string> SetPreference(const std::string& session,
-                                            const std::string& text) override {
-    absl::StatusOr<StructuredPreference> p = core_->SetPreference(session, text);
+  absl::StatusOr<std::string> SetPreference(const std::string& session, const std::string& text,
+                                            const StructuredPreference* structured) override {
+    absl::StatusOr<StructuredPreference> p = core_->SetPreference(session, text, structured);
     if (!p.ok()) return p.status();
     return p->Understood();
   }
   absl::Status CreateGraph(const std::string& session, const std::string& planner, uint64_t seed,
-                           std::optional<Grid> ground_truth,
-                           const std::string& preference) override {
-    return core_->CreateGraph(session, planner, seed, std::move(ground_truth), preference);
+                           std::optional<Grid> ground_truth, const std::string& preference,
+                           const StructuredPreference* structured) override {
+    return core_->CreateGraph(session, planner, seed, std::move(ground_truth), preference,
+                              structured);
   }
   absl::StatusOr<GraphUpdate> Update(const std::string& session, const Grid& belief,
                                      const Point2& robot, bool plan) override {
@@ -112,6 +113,9 @@ class LocalLlm final : public LlmPort {
  public:
   explicit LocalLlm(const LlmGateway* g) : g_(g) {}
   absl::StatusOr<DecideOutput> Decide(const DecideInput& in) override { return g_->Decide(in); }
+  absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string& text) override {
+    return g_->CompilePreference(text);
+  }
 
  private:
   const LlmGateway* g_;

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <thread>
 
+#include "absl/strings/str_format.h"
 #include "gtest/gtest.h"
+#include "nlohmann/json.hpp"
+#include "services/llm_gateway/testing/fake_openai_server.h"
 #include "services/mission/episode.h"
 #include "services/mission/testing/local_stack.h"
 #include "services/simulation/world.h"
@@ -256,6 +259,189 @@ TEST(CompiledMissionTest, WordsThatNameNothingAreRefusedWithAnExplanation) {
   EXPECT_EQ(ack.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(stack.manager.Get(*id)->preference, "");  // unchanged
   ASSERT_TRUE(stack.manager.Stop(*id).ok());
+}
+
+// A model's JSON answer naming one extent corner as the only stage.
+std::string CornerAnswer(const std::string& name, double x0, double y0) {
+  return absl::StrFormat(
+      R"({"stages": [{"regions": [{"name": "%s", "shape": "box", "frame": "extent", "x0": %g,
+          "y0": %g, "x1": %g, "y1": %g}]}], "avoid": [], "avoid_revisit": false,
+          "prioritize_unknown": false, "unused": []})",
+      name, x0, y0, x0 + 0.5, y0 + 0.5);
+}
+
+LlmGatewayOptions OpenAiGateway(const test_support::FakeOpenAiServer& server) {
+  LlmGatewayOptions o{.backend = "openai"};
+  o.openai.base_url = server.base_url();
+  o.openai.model = "fake-model";
+  o.openai.retries = 0;
+  o.openai.timeout_ms = 5000;
+  return o;
+}
+
+const MissionEvent* FirstOf(const std::vector<MissionEvent>& events, MissionEvent::Kind kind) {
+  for (const MissionEvent& e : events) {
+    if (e.kind == kind) return &e;
+  }
+  return nullptr;
+}
+
+void WaitForStep(MissionManager& manager, const std::string& id, int step) {
+  for (int i = 0; i < 4000 && manager.Get(id)->step < step; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+TEST(CompiledMissionTest, TheGatewaysModelCompilesThePreference) {
+  // A model stand-in: the kitchen is in the bottom-right corner, the sunny side top-left.
+  test_support::FakeOpenAiServer server([](const test_support::FakeOpenAiServer::Request& r) {
+    const nlohmann::json body = nlohmann::json::parse(r.body);
+    if (body["messages"].back()["content"] == "start where the kitchen is") {
+      return test_support::Completion(CornerAnswer("bottom-right corner", 0.5, 0));
+    }
+    return test_support::Completion(CornerAnswer("top-left corner", 0, 0.5));
+  });
+  test_support::LocalStack stack({}, OpenAiGateway(server));
+  MissionSpec spec;
+  spec.world.seed = 3;
+  spec.planner = "compiled";
+  spec.preference = "start where the kitchen is";  // words the rule compiler cannot use
+  spec.step_interval_ms = 10;
+  absl::StatusOr<std::string> id = stack.manager.Start(spec);
+  ASSERT_TRUE(id.ok()) << id.status();
+  WaitForStep(stack.manager, *id, 8);
+  absl::StatusOr<PreferenceAck> ack = stack.manager.SetPreference(*id, "now the sunny side");
+  ASSERT_TRUE(ack.ok()) << ack.status();
+  EXPECT_EQ(ack->source, "llm");
+  EXPECT_FALSE(ack->fallback);
+  EXPECT_EQ(ack->understood, "first the top-left corner");
+  ASSERT_TRUE(ack->structured);
+  EXPECT_EQ(ack->structured->stages[0].regions[0].y0, 0.5);
+  ASSERT_TRUE(stack.manager.WaitUntilEnded(*id, 120000));
+  EXPECT_EQ(server.requests().size(), 2u);
+
+  bool ended = false;
+  absl::StatusOr<std::vector<MissionEvent>> events = stack.manager.Events(*id, 0, &ended);
+  ASSERT_TRUE(events.ok());
+  const MissionEvent* started = FirstOf(*events, MissionEvent::Kind::kStarted);
+  ASSERT_TRUE(started && started->preference);
+  EXPECT_EQ(started->preference->source, "llm");
+  EXPECT_EQ(started->preference->understood, "first the bottom-right corner");
+  EXPECT_EQ(started->preference->applies_from_step, 1);
+  const MissionEvent* changed = FirstOf(*events, MissionEvent::Kind::kPreferenceChanged);
+  ASSERT_TRUE(changed && changed->preference);
+  EXPECT_EQ(changed->preference->source, "llm");
+  EXPECT_EQ(changed->preference->text, "now the sunny side");
+  EXPECT_EQ(changed->preference->understood, "first the top-left corner");
+  EXPECT_EQ(changed->preference->applies_from_step, ack->applies_from_step);
+  // The graph's planner followed the model's regions: the corner before the change, the other
+  // one after it.
+  int before = 0, after = 0;
+  for (const MissionEvent& e : *events) {
+    if (e.kind != MissionEvent::Kind::kStep) continue;
+    const bool br = e.decision.reasoning.find("(bottom-right corner)") != std::string::npos;
+    const bool tl = e.decision.reasoning.find("(top-left corner)") != std::string::npos;
+    if (e.step < ack->applies_from_step) {
+      before += br;
+      EXPECT_FALSE(tl) << "step " << e.step;
+    } else {
+      after += tl;
+      EXPECT_FALSE(br) << "step " << e.step;
+    }
+  }
+  EXPECT_GT(before, 0);
+  EXPECT_GT(after, 0);
+}
+
+TEST(CompiledMissionTest, AnUnusableAnswerFallsBackToTheRulesAndTheEventsSaySo) {
+  test_support::FakeOpenAiServer server(
+      {test_support::Completion("The robot should go south-east, I think.")});
+  test_support::LocalStack stack({}, OpenAiGateway(server));
+  MissionSpec spec;
+  spec.world.seed = 3;
+  spec.planner = "compiled";
+  spec.preference = "explore the bottom-right corner first";
+  spec.step_interval_ms = 20;
+  absl::StatusOr<std::string> id = stack.manager.Start(spec);
+  ASSERT_TRUE(id.ok()) << id.status();
+  absl::StatusOr<PreferenceAck> ack =
+      stack.manager.SetPreference(*id, "now the top-left corner first");
+  ASSERT_TRUE(ack.ok()) << ack.status();
+  EXPECT_EQ(ack->source, "rules");
+  EXPECT_TRUE(ack->fallback);
+  EXPECT_EQ(ack->fallback_reason.rfind("the answer is not JSON", 0), 0u) << ack->fallback_reason;
+  EXPECT_EQ(ack->understood, "first the top-left corner");
+  ASSERT_TRUE(stack.manager.Stop(*id).ok());
+  ASSERT_TRUE(stack.manager.WaitUntilEnded(*id, 60000));
+  EXPECT_EQ(server.requests().size(), 2u);
+
+  bool ended = false;
+  absl::StatusOr<std::vector<MissionEvent>> events = stack.manager.Events(*id, 0, &ended);
+  ASSERT_TRUE(events.ok());
+  const MissionEvent* started = FirstOf(*events, MissionEvent::Kind::kStarted);
+  ASSERT_TRUE(started && started->preference);
+  EXPECT_EQ(started->preference->source, "rules");
+  EXPECT_TRUE(started->preference->fallback);
+  EXPECT_NE(started->preference->fallback_reason.find("not JSON"), std::string::npos);
+  EXPECT_EQ(started->preference->understood, "first the bottom-right corner");
+  const MissionEvent* changed = FirstOf(*events, MissionEvent::Kind::kPreferenceChanged);
+  ASSERT_TRUE(changed && changed->preference);
+  EXPECT_EQ(changed->preference->source, "rules");
+  EXPECT_TRUE(changed->preference->fallback);
+  EXPECT_EQ(changed->preference->fallback_reason, ack->fallback_reason);
+}
+
+// An llm port whose gateway cannot be reached.
+class UnreachableLlm final : public LlmPort {
+ public:
+  absl::StatusOr<DecideOutput> Decide(const DecideInput&) override { return Down(); }
+  absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string&) override {
+    ++compiles;
+    return Down();
+  }
+  static absl::Status Down() {
+    return absl::UnavailableError("llm_gateway.CompilePreference: failed to connect");
+  }
+  int compiles = 0;
+};
+
+TEST(CompiledMissionTest, AnUnreachableGatewayLeavesTheRulesToTheMission) {
+  SimulationCore sc;
+  MappingCore mc;
+  GraphCore gc;
+  auto s = InProcessSimulation(&sc);
+  auto m = InProcessMapping(&mc);
+  auto g = InProcessGraph(&gc);
+  UnreachableLlm llm;
+  MissionManager manager({s.get(), m.get(), g.get(), nullptr, &llm});
+  MissionSpec spec;
+  spec.world.seed = 2;
+  spec.planner = "compiled";
+  spec.preference = "the left half first";
+  spec.step_interval_ms = 20;
+  absl::StatusOr<std::string> id = manager.Start(spec);
+  ASSERT_TRUE(id.ok()) << id.status();
+  absl::StatusOr<PreferenceAck> ack = manager.SetPreference(*id, "hurry");
+  EXPECT_EQ(ack.status().code(), absl::StatusCode::kInvalidArgument);  // the rules refuse it
+  EXPECT_NE(ack.status().message().find("could not use: hurry"), std::string::npos);
+  ack = manager.SetPreference(*id, "avoid the right half");
+  ASSERT_TRUE(ack.ok()) << ack.status();
+  EXPECT_EQ(ack->source, "rules");
+  EXPECT_TRUE(ack->fallback);
+  EXPECT_EQ(ack->fallback_reason,
+            "the llm gateway could not compile it: UNAVAILABLE: llm_gateway.CompilePreference: "
+            "failed to connect");
+  EXPECT_EQ(ack->understood, "stay out of the right half");
+  EXPECT_EQ(llm.compiles, 3);
+  ASSERT_TRUE(manager.Stop(*id).ok());
+  ASSERT_TRUE(manager.WaitUntilEnded(*id, 60000));
+  bool ended = false;
+  absl::StatusOr<std::vector<MissionEvent>> events = manager.Events(*id, 0, &ended);
+  ASSERT_TRUE(events.ok());
+  const MissionEvent* started = FirstOf(*events, MissionEvent::Kind::kStarted);
+  ASSERT_TRUE(started && started->preference);
+  EXPECT_EQ(started->preference->source, "rules");
+  EXPECT_TRUE(started->preference->fallback);
 }
 
 TEST(LlmMissionTest, WithoutPromptAndGatewayTheLlmPlannerIsRefused) {

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
                                     {"llm_gateway_address", "127.0.0.1:50056"},
                                     {"deadline_ms", "10000"},
                                     {"llm_deadline_ms", "600000"},
+                                    {"llm_compile_deadline_ms", "60000"},
                                     {"retry_ms", "1000"},
                                     {"state_dir", ""}},
                                    nullptr};
@@ -57,8 +58,11 @@ int main(int argc, char** argv) {
     // A Decide holds the gateway's own timeouts and retries: it gets a deadline of its own.
     absl::StatusOr<int> llm_deadline = config.GetInt("llm_deadline_ms", 10, 3600000);
     if (!llm_deadline.ok()) return llm_deadline.status();
+    // A preference compile answers a person waiting on SetPreference / StartMission.
+    absl::StatusOr<int> compile_deadline = config.GetInt("llm_compile_deadline_ms", 10, 3600000);
+    if (!compile_deadline.ok()) return compile_deadline.status();
     std::shared_ptr<helm::LlmPort> llm =
-        helm::GrpcLlm(channel("llm_gateway_address"), *llm_deadline);
+        helm::GrpcLlm(channel("llm_gateway_address"), *llm_deadline, *compile_deadline);
     auto record = helm::MissionMetrics(metrics.registry());
     auto manager = std::make_shared<helm::MissionManager>(
         helm::MissionPorts{sim.get(), map.get(), graph.get(), prompt.get(), llm.get()},

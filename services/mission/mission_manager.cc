@@ -12,6 +12,7 @@
 #include "services/mapping/grid_belief.h"
 #include "services/mission/episode_render.h"
 #include "services/mission/llm_planner.h"
+#include "spdlog/spdlog.h"
 
 namespace helm {
 namespace {
@@ -25,6 +26,19 @@ const absl::Status& StatusOf(const absl::StatusOr<T>& s) {
 bool Retryable(const absl::Status& s) {
   return s.code() == absl::StatusCode::kUnavailable ||
          s.code() == absl::StatusCode::kDeadlineExceeded;
+}
+
+// What a planner that does not compile makes of a preference, in words.
+std::string UncompiledUnderstood(const std::string& planner, const std::string& text,
+                                 int applies_from_step) {
+  if (text.empty()) return StructuredPreference().Understood();  // "no preference: …"
+  if (planner == "llm") {
+    return absl::StrCat("given to the language model from step ", applies_from_step,
+                        " (it decides afresh then): \"", text, "\"");
+  }
+  return absl::StrCat("kept as free text: \"", text, "\". The ", planner,
+                      " planner does not read preferences; the llm and compiled planners act on "
+                      "them");
 }
 
 double Percentile(std::vector<double> v, double p) {
@@ -75,6 +89,10 @@ struct MissionManager::Mission {
   std::optional<double> coverage_distance;
   int coverage_step = 0;
   int world_free_cells = 0;
+  // The compiled planner's preference in force (null: none); changes with snap.preference.
+  std::shared_ptr<const PreferenceAck> preference;
+  std::mutex set_preference_mu;  // one SetPreference at a time (a compile may take a while)
+  std::shared_ptr<const PreferenceAck> started_with;  // the preference given at the start
   int preference_version = 0;  // bumped by SetPreference: a precomputed plan is then stale
   bool deciding = false;       // a decision is in flight (it read preference_version already)
   bool finished = false;       // the thread is done: final state, belief and nodes are kept
@@ -88,7 +106,8 @@ struct MissionManager::Mission {
   std::thread thread;
 
   // Appends an event (with the mission's lock held by the caller).
-  void AddLocked(MissionEvent::Kind kind, std::string message) {
+  void AddLocked(MissionEvent::Kind kind, std::string message,
+                 std::shared_ptr<const PreferenceAck> preference = nullptr) {
     MissionEvent e;
     e.kind = kind;
     e.step = snap.step;
@@ -98,6 +117,7 @@ struct MissionManager::Mission {
     e.travel_distance = snap.travel_distance;
     e.explored_ratio = snap.explored_ratio;
     e.message = std::move(message);
+    e.preference = std::move(preference);
     events.push_back(std::move(e));
   }
   void SetStateLocked(MissionState s, std::string message) {
@@ -163,11 +183,6 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
     return absl::InvalidArgumentError("world: give a map_path or a generator_seed");
   }
   const std::vector<std::string>& names = PlannerNames();
-  if (spec.planner == "compiled" && !spec.preference.empty()) {
-    if (absl::StatusOr<StructuredPreference> p = CompilePreference(spec.preference); !p.ok()) {
-      return p.status();
-    }
-  }
   if (spec.planner == "llm") {
     if (ports_.prompt == nullptr || ports_.llm == nullptr) {
       return absl::FailedPreconditionError(
@@ -192,12 +207,29 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
     return absl::InvalidArgumentError(absl::StrCat(
         "mapping_backend: unknown backend '", spec.mapping_backend, "'; known: grid, octomap"));
   }
+  // Last, as it may ask a model: what the mission will act on.
+  std::shared_ptr<const PreferenceAck> preference;
+  if (!spec.preference.empty()) {
+    PreferenceAck ack;
+    if (spec.planner == "compiled") {
+      absl::StatusOr<PreferenceAck> compiled = Compile(spec.preference);
+      if (!compiled.ok()) return compiled.status();
+      ack = std::move(*compiled);
+    } else {
+      ack.text = spec.preference;
+      ack.understood = UncompiledUnderstood(spec.planner, spec.preference, 1);
+    }
+    ack.applies_from_step = 1;
+    preference = std::make_shared<const PreferenceAck>(std::move(ack));
+  }
   auto m = std::make_shared<Mission>();
   {
     std::lock_guard<std::mutex> lock(mu_);
     m->id = absl::StrFormat("m-%04d", next_id_++);
     missions_[m->id] = m;
   }
+  if (preference && preference->structured) m->preference = preference;
+  m->started_with = std::move(preference);
   m->spec = spec;
   m->on_event = options_.on_event;
   m->snap.id = m->id;
@@ -314,9 +346,19 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   const std::string graph_planner = llm ? kNoPlanner : spec.planner;
   LlmPolicy policy;
 
+  // The preference in force: the words, and the compiled planner's structured form (may be null).
   auto CurrentPreference = [&] {
     std::lock_guard<std::mutex> l(m.mu);
-    return m.snap.preference;
+    return std::pair{m.snap.preference, m.preference ? m.preference->structured : nullptr};
+  };
+  // The graph session, with the preference in force now (the compiled planner's stages start
+  // over when it is rebuilt).
+  auto create_graph = [&] {
+    const auto [text, structured] = CurrentPreference();
+    return Retry(m, "graph", [&] {
+      return ports_.graph->CreateGraph(id, graph_planner, spec.seed, h.ground_truth, text,
+                                       structured.get());
+    });
   };
   auto note = [&](const std::string& text) {
     {
@@ -347,17 +389,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
                                          h.world.origin_x, h.world.origin_y, &h.belief);
       });
     }
-    if (absl::Status st = Retry(m, "graph",
-                                [&] {
-                                  // The preference in force now (the compiled planner's stages
-                                  // start over).
-                                  return ports_.graph->CreateGraph(id, graph_planner, spec.seed,
-                                                                   h.ground_truth,
-                                                                   CurrentPreference());
-                                });
-        !st.ok()) {
-      return st;
-    }
+    if (absl::Status st = create_graph(); !st.ok()) return st;
     absl::StatusOr<GraphUpdate> u = Retry(
         m, "graph", [&] { return ports_.graph->Update(id, h.initial_belief, h.poses[0], false); });
     for (size_t i = 0; u.ok() && i < h.deltas.size(); ++i) {
@@ -394,14 +426,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     if (!g.ok()) return g.status();
     h.ground_truth = std::move(*g);
   }
-  if (absl::Status s = Retry(m, "graph",
-                             [&] {
-                               return ports_.graph->CreateGraph(id, graph_planner, spec.seed,
-                                                                h.ground_truth, spec.preference);
-                             });
-      !s.ok()) {
-    return s;
-  }
+  if (absl::Status s = create_graph(); !s.ok()) return s;
   absl::StatusOr<SenseResult> sense =
       Retry(m, "simulation", [&] { return ports_.simulation->Sense(id); });
   if (!sense.ok()) return sense.status();
@@ -434,7 +459,8 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     m.snap.state = MissionState::kRunning;
     m.AddLocked(MissionEvent::Kind::kStarted,
                 absl::StrCat("exploring ", world->name, " with ", spec.planner,
-                             spec.preference.empty() ? "" : "; preference: " + spec.preference));
+                             spec.preference.empty() ? "" : "; preference: " + spec.preference),
+                m.started_with);
   }
   m.Notify();
 
@@ -517,9 +543,9 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       plan = *update->plan;
     } else {
       if (spec.planner == "compiled" && version != plan_preference_version) {
-        const std::string text = CurrentPreference();
+        const auto [text, structured] = CurrentPreference();
         absl::StatusOr<std::string> understood =
-            call("graph", [&] { return ports_.graph->SetPreference(id, text); });
+            call("graph", [&] { return ports_.graph->SetPreference(id, text, structured.get()); });
         if (!understood.ok()) return understood.status();
       }
       plan = call("graph", [&] { return ports_.graph->Plan(id); });
@@ -621,44 +647,88 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   }
 }
 
-absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& id,
-                                                            const std::string& text) {
-  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
-  if (!m.ok()) return m.status();
+absl::StatusOr<PreferenceAck> MissionManager::Compile(const std::string& text) const {
   PreferenceAck ack;
-  // The compiled planner acts on the structured form: words that name nothing are refused.
-  std::optional<StructuredPreference> compiled;
-  if ((*m)->spec.planner == "compiled" && !text.empty()) {
+  ack.text = text;
+  std::optional<StructuredPreference> structured;
+  if (ports_.llm != nullptr) {
+    absl::StatusOr<PreferenceCompileOutput> c = ports_.llm->CompilePreference(text);
+    if (c.ok()) {
+      if (absl::Status valid = ValidatePreference(c->structured); valid.ok()) {
+        structured = std::move(c->structured);
+        ack.source = c->source;
+        ack.fallback = c->fallback;
+        ack.fallback_reason = c->fallback_reason;
+      } else {
+        ack.fallback_reason =
+            absl::StrCat("the gateway's structured preference is invalid: ", valid.message());
+      }
+    } else if (c.status().code() == absl::StatusCode::kInvalidArgument) {
+      return c.status();  // neither the model nor the rule compiler could use the words
+    } else {
+      ack.fallback_reason = absl::StrCat(
+          "the llm gateway could not compile it: ", absl::StatusCodeToString(c.status().code()),
+          ": ", c.status().message());
+    }
+    if (!structured) {
+      spdlog::warn("mission: the rule compiler compiles the preference: {}", ack.fallback_reason);
+      ack.fallback = true;
+    }
+  }
+  if (!structured) {
     absl::StatusOr<StructuredPreference> p = CompilePreference(text);
     if (!p.ok()) return p.status();
-    compiled = std::move(*p);
+    // The graph takes only valid structured forms: say so here, not in the middle of the loop.
+    if (absl::Status valid = ValidatePreference(*p); !valid.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("preference: ", valid.message()));
+    }
+    structured = std::move(*p);
+    ack.source = "rules";
+  }
+  ack.understood = structured->Understood();
+  ack.structured = std::make_shared<const StructuredPreference>(std::move(*structured));
+  return ack;
+}
+
+absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& id,
+                                                            const std::string& text) {
+  absl::StatusOr<std::shared_ptr<Mission>> found = Find(id);
+  if (!found.ok()) return found.status();
+  Mission& m = **found;
+  auto ended = [&]() -> absl::Status {
+    if (!IsFinal(m.snap.state)) return absl::OkStatus();
+    return absl::FailedPreconditionError(
+        absl::StrCat("mission '", id, "' has ended (", MissionStateName(m.snap.state), ")"));
+  };
+  std::lock_guard<std::mutex> serial(m.set_preference_mu);
+  {
+    std::lock_guard<std::mutex> l(m.mu);
+    if (absl::Status s = ended(); !s.ok()) return s;
+  }
+  // The compiled planner acts on the structured form: words that name nothing are refused.
+  PreferenceAck ack;
+  ack.text = text;
+  const bool compiled = m.spec.planner == "compiled" && !text.empty();
+  if (compiled) {
+    absl::StatusOr<PreferenceAck> c = Compile(text);
+    if (!c.ok()) return c.status();
+    ack = std::move(*c);
   }
   {
-    std::lock_guard<std::mutex> l((*m)->mu);
-    if (IsFinal((*m)->snap.state)) {
-      return absl::FailedPreconditionError(
-          absl::StrCat("mission '", id, "' has ended (", MissionStateName((*m)->snap.state), ")"));
-    }
-    (*m)->snap.preference = text;
-    ++(*m)->preference_version;
+    std::lock_guard<std::mutex> l(m.mu);
+    if (absl::Status s = ended(); !s.ok()) return s;  // it ended while the words were compiled
+    m.snap.preference = text;
+    ++m.preference_version;
     // The decision in flight (if any) already read the old preference.
-    ack.applies_from_step = (*m)->snap.step + ((*m)->deciding ? 2 : 1);
-    if (text.empty()) {
-      ack.understood = "no preference: plain exploration";
-    } else if ((*m)->snap.planner == "compiled") {
-      ack.understood = compiled->Understood();
-    } else if ((*m)->snap.planner == "llm") {
-      ack.understood = absl::StrCat("given to the language model from step ", ack.applies_from_step,
-                                    " (it decides afresh then): \"", text, "\"");
-    } else {
-      ack.understood = absl::StrCat("kept as free text: \"", text, "\". The ", (*m)->snap.planner,
-                                    " planner does not read preferences; the llm and compiled "
-                                    "planners act on them");
-    }
-    (*m)->AddLocked(MissionEvent::Kind::kPreferenceChanged,
-                    absl::StrCat("from step ", ack.applies_from_step, ": ", text));
+    ack.applies_from_step = m.snap.step + (m.deciding ? 2 : 1);
+    if (!compiled)
+      ack.understood = UncompiledUnderstood(m.snap.planner, text, ack.applies_from_step);
+    auto shared = std::make_shared<const PreferenceAck>(ack);
+    m.preference = compiled ? shared : nullptr;
+    m.AddLocked(MissionEvent::Kind::kPreferenceChanged,
+                absl::StrCat("from step ", ack.applies_from_step, ": ", text), std::move(shared));
   }
-  (*m)->Notify();
+  m.Notify();
   return ack;
 }
 

@@ -52,6 +52,20 @@ struct MissionDecision {
   std::shared_ptr<const LlmExchange> llm;  // llm planner, when this decision asked the model
 };
 
+// A preference as the mission took it: the reply to SetPreference, and what KIND_PREFERENCE_CHANGED
+// (and KIND_STARTED, when the mission starts with one) carry.
+struct PreferenceAck {
+  std::string text;        // the person's words; empty: cleared
+  std::string understood;  // what the mission will act on, in words
+  int applies_from_step = 0;
+  // Compiled planner: "llm" or "rules" (who compiled it) and the structured form the graph's
+  // planner follows; empty / null for other planners and for no preference.
+  std::string source;
+  std::shared_ptr<const StructuredPreference> structured;
+  bool fallback = false;  // the rule compiler stood in for the model or an unreachable gateway
+  std::string fallback_reason;
+};
+
 struct MissionEvent {
   enum class Kind { kStarted, kStep, kPreferenceChanged, kStateChanged, kFinished };
   Kind kind = Kind::kStarted;
@@ -62,6 +76,7 @@ struct MissionEvent {
   double travel_distance = 0;
   double explored_ratio = 0;
   std::string message;
+  std::shared_ptr<const PreferenceAck> preference;  // kPreferenceChanged; kStarted with one
 };
 
 struct MissionSnapshot {
@@ -79,11 +94,6 @@ struct MissionSnapshot {
   MissionDecision last_decision;
   std::string message;
   int max_moves = 0;
-};
-
-struct PreferenceAck {
-  std::string understood;
-  int applies_from_step = 0;
 };
 
 struct MissionReport {
@@ -116,8 +126,14 @@ class MissionManager {
 
   // Validates the spec (INVALID_ARGUMENT naming the field) and starts the loop; the world is
   // created on the mission's thread, so a bad map file shows as a FAILED mission with the reason.
+  // A compiled mission's preference is compiled first, as in SetPreference.
   absl::StatusOr<std::string> Start(const MissionSpec& spec);
-  // FAILED_PRECONDITION once the mission has ended.
+  // The new preference, from the next decision on. With the compiled planner the words are
+  // compiled by the llm port's CompilePreference (the gateway: model or rule compiler; it may take
+  // as long as a model call) or, without an llm port or when the gateway is unreachable or fails,
+  // by the rule compiler here (the fallback recorded in the ack); INVALID_ARGUMENT, with what is
+  // accepted, when nothing could use them. FAILED_PRECONDITION once the mission has ended.
+  // Changes to one mission are taken one at a time, in the order they come.
   absl::StatusOr<PreferenceAck> SetPreference(const std::string& id, const std::string& text);
   absl::StatusOr<MissionSnapshot> Pause(const std::string& id);   // only when running
   absl::StatusOr<MissionSnapshot> Resume(const std::string& id);  // when paused or degraded
@@ -142,6 +158,9 @@ class MissionManager {
  private:
   struct Mission;
   absl::StatusOr<std::shared_ptr<Mission>> Find(const std::string& id) const;
+  // The compiled planner's preference: `text` compiled as SetPreference says (understood, source,
+  // structured, fallback; applies_from_step left 0). INVALID_ARGUMENT when nothing could use it.
+  absl::StatusOr<PreferenceAck> Compile(const std::string& text) const;
   void Run(std::shared_ptr<Mission> m);
   absl::Status RunLoop(Mission& m);
   // Calls f() until it succeeds or fails for good; while the service is unreachable the mission

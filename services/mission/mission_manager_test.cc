@@ -217,12 +217,13 @@ class RestartingPorts {
    public:
     GraphWrap(RestartingPorts* o, GraphCore* c) : o_(o), c_(c), inner_(InProcessGraph(c)) {}
     absl::Status CreateGraph(const std::string& s, const std::string& p, uint64_t seed,
-                             std::optional<Grid> gt, const std::string& pref) override {
-      return inner_->CreateGraph(s, p, seed, std::move(gt), pref);
+                             std::optional<Grid> gt, const std::string& pref,
+                             const StructuredPreference* structured) override {
+      return inner_->CreateGraph(s, p, seed, std::move(gt), pref, structured);
     }
-    absl::StatusOr<std::string> SetPreference(const std::string& s,
-                                              const std::string& text) override {
-      return inner_->SetPreference(s, text);
+    absl::StatusOr<std::string> SetPreference(const std::string& s, const std::string& text,
+                                              const StructuredPreference* structured) override {
+      return inner_->SetPreference(s, text, structured);
     }
     absl::StatusOr<GraphUpdate> Update(const std::string& s, const Grid& b, const Point2& r,
                                        bool plan) override {
@@ -336,6 +337,56 @@ TEST_P(SessionRecoveryTest, ALostSessionIsRebuiltByReplayAndTheMissionIsUnchange
 
 INSTANTIATE_TEST_SUITE_P(EachService, SessionRecoveryTest,
                          ::testing::Values("simulation", "mapping", "graph"));
+
+// A gateway whose model puts the kitchen in the bottom-right corner.
+class KitchenModel final : public LlmPort {
+ public:
+  absl::StatusOr<DecideOutput> Decide(const DecideInput&) override {
+    return absl::UnimplementedError("not for the llm planner");
+  }
+  absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string& text) override {
+    PreferenceCompileOutput out;
+    out.structured.text = text;
+    PreferenceRegion r;
+    r.name = "bottom-right corner";
+    r.x0 = 0.5;
+    r.y1 = 0.5;
+    out.structured.stages.push_back({{r}});
+    out.source = "llm";
+    return out;
+  }
+};
+
+TEST(CompiledSessionRecoveryTest, ALostGraphSessionIsRebuiltWithTheModelsPreference) {
+  SimulationCore sc;
+  MappingCore mc;
+  GraphCore gc;
+  RestartingPorts restarts("graph", 10);
+  RestartingPorts::SimulationWrap s(&restarts, &sc);
+  RestartingPorts::MappingWrap m(&restarts, &mc);
+  RestartingPorts::GraphWrap g(&restarts, &gc);
+  KitchenModel model;
+  MissionManager manager({&s, &m, &g, nullptr, &model});
+  MissionSpec spec;
+  spec.world.seed = 8;
+  spec.planner = "compiled";
+  spec.preference = "where the kitchen is";  // the graph's rule compiler refuses these words
+  absl::StatusOr<std::string> id = manager.Start(spec);
+  ASSERT_TRUE(id.ok()) << id.status();
+  ASSERT_TRUE(manager.WaitUntilEnded(*id, 60000));
+  EXPECT_EQ(manager.Get(*id)->state, MissionState::kSucceeded) << manager.Get(*id)->message;
+  bool ended = false;
+  auto events = manager.Events(*id, 0, &ended);
+  bool rebuilt = false;
+  int in_corner_after = 0;
+  for (const MissionEvent& e : *events) {
+    rebuilt |= e.message.find("graph lost the mission's session") != std::string::npos;
+    in_corner_after +=
+        rebuilt && e.decision.reasoning.find("(bottom-right corner)") != std::string::npos;
+  }
+  EXPECT_TRUE(rebuilt);
+  EXPECT_GT(in_corner_after, 0);
+}
 
 }  // namespace
 }  // namespace helm

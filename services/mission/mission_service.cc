@@ -6,6 +6,7 @@
 #include "common/rpc/convert.h"
 #include "common/rpc/status.h"
 #include "common/rpc/unary.h"
+#include "services/preference/preference_proto.h"
 
 namespace helm {
 
@@ -79,6 +80,16 @@ void ToProto(const MissionSnapshot& s, v1::MissionStatus* out) {
   out->set_max_moves(s.max_moves);
 }
 
+void ToProto(const PreferenceAck& a, v1::PreferenceChange* out) {
+  out->set_text(a.text);
+  out->set_understood(a.understood);
+  out->set_applies_from_step(a.applies_from_step);
+  out->set_source(a.source);
+  if (a.structured) ToProto(*a.structured, out->mutable_structured());
+  out->set_fallback(a.fallback);
+  out->set_fallback_reason(a.fallback_reason);
+}
+
 v1::MissionEvent ToProto(const std::string& id, const MissionEvent& e) {
   v1::MissionEvent out;
   out.set_mission_id(id);
@@ -106,6 +117,7 @@ v1::MissionEvent ToProto(const std::string& id, const MissionEvent& e) {
   out.set_travel_distance_m(e.travel_distance);
   out.set_explored_ratio(e.explored_ratio);
   out.set_message(e.message);
+  if (e.preference) ToProto(*e.preference, out.mutable_preference());
   return out;
 }
 
@@ -294,6 +306,10 @@ grpc::ServerUnaryReactor* MissionService::SetPreference(grpc::CallbackServerCont
     if (!ack.ok()) return ack.status();
     resp->set_understood(ack->understood);
     resp->set_applies_from_step(ack->applies_from_step);
+    resp->set_source(ack->source);
+    if (ack->structured) ToProto(*ack->structured, resp->mutable_structured());
+    resp->set_fallback(ack->fallback);
+    resp->set_fallback_reason(ack->fallback_reason);
     return absl::OkStatus();
   });
 }

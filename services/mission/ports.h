@@ -60,13 +60,17 @@ class MappingPort {
 class GraphPort {
  public:
   virtual ~GraphPort() = default;
-  // `preference`: the person's words, for the compiled planner.
+  // `preference`: the person's words, for the compiled planner, which follows `structured` (not
+  // owned; may be null: the graph compiles the words with the rule-based compiler).
   virtual absl::Status CreateGraph(const std::string& session, const std::string& planner,
                                    uint64_t seed, std::optional<Grid> ground_truth,
-                                   const std::string& preference) = 0;
-  // The compiled planner's new preference; what was understood, in words.
+                                   const std::string& preference,
+                                   const StructuredPreference* structured) = 0;
+  // The compiled planner's new preference (`structured` as in CreateGraph); what was understood,
+  // in words.
   virtual absl::StatusOr<std::string> SetPreference(const std::string& session,
-                                                    const std::string& text) = 0;
+                                                    const std::string& text,
+                                                    const StructuredPreference* structured) = 0;
   virtual absl::StatusOr<GraphUpdate> Update(const std::string& session, const Grid& belief,
                                              const Point2& robot, bool plan) = 0;
   virtual absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& session,
@@ -87,10 +91,14 @@ class LlmPort {
  public:
   virtual ~LlmPort() = default;
   virtual absl::StatusOr<DecideOutput> Decide(const DecideInput& input) = 0;
+  // The preference as structure (LlmGateway::CompilePreference): INVALID_ARGUMENT when nothing
+  // could use the words; other errors mean the gateway could not answer.
+  virtual absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string& text) = 0;
 };
 
 // The ports a mission manager uses (not owned). Prompt and llm are needed by the llm planner
-// only; a mission asking for it without them is refused.
+// only; a mission asking for it without them is refused. Without llm, the compiled planner's
+// preferences are compiled by the rule compiler in the mission.
 struct MissionPorts {
   SimulationPort* simulation = nullptr;
   MappingPort* mapping = nullptr;

@@ -194,6 +194,30 @@ def test_set_preference_on_live_mission(server):
     assert "helm_mission: error: FAILED_PRECONDITION" in proc.stderr
 
 
+def test_set_preference_on_a_compiled_mission_says_who_compiled_it(server):
+    # helm-all's gateway is the local backend: the rule-based compiler compiles the words.
+    with MissionClient(server, timeout_s=10) as client:
+        mission_id = client.start(generator_seed=3, planner="compiled",
+                                  preference="explore the bottom-left corner first",
+                                  max_moves=400, step_interval_ms=20)
+        client.pause(mission_id)
+    proc = run_script(SET_PREFERENCE, mission_id, "now the bottom-right corner", address=server)
+    assert proc.returncode == 0, describe(proc)
+    assert "understood: first the bottom-right corner\n" in proc.stdout, describe(proc)
+    assert "source: rules (the rule-based compiler)\n" in proc.stdout, describe(proc)
+    assert "fallback" not in proc.stdout, describe(proc)
+    proc = run_script(SET_PREFERENCE, mission_id, "the kitchen", address=server)
+    assert proc.returncode == 3, describe(proc)
+    assert "INVALID_ARGUMENT" in proc.stderr and "could not use: kitchen" in proc.stderr
+    with MissionClient(server, timeout_s=10) as client:
+        client.stop(mission_id)
+    watched = run_script(HELM_MISSION, "watch", mission_id, address=server)
+    assert "(understood: first the bottom-left corner; by rules)" in watched.stdout, \
+        describe(watched)
+    assert "(understood: first the bottom-right corner; by rules)" in watched.stdout, \
+        describe(watched)
+
+
 def test_report_writes_png(finished_mission, tmp_path):
     address, mission_id, _ = finished_mission
     out = tmp_path / "report.png"

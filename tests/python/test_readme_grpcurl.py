@@ -28,7 +28,7 @@ MAPS_DIR = Path(__file__).resolve().parents[3] / "shared" / "maps" / "dare_train
 
 README_PORTS = [50051, 50052, 50053, 50054, 50055, 50056]  # mission, simulation, ... llm_gateway
 WATCH_TIMEOUT_S = 5.0  # the README's watched mission runs ~30 s; read its first events only
-EXPECTED_COMMANDS = 7
+EXPECTED_COMMANDS = 8
 
 sys.path.insert(0, str(HERE))
 from helm_server import helm_all, log_tail  # noqa: E402,F401
@@ -90,8 +90,11 @@ def test_readme_lists_the_grpcurl_commands():
     assert all(c["port"] in README_PORTS for c in commands)
     assert commands[0]["target"] == "list" and commands[0]["body"] is None
     for c in commands[1:]:
-        assert c["target"].startswith("helm.v1.MissionService/"), c["line"]
+        assert c["target"].startswith(("helm.v1.MissionService/",
+                                       "helm.v1.LlmGatewayService/")), c["line"]
         json.loads(c["body"])  # every body is valid JSON as written
+    assert commands[-1]["target"] == "helm.v1.LlmGatewayService/CompilePreference"
+    assert commands[-1]["port"] == 50056
 
 
 # -- the server -----------------------------------------------------------------------------------
@@ -210,6 +213,24 @@ def test_list_missions_lists_both(readme_results, server):
     reply = only_response(lst, server)
     ids = sorted(m.get("missionId") for m in reply.get("missions", []))
     assert ids == ["m-0001", "m-0002"], reply
+
+
+def test_compile_preference_answers_the_structured_form(readme_results, server):
+    (compiled,) = [r for r in readme_results
+                   if r["command"]["target"] == "helm.v1.LlmGatewayService/CompilePreference"]
+    reply = only_response(compiled, server)
+    # helm-all's gateway runs the local backend: the rule-based compiler.
+    assert reply.get("source") == "rules", reply
+    assert reply.get("backend") == "local", reply
+    assert not reply.get("fallback"), reply
+    assert reply.get("understood") == ("first the bottom-left corner; then the right half; "
+                                       "stay out of the centre"), reply
+    stages = reply["structured"]["stages"]
+    assert [s["regions"][0]["name"] for s in stages] == ["bottom-left corner", "right half"]
+    first = stages[0]["regions"][0]
+    assert first["frame"] == "FRAME_EXTENT" and first["shape"] == "SHAPE_BOX", first
+    assert (first.get("x0", 0), first.get("y0", 0), first["x1"], first["y1"]) == (0, 0, 0.5, 0.5)
+    assert reply["structured"]["avoid"][0]["name"] == "centre", reply
 
 
 # -- errors ---------------------------------------------------------------------------------------

@@ -189,9 +189,15 @@ class MissionClient:
 
     def set_preference(self, mission_id, text):
         """Replaces the preference; returns (understood, applies_from_step)."""
-        reply = self._call(self._stub.SetPreference,
-                           mission_pb2.SetPreferenceRequest(mission_id=mission_id, text=text))
+        reply = self.set_preference_reply(mission_id, text)
         return reply.understood, reply.applies_from_step
+
+    def set_preference_reply(self, mission_id, text):
+        """Replaces the preference; returns the SetPreferenceReply (understood, applies_from_step,
+        and for the compiled planner source "llm" or "rules", structured, fallback and
+        fallback_reason)."""
+        return self._call(self._stub.SetPreference,
+                          mission_pb2.SetPreferenceRequest(mission_id=mission_id, text=text))
 
     def pause(self, mission_id):
         return self._call(self._stub.Pause, self._ref(mission_id))

@@ -12,10 +12,13 @@
 namespace helm::test_support {
 
 // With HELM_TEMPLATE_DIR defined (the prompt templates), the stack also has the prompt composer
-// and the local LLM gateway, so it runs the llm planner.
+// and an LLM gateway (local unless `gateway` says otherwise), so it runs the llm planner and
+// compiles the compiled planner's preferences through the gateway.
 struct LocalStack {
-  explicit LocalStack(MissionManagerOptions options = {})
-      : manager({sim.get(), map.get(), graph.get(), prompt.get(), llm.get()}, std::move(options)) {}
+  explicit LocalStack(MissionManagerOptions options = {}, LlmGatewayOptions gateway = {})
+      : gateway_options(std::move(gateway)),
+        manager({sim.get(), map.get(), graph.get(), prompt.get(), llm.get()}, std::move(options)) {}
+  LlmGatewayOptions gateway_options;
   SimulationCore sim_core;
   MappingCore map_core;
   GraphCore graph_core;
@@ -28,7 +31,11 @@ struct LocalStack {
     EXPECT_TRUE(c.ok()) << c.status();
     return c.ok() ? std::optional<PromptComposer>(std::move(*c)) : std::nullopt;
   }();
-  LlmGateway gateway = *LlmGateway::Create("local");
+  LlmGateway gateway = [this] {
+    absl::StatusOr<LlmGateway> g = LlmGateway::Create(gateway_options);
+    EXPECT_TRUE(g.ok()) << g.status();
+    return g.ok() ? std::move(*g) : *LlmGateway::Create("local");
+  }();
   std::unique_ptr<PromptPort> prompt = composer ? InProcessPrompt(&*composer) : nullptr;
   std::unique_ptr<LlmPort> llm = InProcessLlm(&gateway);
 #else

@@ -24,6 +24,9 @@ constexpr Rgb kZeroUtilityColour{115, 115, 115};
 constexpr Rgb kVisitedOutline{0, 0, 0};
 constexpr Rgb kStartColour{0, 175, 0};
 constexpr Rgb kEndColour{225, 0, 0};
+constexpr Rgb kRegionColour{150, 0, 190};
+constexpr Rgb kExploredColour{120, 200, 120};
+constexpr Rgb kUnexploredColour{235, 95, 80};
 
 // The map area is capped at this many pixels by lowering pixels_per_cell (never below 1).
 constexpr int64_t kMaxMapPixels = int64_t{64} << 20;
@@ -232,7 +235,8 @@ RgbImage RenderEpisode(const EpisodeRenderInput& input) {
   for (int r = 0; r < h; ++r) {
     const int y = top + (h - 1 - r) * ppc;
     for (int c = 0; c < w; ++c) {
-      FillRect(image, left + c * ppc, y, ppc, ppc, CellColour(belief->at(c, r)));
+      FillRect(image, left + c * ppc, y, ppc, ppc,
+               input.cell_colour ? input.cell_colour(c, r) : CellColour(belief->at(c, r)));
     }
   }
   DrawRect(image, left - 1, top - 1, map_w + 2, map_h + 2, kInk);
@@ -263,6 +267,20 @@ RgbImage RenderEpisode(const EpisodeRenderInput& input) {
   const std::string y_title = "y (m)";
   DrawText(image, std::max(pad, left - TextWidth(y_title, ts) / 2), top - pad - th, y_title, kInk,
            ts);
+
+  // Region outlines (clipped to the map area).
+  for (const EpisodeRenderInput::Box& b : input.boxes) {
+    int x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+    if (!ToPixel(frame.PixelX(b.x0), x0) || !ToPixel(frame.PixelX(b.x1), x1) ||
+        !ToPixel(frame.PixelY(b.y1), y0) || !ToPixel(frame.PixelY(b.y0), y1)) {
+      continue;
+    }
+    x0 = std::clamp(x0, left, left + map_w - 1);
+    x1 = std::clamp(x1, left, left + map_w - 1);
+    y0 = std::clamp(y0, top, top + map_h - 1);
+    y1 = std::clamp(y1, top, top + map_h - 1);
+    DrawRect(image, x0, y0, x1 - x0 + 1, y1 - y0 + 1, kRegionColour, ts + 1);
+  }
 
   // Trajectory.
   bool have_prev = false;
@@ -343,6 +361,42 @@ RgbImage RenderEpisode(const EpisodeRenderInput& input) {
   DrawText(image, x, text_y(row), max_label, kInk, ts);
 
   return image;
+}
+
+RgbImage RenderPreferenceFigure(const PreferenceFigureInput& input) {
+  EpisodeRenderInput top;
+  top.belief = input.belief;
+  top.trajectory = input.trajectory;
+  top.boxes = input.regions;
+  top.title = input.title;
+  const RgbImage upper = RenderEpisode(top);
+  const Grid* gt = input.ground_truth;
+  const Grid* belief = input.belief;
+  if (gt == nullptr || belief == nullptr || gt->width() != belief->width() ||
+      gt->height() != belief->height()) {
+    return upper;
+  }
+  EpisodeRenderInput bottom;
+  bottom.belief = gt;
+  bottom.trajectory = input.trajectory;
+  bottom.boxes = input.regions;
+  bottom.title = input.subtitle;
+  bottom.cell_colour = [gt, belief](int c, int r) {
+    if (gt->at(c, r) != kFree) return kOccupiedColour;
+    return belief->at(c, r) == kUnknown ? kUnexploredColour : kExploredColour;
+  };
+  const RgbImage lower = RenderEpisode(bottom);
+  RgbImage out =
+      MakeImage(std::max(upper.width, lower.width), upper.height + lower.height, kBackground);
+  for (int y = 0; y < upper.height; ++y) {
+    std::copy_n(&upper.pixels[3 * static_cast<size_t>(y) * upper.width], 3 * upper.width,
+                &out.pixels[3 * static_cast<size_t>(y) * out.width]);
+  }
+  for (int y = 0; y < lower.height; ++y) {
+    std::copy_n(&lower.pixels[3 * static_cast<size_t>(y) * lower.width], 3 * lower.width,
+                &out.pixels[3 * static_cast<size_t>(upper.height + y) * out.width]);
+  }
+  return out;
 }
 
 }  // namespace helm

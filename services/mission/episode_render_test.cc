@@ -218,3 +218,65 @@ TEST(EpisodeRenderTest, FarAwayAndNonFiniteInputIsSafe) {
 
 }  // namespace
 }  // namespace helm
+
+namespace helm {
+namespace {
+
+// The preference figure: the belief panel on top, the ground truth below, free cells green where
+// the belief knows them and red where it does not, the preferred region outlined in both.
+TEST(PreferenceFigureTest, GroundTruthPanelColoursExploredAndUnexploredCells) {
+  Grid gt(kW, kH, kFree);
+  for (int c = 0; c < kW; ++c) gt.set(c, 0, kOccupied);
+  Grid belief(kW, kH, kUnknown);
+  for (int r = 0; r < kH / 2; ++r) {
+    for (int c = 0; c < kW; ++c) belief.set(c, r, gt.at(c, r));
+  }
+  PreferenceFigureInput in;
+  in.belief = &belief;
+  in.ground_truth = &gt;
+  in.title = "top";
+  in.subtitle = "bottom";
+  const RgbImage fig = RenderPreferenceFigure(in);
+  EpisodeRenderInput top;
+  top.belief = &belief;
+  top.title = "top";
+  const RgbImage upper = RenderEpisode(top);
+  ASSERT_GT(fig.height, upper.height);
+  // The top panel is the plain episode picture.
+  for (int y = 0; y < upper.height; y += 7) {
+    for (int x = 0; x < upper.width; x += 7) {
+      ASSERT_EQ(GetPixel(fig, x, y), GetPixel(upper, x, y)) << x << "," << y;
+    }
+  }
+  // Below: count green (known free) and red (unknown free) pixels; both halves are there.
+  int green = 0, red = 0;
+  for (int y = upper.height; y < fig.height; ++y) {
+    for (int x = 0; x < fig.width; ++x) {
+      const Rgb p = GetPixel(fig, x, y);
+      green += p.g > 180 && p.r < 150 && p.b < 150;
+      red += p.r > 200 && p.g < 120 && p.b < 120;
+    }
+  }
+  EXPECT_GT(green, 0);
+  EXPECT_GT(red, 0);
+  // Half the free cells are known (row 0 is a wall): about as many green as red pixels.
+  EXPECT_NEAR(static_cast<double>(green) / red, 14.0 / 15.0, 0.15);
+}
+
+TEST(PreferenceFigureTest, RegionsAreOutlinedOnTheMap) {
+  Grid grid(kW, kH, kFree);
+  EpisodeRenderInput plain = BaseInput(&grid, 4);
+  EpisodeRenderInput boxed = plain;
+  boxed.boxes.push_back({grid.WorldOf(2, 2).x, grid.WorldOf(2, 2).y, grid.WorldOf(8, 10).x,
+                         grid.WorldOf(8, 10).y});
+  const RgbImage a = RenderEpisode(plain);
+  const RgbImage b = RenderEpisode(boxed);
+  const Box d = DiffBox(a, b);
+  ASSERT_GT(d.count, 0);
+  // The outline spans about 6 × 8 cells of 4 pixels.
+  EXPECT_NEAR(d.x1 - d.x0, 6 * 4, 6);
+  EXPECT_NEAR(d.y1 - d.y0, 8 * 4, 6);
+}
+
+}  // namespace
+}  // namespace helm

@@ -4,9 +4,11 @@
 #include <thread>
 
 #include "absl/strings/str_format.h"
+#include "common/testing/shared_data.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
 #include "services/llm_gateway/testing/fake_openai_server.h"
+#include "services/mission/environment.h"
 #include "services/mission/episode.h"
 #include "services/mission/testing/local_stack.h"
 #include "services/simulation/world.h"
@@ -240,6 +242,76 @@ TEST(CompiledMissionTest, APreferenceChangeReachesTheGraphPlanner) {
   EXPECT_GT(left, 0);
   EXPECT_EQ(right_before, 0);
   EXPECT_GT(right_after, 0);
+}
+
+// The coverage of the right half of `world` (its ground-truth free cells there that the belief
+// knows) after each step of `trajectory`, replayed in the protocol's environment.
+std::vector<double> RightHalfCoverage(const World& world, const std::vector<Point2>& trajectory) {
+  const Grid& gt = world.ground_truth;
+  const MapBounds b = BoundsOf(gt);
+  const double mid = (b.x0 + b.x1) / 2;
+  std::vector<size_t> cells;
+  for (int r = 0; r < gt.height(); ++r) {
+    for (int c = 0; c < gt.width(); ++c) {
+      if (gt.at(c, r) == kFree && gt.WorldOf(c, r).x > mid) cells.push_back(r * gt.width() + c);
+    }
+  }
+  ExplorationEnv env(world);
+  std::vector<double> out;
+  auto measure = [&]() {
+    int known = 0;
+    for (size_t k : cells) known += env.belief().grid().cells()[k] != kUnknown;
+    out.push_back(static_cast<double>(known) / cells.size());
+  };
+  measure();
+  for (size_t i = 1; i < trajectory.size(); ++i) {
+    EXPECT_TRUE(env.MoveTo(trajectory[i]).ok()) << "step " << i;
+    measure();
+  }
+  return out;
+}
+
+// The paper's turn: a mission told "bottom-left" and switched to "bottom-right" at step 15 turns
+// right — the right half's coverage grows faster in the 15 steps after the switch than in the
+// steps before it.
+TEST(CompiledMissionTest, SwitchingFromBottomLeftToBottomRightAtStep15TurnsTheRobot) {
+  HELM_REQUIRE_SHARED(shared);
+  for (const char* map : {"1.png", "106.png", "14.png"}) {
+    SCOPED_TRACE(map);
+    const std::string path = (*shared / "maps" / "dare_train" / map).string();
+    absl::StatusOr<World> world = LoadDareMap(path);
+    ASSERT_TRUE(world.ok()) << world.status();
+    test_support::LocalStack stack;
+    MissionSpec spec;
+    spec.world.map_path = path;
+    spec.planner = "compiled";
+    spec.preference = "explore the bottom-left corner first";
+    spec.step_interval_ms = 30;
+    absl::StatusOr<std::string> id = stack.manager.Start(spec);
+    ASSERT_TRUE(id.ok()) << id.status();
+    for (int i = 0; i < 20000 && stack.manager.Get(*id)->step < 15; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    absl::StatusOr<PreferenceAck> ack =
+        stack.manager.SetPreference(*id, "explore the bottom-right corner first");
+    ASSERT_TRUE(ack.ok()) << ack.status();
+    ASSERT_TRUE(stack.manager.WaitUntilEnded(*id, 300000));
+    absl::StatusOr<MissionReport> report = stack.manager.Report(*id);
+    ASSERT_TRUE(report.ok()) << report.status();
+    const int s = ack->applies_from_step;
+    ASSERT_GE(s, 15);
+    ASSERT_GT(report->trajectory.size(), static_cast<size_t>(s + 15));
+    const std::vector<double> cov = RightHalfCoverage(*world, report->trajectory);
+    const double before = (cov[s] - cov[0]) / s;
+    const double after = (cov[s + 15] - cov[s]) / 15;
+    EXPECT_GT(after, before) << absl::StrFormat(
+        "right-half coverage per step: %.4f before the switch at step %d, %.4f in the 15 after",
+        before, s, after);
+    std::cout << absl::StrFormat(
+        "%s: right half %.3f at start, %.3f at the switch (step %d), "
+        "%.3f 15 steps later\n",
+        map, cov[0], cov[s], s, cov[s + 15]);
+  }
 }
 
 TEST(CompiledMissionTest, WordsThatNameNothingAreRefusedWithAnExplanation) {

@@ -15,6 +15,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_replace.h"
 #include "absl/strings/str_split.h"
 #include "services/mission/episode_render.h"
 
@@ -87,6 +88,23 @@ std::string Pad(const std::string& s, int width) {
 }
 
 std::string FileStem(const std::string& name) { return fs::path(name).stem().string(); }
+
+// The regions as world rectangles (a disc as its bounding square) for the pictures.
+std::vector<EpisodeRenderInput::Box> WorldBoxes(const std::vector<PreferenceRegion>& regions,
+                                                const MapBounds& b) {
+  std::vector<EpisodeRenderInput::Box> out;
+  for (const PreferenceRegion& r : regions) {
+    if (r.shape == PreferenceRegion::Shape::kDisc) {
+      out.push_back({r.cx - r.radius, r.cy - r.radius, r.cx + r.radius, r.cy + r.radius});
+    } else if (r.frame == PreferenceRegion::Frame::kWorld) {
+      out.push_back({r.x0, r.y0, r.x1, r.y1});
+    } else {
+      const double w = b.x1 - b.x0, h = b.y1 - b.y0;
+      out.push_back({b.x0 + r.x0 * w, b.y0 + r.y0 * h, b.x0 + r.x1 * w, b.y0 + r.y1 * h});
+    }
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -170,6 +188,7 @@ std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptio
         std::optional<PreferenceMeter> meter;
         if (options.compiled && !options.compiled->stages.empty()) {
           meter.emplace(*options.compiled, world.ground_truth);
+          if (!options.render_dir.empty()) meter->KeepSnapshot();
           eo.on_step = [&](const Grid& b, const Point2& p, double d) { meter->OnStep(b, p, d); };
         }
         absl::StatusOr<EpisodeResult> r = RunEpisode(world, **planner, eo, row.seed);
@@ -188,15 +207,48 @@ std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptio
         in.belief = &*r.final_belief;
         in.trajectory = r.trajectory;
         in.nodes = r.final_nodes;
-        in.title = absl::StrFormat("%s  %s  seed %d  %.1f m  %d moves", r.map, r.planner, r.seed,
+        in.title = absl::StrFormat("%s  %s  seed %d  %.1f m  %d moves", r.map, row.planner, r.seed,
                                    r.distance, r.moves);
         const std::string file =
             (fs::path(options.render_dir) /
-             absl::StrCat(FileStem(r.map), "_", r.planner, "_s", r.seed, ".png"))
+             absl::StrCat(FileStem(r.map), "_", absl::StrReplaceAll(row.planner, {{"/", "-"}}),
+                          "_s", r.seed, ".png"))
                 .string();
         if (absl::Status s = WriteRgbPng(file, RenderEpisode(in)); !s.ok()) {
           std::lock_guard<std::mutex> lock(progress_mu);
           std::cerr << "\nwarning: " << s.message() << "\n";
+        }
+        if (row.preference && row.preference->snapshot) {
+          const PreferenceFigures& f = *row.preference;
+          PreferenceFigureInput pf;
+          pf.belief = &*f.snapshot;
+          pf.ground_truth = &world.ground_truth;
+          pf.trajectory.assign(
+              r.trajectory.begin(),
+              r.trajectory.begin() +
+                  std::min(r.trajectory.size(), static_cast<size_t>(f.snapshot_step) + 1));
+          pf.regions =
+              WorldBoxes(options.compiled->stages.front().regions, BoundsOf(world.ground_truth));
+          const double at = f.curve.empty() ? 0.0 : f.curve[f.snapshot_step].first;
+          pf.title = absl::StrFormat(
+              "%s  %s  \"%s\"  after %.1f m (%d moves)", r.map, row.planner,
+              absl::EndsWith(row.planner, "/none") ? "no preference" : options.compiled->text, at,
+              f.snapshot_step);
+          pf.subtitle =
+              absl::StrFormat("ground truth: green explored, red unexplored, %s %.0f %% covered%s",
+                              options.compiled->stages.front().regions.front().name,
+                              100.0 * (f.curve.empty() ? 0.0 : f.curve[f.snapshot_step].second),
+                              f.d95 ? " (D95)" : " (end: never 95 %)");
+          const std::string pfile =
+              (fs::path(options.render_dir) /
+               absl::StrCat(FileStem(r.map), "_", absl::StrReplaceAll(row.planner, {{"/", "-"}}),
+                            "_s", r.seed, "_preference.png"))
+                  .string();
+          if (absl::Status s = WriteRgbPng(pfile, RenderPreferenceFigure(pf)); !s.ok()) {
+            std::lock_guard<std::mutex> lock(progress_mu);
+            std::cerr << "\nwarning: " << s.message() << "\n";
+          }
+          row.preference->snapshot.reset();  // only for the picture
         }
         row.result->final_belief.reset();  // free the memory once drawn
         row.result->final_nodes.clear();

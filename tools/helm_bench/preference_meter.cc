@@ -22,6 +22,10 @@ void PreferenceMeter::OnStep(const Grid& belief, const Point2& robot, double dis
       stage1_cells_.empty() ? 1.0 : static_cast<double>(known) / stage1_cells_.size();
   if (f_.curve.empty()) f_.initial_coverage = coverage;
   f_.curve.push_back({distance, coverage});
+  if (keep_snapshot_ && !f_.d95) {
+    f_.snapshot = belief;
+    f_.snapshot_step = static_cast<int>(f_.curve.size()) - 1;
+  }
   if (!f_.d95 && coverage >= 0.95) f_.d95 = distance;
   const bool in1 = AnyRegionContains(stage1_, bounds_, robot);
   const bool in2 = !stage2_.empty() && !in1 && AnyRegionContains(stage2_, bounds_, robot);

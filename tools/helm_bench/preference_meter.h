@@ -20,6 +20,10 @@ struct PreferenceFigures {
   std::optional<double> stage1_at_entry;  // staged preferences, once the robot entered stage 2
   int reentries = 0;                      // entries into stage-1 regions after that
   std::vector<std::pair<double, double>> curve;  // (distance, stage-1 coverage) per step
+  // With KeepSnapshot: the belief when stage 1 first reached 95 % (or at the last step if it
+  // never did), and that step.
+  std::optional<Grid> snapshot;
+  int snapshot_step = 0;
 };
 
 class PreferenceMeter {
@@ -27,6 +31,8 @@ class PreferenceMeter {
   // `preference` must have at least one stage (the meter measures nothing otherwise).
   PreferenceMeter(const StructuredPreference& preference, const Grid& ground_truth);
   void OnStep(const Grid& belief, const Point2& robot, double distance);
+  // Keep a copy of the belief at D95 (for the preference figure).
+  void KeepSnapshot() { keep_snapshot_ = true; }
   const PreferenceFigures& figures() const { return f_; }
 
  private:
@@ -37,6 +43,7 @@ class PreferenceMeter {
   bool inside_stage1_ = false;
   bool inside_stage2_ = false;
   PreferenceFigures f_;
+  bool keep_snapshot_ = false;
 };
 
 }  // namespace helm::bench

@@ -130,21 +130,22 @@ demo() {
 demo_mission() {
   local client="$PY clients/python/helm_mission.py"
   local id
-  id=$($client start --generate 7 --planner tare_local --step-interval-ms 60 \
+  # The compiled planner: the preference, compiled into regions, steers every decision.
+  id=$($client start --generate 7 --planner compiled --step-interval-ms 60 \
     --preference "explore the bottom-left corner first")
-  log "mission $id started on dungeon seed 7 with the preference 'explore the bottom-left corner first'"
+  log "mission $id started on dungeon seed 7 (planner compiled) with the preference 'explore the bottom-left corner first'"
   $client watch "$id" --every 5 &
   local watcher=$!
-  # Halfway (about 50 of ~100 decisions), change the preference.
+  # At step 15 (the paper's experiment), turn it to the other corner.
   while :; do
     local step
     step=$($client status "$id" --json | "$PY" -c 'import json,sys; print(json.load(sys.stdin).get("step", 0))')
-    [ "$step" -ge 50 ] && break
+    [ "$step" -ge 15 ] && break
     kill -0 "$watcher" 2>/dev/null || break
     sleep 0.2
   done
   if kill -0 "$watcher" 2>/dev/null; then
-    $PY clients/python/set_preference.py "$id" "now the bottom-right corner" || true
+    $PY clients/python/set_preference.py "$id" "now explore the bottom-right corner first" || true
   fi
   wait "$watcher" || true
   $client report "$id" --out out/demo/mission.png

@@ -40,6 +40,57 @@ TEST(CompiledPlannerTest, ACornerPreferenceCoversTheCornerSooner) {
   }
 }
 
+// The share of the trajectory's positions (after the start) inside `region`, over the first
+// `moves` moves of an episode on generated dungeon `seed`.
+double ShareInside(uint64_t seed, const std::string& text, const PreferenceRegion& region,
+                   int moves) {
+  absl::StatusOr<World> world = GenerateWorld(seed);
+  EXPECT_TRUE(world.ok());
+  std::shared_ptr<const StructuredPreference> pref;
+  if (!text.empty()) {
+    absl::StatusOr<StructuredPreference> p = CompilePreference(text);
+    EXPECT_TRUE(p.ok()) << p.status();
+    pref = std::make_shared<const StructuredPreference>(*p);
+  }
+  auto planner = CreatePlanner("compiled", {.seed = 1, .preference = pref});
+  EXPECT_TRUE(planner.ok());
+  absl::StatusOr<EpisodeResult> r =
+      RunEpisode(*world, **planner, {.max_moves = moves, .stop_on_coverage = true});
+  EXPECT_TRUE(r.ok()) << r.status();
+  const MapBounds b = BoundsOf(world->ground_truth);
+  int inside = 0;
+  for (size_t i = 1; i < r->trajectory.size(); ++i) {
+    inside += RegionContains(region, b, r->trajectory[i]);
+  }
+  return r->trajectory.size() > 1 ? static_cast<double>(inside) / (r->trajectory.size() - 1) : 0;
+}
+
+TEST(CompiledPlannerTest, AnAvoidedRegionIsEnteredLess) {
+  absl::StatusOr<StructuredPreference> avoid = CompilePreference("avoid the east side");
+  ASSERT_TRUE(avoid.ok());
+  ASSERT_EQ(avoid->avoid.size(), 1u);
+  double with = 0, without = 0;
+  for (uint64_t seed : {1, 2, 3, 4}) {
+    with += ShareInside(seed, "avoid the east side", avoid->avoid[0], 60);
+    without += ShareInside(seed, "", avoid->avoid[0], 60);
+  }
+  EXPECT_LT(with, 0.7 * without) << "share of the first 60 moves spent in the east half";
+}
+
+TEST(CompiledPlannerTest, TheLeftHalfFirstKeepsTheRobotInTheLeftHalfEarlyOn) {
+  absl::StatusOr<StructuredPreference> pref =
+      CompilePreference("the left half first, then the right half");
+  ASSERT_TRUE(pref.ok());
+  ASSERT_EQ(pref->stages.size(), 2u);
+  const PreferenceRegion& left = pref->stages[0].regions[0];
+  double with = 0, without = 0;
+  for (uint64_t seed : {1, 2, 3, 4}) {
+    with += ShareInside(seed, "the left half first, then the right half", left, 40);
+    without += ShareInside(seed, "", left, 40);
+  }
+  EXPECT_GT(with, 1.3 * without) << "share of the first 40 moves spent in the left half";
+}
+
 TEST(CompiledPlannerTest, WithoutAPreferenceItIsGreedy) {
   absl::StatusOr<World> world = GenerateWorld(5);
   ASSERT_TRUE(world.ok());

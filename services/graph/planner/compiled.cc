@@ -14,7 +14,8 @@
 //   later stage's regions after standing in the current one commits to that later stage.
 // After the last stage the whole map is explored (utility per metre; with prioritize_unknown, all
 // unknown cells in view per metre). Goals inside an avoid region are taken only when no other goal
-// is left; with avoid_revisit a goal already visited counts half.
+// is left, and moves into them cost three times their length; with avoid_revisit a goal already
+// visited counts half.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -94,11 +95,15 @@ class CompiledPlanner final : public PlannerInterface {
     const bool staged = stage_ < stages.size();
     const bool seeing = staged && best_gain >= min_gain;
     ShortestPathTree weighted;
-    if (staged && multi) {
+    const bool detour_stages = staged && multi;
+    const bool detour_avoid = p_ && !p_->avoid.empty();
+    if (detour_stages || detour_avoid) {
       Adjacency adj = store.adjacency();
       for (std::vector<Edge>& edges : adj) {
         for (Edge& e : edges) {
-          if (InOtherStage(stages, bounds, store.node(e.to).position)) {
+          const Point2& q = store.node(e.to).position;
+          if ((detour_stages && InOtherStage(stages, bounds, q)) ||
+              (detour_avoid && AnyRegionContains(p_->avoid, bounds, q))) {
             e.cost_cm = static_cast<int64_t>(std::llround(e.cost_cm * kDetour));
           }
         }
@@ -161,7 +166,8 @@ class CompiledPlanner final : public PlannerInterface {
   static constexpr int kStall = 12;
   static constexpr double kAllUnknownShare = 0.1;
   static constexpr double kDistanceExponent = 0.7;
-  static constexpr double kDetour = 3.0;  // cost factor of moves into other stages' regions
+  // Cost factor of moves into other stages' regions and into avoid regions.
+  static constexpr double kDetour = 3.0;
   static constexpr int kRays = 360;
   static constexpr double kSensorRange = 20.0;  // metres, the protocol's LiDAR range
 

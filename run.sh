@@ -131,7 +131,7 @@ demo_mission() {
   local client="$PY clients/python/helm_mission.py"
   local id
   # The compiled planner: the preference, compiled into regions, steers every decision.
-  id=$($client start --generate 7 --planner compiled --step-interval-ms 60 \
+  id=$($client start --generate 7 --planner compiled --step-interval-ms 100 \
     --preference "explore the bottom-left corner first")
   log "mission $id started on dungeon seed 7 (planner compiled) with the preference 'explore the bottom-left corner first'"
   $client watch "$id" --every 5 &

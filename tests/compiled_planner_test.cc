@@ -104,25 +104,26 @@ TEST(CompiledPlannerTest, WithoutAPreferenceItIsGreedy) {
 }
 
 TEST(PreferenceMeterTest, EntriesAreMovesIntoARegionNotStartsInside) {
-  // A 21 x 11 all-free map, x from 0 to 8 m: the left half is x <= 4 m.
-  Grid gt(21, 11, kFree);
+  // A 61 x 11 all-free map, x from 0 to 24 m: the left half is x <= 12 m (cols 0-30). With the
+  // left half seen, the right half's 330 unknown cells still fail the coverage test (<= 250).
+  Grid gt(61, 11, kFree);
   absl::StatusOr<StructuredPreference> p = CompilePreference("the left half, then the right half");
   ASSERT_TRUE(p.ok());
   bench::PreferenceMeter meter(*p, gt);
-  Grid belief(21, 11, kUnknown);
+  Grid belief(61, 11, kUnknown);
   auto see_left = [&](int upto_col) {
     for (int r = 0; r < 11; ++r) {
       for (int c = 0; c <= upto_col; ++c) belief.set(c, r, kFree);
     }
   };
-  meter.OnStep(belief, {6, 2}, 0);  // starts in the right half: not an entry
-  see_left(5);
-  meter.OnStep(belief, {2, 2}, 5);  // into the left half, half of it seen
-  see_left(10);
-  meter.OnStep(belief, {1, 2}, 7);   // all of it seen
-  meter.OnStep(belief, {6, 2}, 12);  // first entry into the right half
-  meter.OnStep(belief, {2, 2}, 17);  // back into the left half: a re-entry
-  meter.OnStep(belief, {7, 2}, 22);
+  meter.OnStep(belief, {18, 2}, 0);  // starts in the right half: not an entry
+  see_left(15);
+  meter.OnStep(belief, {6, 2}, 5);  // into the left half, half of it seen
+  see_left(30);
+  meter.OnStep(belief, {4, 2}, 7);    // all of it seen
+  meter.OnStep(belief, {18, 2}, 12);  // first entry into the right half
+  meter.OnStep(belief, {6, 2}, 17);   // back into the left half: a re-entry
+  meter.OnStep(belief, {20, 2}, 22);
   const bench::PreferenceFigures& f = meter.figures();
   EXPECT_DOUBLE_EQ(f.initial_coverage, 0.0);
   ASSERT_TRUE(f.d95.has_value());
@@ -131,6 +132,23 @@ TEST(PreferenceMeterTest, EntriesAreMovesIntoARegionNotStartsInside) {
   EXPECT_DOUBLE_EQ(*f.stage1_at_entry, 1.0);
   EXPECT_EQ(f.reentries, 1);
   EXPECT_EQ(f.curve.size(), 6u);
+}
+
+TEST(PreferenceMeterTest, MovesAfterTheCoverageTestAreNotCounted) {
+  // 21 x 11 free cells = 231 ≤ 250 unknown: the coverage test holds from the first step, so the
+  // episode is over before any move and nothing after it counts.
+  Grid gt(21, 11, kFree);
+  absl::StatusOr<StructuredPreference> p = CompilePreference("the left half, then the right half");
+  ASSERT_TRUE(p.ok());
+  bench::PreferenceMeter meter(*p, gt);
+  const Grid belief(21, 11, kUnknown);
+  meter.OnStep(belief, {6, 2}, 0);
+  meter.OnStep(belief, {2, 2}, 5);
+  meter.OnStep(belief, {6, 2}, 10);
+  meter.OnStep(belief, {2, 2}, 15);
+  EXPECT_FALSE(meter.figures().stage1_at_entry.has_value());
+  EXPECT_EQ(meter.figures().reentries, 0);
+  EXPECT_EQ(meter.figures().curve.size(), 4u) << "the coverage curve goes on";
 }
 
 }  // namespace

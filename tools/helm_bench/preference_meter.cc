@@ -8,7 +8,9 @@ PreferenceMeter::PreferenceMeter(const StructuredPreference& p, const Grid& gt)
   if (p.stages.size() > 1) stage2_ = p.stages[1].regions;
   for (int r = 0; r < gt.height(); ++r) {
     for (int c = 0; c < gt.width(); ++c) {
-      if (gt.at(c, r) == kFree && AnyRegionContains(stage1_, bounds_, gt.WorldOf(c, r))) {
+      if (gt.at(c, r) != kFree) continue;
+      free_cells_.push_back(static_cast<uint32_t>(r * gt.width() + c));
+      if (AnyRegionContains(stage1_, bounds_, gt.WorldOf(c, r))) {
         stage1_cells_.push_back(static_cast<uint32_t>(r * gt.width() + c));
       }
     }
@@ -29,8 +31,10 @@ void PreferenceMeter::OnStep(const Grid& belief, const Point2& robot, double dis
   if (!f_.d95 && coverage >= 0.95) f_.d95 = distance;
   const bool in1 = AnyRegionContains(stage1_, bounds_, robot);
   const bool in2 = !stage2_.empty() && !in1 && AnyRegionContains(stage2_, bounds_, robot);
-  // An entry is a move from outside into the region (starting inside one is not an entry).
-  if (f_.curve.size() > 1) {
+  // An entry is a move from outside into the region (starting inside one is not an entry). Moves
+  // after the episode's done criterion held (the coverage test, §11) are not counted: the
+  // protocol's episode ends there.
+  if (f_.curve.size() > 1 && !done_) {
     if (!entered_stage2_ && in2 && !inside_stage2_) {
       entered_stage2_ = true;
       f_.stage1_at_entry = coverage;
@@ -40,6 +44,11 @@ void PreferenceMeter::OnStep(const Grid& belief, const Point2& robot, double dis
   }
   inside_stage2_ = in2;
   inside_stage1_ = in1;
+  if (!done_) {
+    int unknown = 0;
+    for (uint32_t i : free_cells_) unknown += belief.cells()[i] == kUnknown;
+    done_ = unknown <= kDoneRemainingCells;
+  }
 }
 
 }  // namespace helm::bench

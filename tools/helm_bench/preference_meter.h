@@ -18,7 +18,7 @@ struct PreferenceFigures {
   double initial_coverage = 0;            // of stage 1, at the start
   std::optional<double> d95;              // metres; none if stage 1 never reached 95 %
   std::optional<double> stage1_at_entry;  // staged preferences, once the robot entered stage 2
-  int reentries = 0;                      // entries into stage-1 regions after that
+  int reentries = 0;  // entries into stage-1 regions after that, until the coverage test held
   std::vector<std::pair<double, double>> curve;  // (distance, stage-1 coverage) per step
   // With KeepSnapshot: the belief when stage 1 first reached 95 % (or at the last step if it
   // never did), and that step.
@@ -36,7 +36,11 @@ class PreferenceMeter {
   const PreferenceFigures& figures() const { return f_; }
 
  private:
+  // The coverage test of the protocol (§11): at most this many free cells still unknown.
+  static constexpr int kDoneRemainingCells = 250;
   std::vector<uint32_t> stage1_cells_;  // ground-truth free cells inside stage 1's regions
+  std::vector<uint32_t> free_cells_;    // all ground-truth free cells
+  bool done_ = false;                   // the coverage test held at an earlier step
   std::vector<PreferenceRegion> stage1_, stage2_;
   MapBounds bounds_;
   bool entered_stage2_ = false;

@@ -95,7 +95,7 @@ class CompiledPlanner final : public PlannerInterface {
     const bool staged = stage_ < stages.size();
     const bool seeing = staged && best_gain >= min_gain;
     ShortestPathTree weighted;
-    const bool detour_stages = staged && multi;
+    const bool detour_stages = multi;
     const bool detour_avoid = p_ && !p_->avoid.empty();
     if (detour_stages || detour_avoid) {
       Adjacency adj = store.adjacency();
@@ -134,7 +134,7 @@ class CompiledPlanner final : public PlannerInterface {
       // Lexicographic: goals outside avoid regions first, then (several stages) goals not in
       // another stage's regions, then the score.
       const bool avoided = p_ && AnyRegionContains(p_->avoid, bounds, n.position);
-      const bool elsewhere = staged && multi && InOtherStage(stages, bounds, n.position);
+      const bool elsewhere = multi && InOtherStage(stages, bounds, n.position);
       const int rank = (avoided ? 2 : 0) + (elsewhere ? 1 : 0);
       if (best < 0 || rank < best_rank || (rank == best_rank && score > best_score)) {
         best = i;
@@ -181,9 +181,12 @@ class CompiledPlanner final : public PlannerInterface {
   // Whether p lies in the regions of a stage other than the current one, and not in its own.
   bool InOtherStage(const std::vector<PreferenceStage>& stages, const MapBounds& b,
                     const Point2& p) const {
-    if (AnyRegionContains(stages[stage_].regions, b, p)) return false;
+    // After the stages, the last one counts as current: its leftovers come before the earlier
+    // stages' (going back into a finished stage once, at the end, rather than back and forth).
+    const size_t current = std::min(stage_, stages.size() - 1);
+    if (AnyRegionContains(stages[current].regions, b, p)) return false;
     for (size_t j = 0; j < stages.size(); ++j) {
-      if (j != stage_ && AnyRegionContains(stages[j].regions, b, p)) return true;
+      if (j != current && AnyRegionContains(stages[j].regions, b, p)) return true;
     }
     return false;
   }

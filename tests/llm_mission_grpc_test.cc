@@ -168,6 +168,10 @@ TEST_F(LlmMissionGrpcTest, AWholeMissionCompletesAgainstAnOpenAiCompatibleEndpoi
     EXPECT_NE(x.raw_answer().find("\"next\""), std::string::npos);
     ASSERT_EQ(x.prompt_size(), 2);
     EXPECT_NE(x.prompt(1).content().find("the west wing first"), std::string::npos);
+    // The regions the compiler understood crossed the prompt service's edge, in metres.
+    EXPECT_NE(x.prompt(1).content().find(
+                  "Understood as (x to the right, y up, metres): stage 1 [left half: x "),
+              std::string::npos);
   }
   int with_llm = 0;
   for (const MissionEvent& e : events)

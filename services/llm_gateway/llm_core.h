@@ -10,6 +10,7 @@
 
 #include "absl/status/statusor.h"
 #include "services/llm_gateway/openai_client.h"
+#include "services/preference/preference.h"
 #include "services/prompt/prompt_core.h"
 
 namespace helm {
@@ -18,7 +19,12 @@ struct DecideInput {
   std::vector<ChatTurn> messages;
   std::vector<PromptCandidate> candidates;
   Point2 robot;
-  std::string preference;
+  std::string preference;  // the person's words; may be empty
+  // The preference as the rule compiler understood it, every region in world metres
+  // (InWorldFrame); absent without a preference or when the compiler could not use its words.
+  std::optional<StructuredPreference> preference_regions;
+  // The sparse graph's nodes the prompt describes (the robot's included): where utility remains.
+  std::vector<PromptNode> nodes;
 };
 
 struct DecideOutput {

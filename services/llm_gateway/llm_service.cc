@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "common/rpc/convert.h"
 #include "common/rpc/unary.h"
+#include "services/preference/preference_convert.h"
 
 namespace helm {
 namespace {
@@ -118,9 +119,17 @@ void ToProto(const DecideInput& in, v1::DecideRequest* out) {
   }
   *out->mutable_robot() = rpc::ToProto(in.robot);
   out->set_preference(in.preference);
+  if (in.preference_regions) ToProto(*in.preference_regions, out->mutable_preference_regions());
+  for (const PromptNode& n : in.nodes) {
+    v1::GraphNode* p = out->add_nodes();
+    p->set_id(n.id);
+    *p->mutable_position() = rpc::ToProto(n.position);
+    p->set_utility(n.utility);
+    p->set_visited(n.visited);
+  }
 }
 
-DecideInput FromProto(const v1::DecideRequest& req) {
+absl::StatusOr<DecideInput> FromProto(const v1::DecideRequest& req) {
   DecideInput in;
   in.messages = Messages(req.messages());
   for (const v1::Candidate& c : req.candidates()) {
@@ -129,6 +138,14 @@ DecideInput FromProto(const v1::DecideRequest& req) {
   }
   in.robot = rpc::FromProto(req.robot());
   in.preference = req.preference();
+  if (absl::Status s = ReadPreferenceRegions(req.has_preference_regions(), req.preference_regions(),
+                                             in.preference, &in.preference_regions);
+      !s.ok()) {
+    return s;
+  }
+  for (const v1::GraphNode& n : req.nodes()) {
+    in.nodes.push_back({n.id(), rpc::FromProto(n.position()), n.utility(), n.visited()});
+  }
   return in;
 }
 
@@ -187,7 +204,9 @@ grpc::ServerUnaryReactor* LlmGatewayService::Decide(grpc::CallbackServerContext*
                                                     const v1::DecideRequest* req,
                                                     v1::DecideReply* resp) {
   return rpc::Unary(ctx, "Decide", [&]() -> absl::Status {
-    absl::StatusOr<DecideOutput> out = gateway_->Decide(FromProto(*req));
+    absl::StatusOr<DecideInput> in = FromProto(*req);
+    if (!in.ok()) return in.status();
+    absl::StatusOr<DecideOutput> out = gateway_->Decide(*in);
     if (!out.ok()) return out.status();
     if (metrics_) {
       metrics_->Record("Decide", out->backend, out->llm_calls, out->retries, out->fallback,

@@ -57,7 +57,8 @@ absl::StatusOr<LlmGatewayOptions> GatewayOptionsFromConfig(const Config& config,
                                                            const std::string& prefix);
 
 void ToProto(const DecideInput& in, v1::DecideRequest* out);
-DecideInput FromProto(const v1::DecideRequest& req);
+// INVALID_ARGUMENT naming the field for malformed preference regions.
+absl::StatusOr<DecideInput> FromProto(const v1::DecideRequest& req);
 void ToProto(const DecideOutput& d, v1::DecideReply* out);
 DecideOutput FromProto(const v1::DecideReply& reply);
 

@@ -18,6 +18,26 @@ const NodeView* NodeAt(const GraphView& g, const Point2& p) {
 
 }  // namespace
 
+const StructuredPreference* LlmPolicy::Regions(const Context& c) {
+  if (c.preference != compiled_text_) {
+    compiled_text_ = c.preference;
+    compiled_.reset();
+    world_.reset();
+    if (!c.preference.empty()) {
+      absl::StatusOr<StructuredPreference> p = CompilePreference(c.preference);
+      if (p.ok()) compiled_ = std::move(*p);
+    }
+  }
+  if (!compiled_ || !c.bounds) return nullptr;
+  const MapBounds& b = *c.bounds;
+  if (!world_ || world_bounds_.x0 != b.x0 || world_bounds_.y0 != b.y0 || world_bounds_.x1 != b.x1 ||
+      world_bounds_.y1 != b.y1) {
+    world_ = InWorldFrame(*compiled_, b);
+    world_bounds_ = b;
+  }
+  return &*world_;
+}
+
 absl::StatusOr<LlmStep> LlmPolicy::Next(const Context& c, const ComposeFn& compose,
                                         const DecideFn& decide) {
   LlmStep out;
@@ -46,6 +66,8 @@ absl::StatusOr<LlmStep> LlmPolicy::Next(const Context& c, const ComposeFn& compo
     in.nodes.push_back({n.id, n.position, n.utility, n.visited});
   for (const EdgeView& e : c.sparse.edges) in.edges.push_back({e.a, e.b, e.length_m});
   in.preference = c.preference;
+  const StructuredPreference* regions = Regions(c);
+  if (regions) in.preference_regions = *regions;
   in.path_history = c.path_history;
   in.explored_ratio = c.explored_ratio;
   in.step = c.step;
@@ -59,8 +81,10 @@ absl::StatusOr<LlmStep> LlmPolicy::Next(const Context& c, const ComposeFn& compo
     out.reason = "no neighbour in the sparse graph: nothing left to explore from here";
     return out;
   }
-  absl::StatusOr<DecideOutput> d =
-      decide({out.prompt.messages, out.prompt.candidates, c.robot, c.preference});
+  DecideInput ask{out.prompt.messages, out.prompt.candidates, c.robot, c.preference};
+  ask.preference_regions = in.preference_regions;
+  ask.nodes = std::move(in.nodes);
+  absl::StatusOr<DecideOutput> d = decide(ask);
   if (!d.ok()) return d.status();
   out.decision = std::move(*d);
   const NodeView* target = NodeAt(c.sparse, out.decision.choice);
@@ -115,6 +139,7 @@ absl::StatusOr<Decision> LlmPlanner::Decide(const PlannerContext& context) {
   const GraphView view = ViewOf(context.graph, /*sparse=*/true);
   LlmPolicy::Context c{view, context.robot, preference_,  history_,
                        0.0,  context.step,  token_budget_};
+  c.bounds = BoundsOf(context.belief);
   if (free_cells_total_ > 0) {
     c.explored_ratio = static_cast<double>(context.belief.Count(kFree)) / free_cells_total_;
   }

@@ -17,6 +17,7 @@
 #include "services/graph/graph_core.h"
 #include "services/graph/planner/planner.h"
 #include "services/llm_gateway/llm_core.h"
+#include "services/preference/preference.h"
 #include "services/prompt/prompt_core.h"
 
 namespace helm {
@@ -44,10 +45,16 @@ class LlmPolicy {
     double explored_ratio = 0;
     int step = 0;
     int token_budget = 0;  // 0: the composer's default
+    // The map's bounds in world metres (BoundsOf the belief): with them, a preference the rule
+    // compiler understands reaches the prompt and the gateway with its regions in metres.
+    std::optional<MapBounds> bounds;
   };
 
   // Errors are the composer's or the gateway's (the gateway itself never fails for the model's
   // sake: it falls back to its local reasoner) and INTERNAL if the model's choice has no edge.
+  // The preference goes to both as words and, when the rule compiler understands them and the
+  // context has the bounds, as regions in world metres (words it cannot use are no error: a
+  // model may still understand them).
   absl::StatusOr<LlmStep> Next(const Context& context, const ComposeFn& compose,
                                const DecideFn& decide);
   // Drops the current target: the next move asks the model again.
@@ -57,8 +64,15 @@ class LlmPolicy {
   }
 
  private:
+  // The preference in world metres for `c`, compiled once per text.
+  const StructuredPreference* Regions(const Context& c);
+
   std::vector<Point2> path_;  // robot … target of the last answer
   size_t at_ = 0;             // index in path_ of the node the robot should be on
+  std::string compiled_text_;
+  std::optional<StructuredPreference> compiled_;  // of compiled_text_, if it names anything
+  std::optional<StructuredPreference> world_;     // compiled_ in world metres
+  MapBounds world_bounds_;                        // the bounds world_ was resolved for
 };
 
 // Figures of the model calls an LlmPlanner made.

@@ -109,6 +109,65 @@ TEST(LlmPolicyTest, ANonNeighbourChoiceIsAnInternalError) {
             absl::StatusCode::kInternal);
 }
 
+TEST(LlmPolicyTest, APreferenceReachesPromptAndGatewayWithItsRegionsInMetres) {
+  LlmPolicy policy;
+  const GraphView v = View();
+  LlmPolicy::Context c{v, {0, 0}};
+  c.preference = "explore the bottom-left corner first";
+  c.bounds = MapBounds{-40, -30, 60, 70};
+  std::optional<PromptInput> composed;
+  std::optional<DecideInput> asked;
+  Calls calls;
+  auto compose = [&](const PromptInput& in) {
+    composed = in;
+    return Compose(&calls)(in);  // candidates: the other nodes
+  };
+  auto decide = [&](const DecideInput& in) -> absl::StatusOr<DecideOutput> {
+    asked = in;
+    DecideOutput d;
+    d.choice = {0, 8};
+    return d;
+  };
+  ASSERT_TRUE(policy.Next(c, compose, decide).ok());
+  ASSERT_TRUE(asked.has_value());
+  EXPECT_EQ(asked->preference, c.preference);
+  ASSERT_TRUE(asked->preference_regions.has_value());
+  ASSERT_EQ(asked->preference_regions->stages.size(), 1u);
+  const PreferenceRegion& r = asked->preference_regions->stages[0].regions.at(0);
+  EXPECT_EQ(r.name, "bottom-left corner");
+  EXPECT_EQ(r.frame, PreferenceRegion::Frame::kWorld);
+  EXPECT_DOUBLE_EQ(r.x0, -40);
+  EXPECT_DOUBLE_EQ(r.x1, 10);
+  EXPECT_DOUBLE_EQ(r.y0, -30);
+  EXPECT_DOUBLE_EQ(r.y1, 20);
+  // The gateway also gets the graph the prompt describes; the composer the same regions.
+  EXPECT_EQ(asked->nodes.size(), v.nodes.size());
+  ASSERT_TRUE(composed.has_value() && composed->preference_regions.has_value());
+  EXPECT_EQ(composed->preference_regions->Summary(), asked->preference_regions->Summary());
+  EXPECT_DOUBLE_EQ(composed->preference_regions->stages[0].regions[0].x1, 10);
+
+  // Words the compiler cannot use, or no bounds: the words alone.
+  policy.Forget();
+  c.preference = "explore the kitchen";
+  ASSERT_TRUE(policy.Next(c, compose, decide).ok());
+  EXPECT_EQ(asked->preference, "explore the kitchen");
+  EXPECT_FALSE(asked->preference_regions.has_value());
+  EXPECT_FALSE(composed->preference_regions.has_value());
+  policy.Forget();
+  c.preference = "explore the top half first";
+  c.bounds.reset();
+  ASSERT_TRUE(policy.Next(c, compose, decide).ok());
+  EXPECT_FALSE(asked->preference_regions.has_value());
+  // Bounds again, and a new preference: resolved anew.
+  policy.Forget();
+  c.bounds = MapBounds{0, 0, 100, 50};
+  ASSERT_TRUE(policy.Next(c, compose, decide).ok());
+  ASSERT_TRUE(asked->preference_regions.has_value());
+  EXPECT_EQ(asked->preference_regions->stages[0].regions[0].name, "top half");
+  EXPECT_DOUBLE_EQ(asked->preference_regions->stages[0].regions[0].y0, 25);
+  EXPECT_DOUBLE_EQ(asked->preference_regions->stages[0].regions[0].y1, 50);
+}
+
 TEST(LlmPlannerTest, ExploresAGeneratedDungeonWithTheLocalReasoner) {
   absl::StatusOr<PromptComposer> composer = PromptComposer::FromDirectory(HELM_TEMPLATE_DIR);
   ASSERT_TRUE(composer.ok()) << composer.status();
@@ -147,6 +206,10 @@ TEST(LlmMissionTest, AnLlmMissionRecordsEveryExchangeAndMatchesTheBenchmarkPlann
     previous = step;
     ASSERT_EQ(x->prompt.messages.size(), 2u);
     EXPECT_NE(x->prompt.messages[1].content.find(spec.preference), std::string::npos);
+    // "left" was understood: the left half, in metres of this map.
+    EXPECT_NE(x->prompt.messages[1].content.find(
+                  "Understood as (x to the right, y up, metres): stage 1 [left half: x "),
+              std::string::npos);
     EXPECT_LE(x->prompt.token_estimate, kDefaultTokenBudget);
     EXPECT_FALSE(x->decision.reasoning.empty());
     EXPECT_FALSE(x->decision.raw_answer.empty());

@@ -489,6 +489,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
         ctx.step = m.snap.step;
       }
       ctx.path_history = h.poses;
+      ctx.bounds = BoundsOf(h.belief);
       const auto t0 = std::chrono::steady_clock::now();
       absl::StatusOr<LlmStep> st = policy.Next(
           ctx,
@@ -627,11 +628,17 @@ absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& i
   if (!m.ok()) return m.status();
   PreferenceAck ack;
   // The compiled planner acts on the structured form: words that name nothing are refused.
+  // The llm planner gives the words to the model in any case, and the regions with them when
+  // the compiler understands them.
   std::optional<StructuredPreference> compiled;
-  if ((*m)->spec.planner == "compiled" && !text.empty()) {
+  const std::string& planner = (*m)->spec.planner;
+  if ((planner == "compiled" || planner == "llm") && !text.empty()) {
     absl::StatusOr<StructuredPreference> p = CompilePreference(text);
-    if (!p.ok()) return p.status();
-    compiled = std::move(*p);
+    if (p.ok()) {
+      compiled = std::move(*p);
+    } else if (planner == "compiled") {
+      return p.status();
+    }
   }
   {
     std::lock_guard<std::mutex> l((*m)->mu);
@@ -648,8 +655,12 @@ absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& i
     } else if ((*m)->snap.planner == "compiled") {
       ack.understood = compiled->Understood();
     } else if ((*m)->snap.planner == "llm") {
-      ack.understood = absl::StrCat("given to the language model from step ", ack.applies_from_step,
-                                    " (it decides afresh then): \"", text, "\"");
+      ack.understood =
+          absl::StrCat("given to the language model from step ", ack.applies_from_step,
+                       " (it decides afresh then): \"", text, "\"",
+                       compiled ? absl::StrCat("; with the regions the rule compiler understood: ",
+                                               compiled->Understood())
+                                : std::string());
     } else {
       ack.understood = absl::StrCat("kept as free text: \"", text, "\". The ", (*m)->snap.planner,
                                     " planner does not read preferences; the llm and compiled "

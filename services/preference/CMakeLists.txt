@@ -7,3 +7,7 @@ target_link_libraries(preference_core PUBLIC helm_common absl::status absl::stat
 helm_add_test(preference_test
   SOURCES preference_test.cc
   LIBS preference_core)
+
+# The proto edge: WorldPreference ⇄ StructuredPreference (for the prompt and llm_gateway adapters).
+add_library(preference_convert preference_convert.cc)
+target_link_libraries(preference_convert PUBLIC preference_core helm_proto PRIVATE helm_warnings)

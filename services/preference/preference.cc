@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <regex>
 #include <set>
 
@@ -469,6 +470,83 @@ bool AnyRegionContains(const std::vector<PreferenceRegion>& regions, const MapBo
                        const Point2& p) {
   return std::any_of(regions.begin(), regions.end(),
                      [&](const PreferenceRegion& r) { return RegionContains(r, b, p); });
+}
+
+namespace {
+
+// A box region's corners in world metres.
+MapBounds BoxInWorld(const PreferenceRegion& r, const MapBounds& b) {
+  if (r.frame == PreferenceRegion::Frame::kWorld) return {r.x0, r.y0, r.x1, r.y1};
+  const double w = b.x1 - b.x0, h = b.y1 - b.y0;
+  return {b.x0 + r.x0 * w, b.y0 + r.y0 * h, b.x0 + r.x1 * w, b.y0 + r.y1 * h};
+}
+
+}  // namespace
+
+double DistanceToRegion(const PreferenceRegion& r, const MapBounds& b, const Point2& p) {
+  if (r.shape == PreferenceRegion::Shape::kDisc) {
+    return std::max(0.0, std::hypot(p.x - r.cx, p.y - r.cy) - r.radius);
+  }
+  const MapBounds box = BoxInWorld(r, b);
+  const double dx = std::max({box.x0 - p.x, 0.0, p.x - box.x1});
+  const double dy = std::max({box.y0 - p.y, 0.0, p.y - box.y1});
+  return std::hypot(dx, dy);
+}
+
+double DistanceToRegions(const std::vector<PreferenceRegion>& regions, const MapBounds& b,
+                         const Point2& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const PreferenceRegion& r : regions) best = std::min(best, DistanceToRegion(r, b, p));
+  return best;
+}
+
+StructuredPreference InWorldFrame(const StructuredPreference& p, const MapBounds& b) {
+  StructuredPreference out = p;
+  auto resolve = [&](PreferenceRegion& r) {
+    if (r.shape != PreferenceRegion::Shape::kBox || r.frame == PreferenceRegion::Frame::kWorld) {
+      return;
+    }
+    const MapBounds box = BoxInWorld(r, b);
+    r.frame = PreferenceRegion::Frame::kWorld;
+    r.x0 = box.x0;
+    r.y0 = box.y0;
+    r.x1 = box.x1;
+    r.y1 = box.y1;
+  };
+  for (PreferenceStage& s : out.stages) {
+    for (PreferenceRegion& r : s.regions) resolve(r);
+  }
+  for (PreferenceRegion& r : out.avoid) resolve(r);
+  return out;
+}
+
+std::string DescribeInWorld(const StructuredPreference& p, const MapBounds& b) {
+  auto regions = [&](const std::vector<PreferenceRegion>& rs) {
+    std::vector<std::string> n;
+    for (const PreferenceRegion& r : rs) {
+      if (r.shape == PreferenceRegion::Shape::kDisc) {
+        n.push_back(absl::StrFormat("%s: centre (%.1f, %.1f), radius %.1f m", r.name, r.cx, r.cy,
+                                    r.radius));
+      } else {
+        const MapBounds box = BoxInWorld(r, b);
+        n.push_back(absl::StrFormat("%s: x %.1f to %.1f m, y %.1f to %.1f m", r.name, box.x0,
+                                    box.x1, box.y0, box.y1));
+      }
+    }
+    return absl::StrCat("[", absl::StrJoin(n, " + "), "]");
+  };
+  std::vector<std::string> parts;
+  if (!p.stages.empty()) {
+    std::vector<std::string> st;
+    for (size_t i = 0; i < p.stages.size(); ++i) {
+      st.push_back(absl::StrCat("stage ", i + 1, " ", regions(p.stages[i].regions)));
+    }
+    parts.push_back(absl::StrJoin(st, " then "));
+  }
+  if (!p.avoid.empty()) parts.push_back(absl::StrCat("avoid ", regions(p.avoid)));
+  if (p.avoid_revisit) parts.push_back("do not revisit explored places");
+  if (p.prioritize_unknown) parts.push_back("unexplored space first");
+  return absl::StrJoin(parts, "; ");
 }
 
 std::string StructuredPreference::Summary() const {

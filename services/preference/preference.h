@@ -58,6 +58,22 @@ MapBounds BoundsOf(const Grid& grid);
 bool RegionContains(const PreferenceRegion& region, const MapBounds& bounds, const Point2& p);
 bool AnyRegionContains(const std::vector<PreferenceRegion>& regions, const MapBounds& bounds,
                        const Point2& p);
+// Metres from the point to the region (0 inside it); to the nearest of the regions (infinity when
+// there are none).
+double DistanceToRegion(const PreferenceRegion& region, const MapBounds& bounds, const Point2& p);
+double DistanceToRegions(const std::vector<PreferenceRegion>& regions, const MapBounds& bounds,
+                         const Point2& p);
+
+// The preference with every region in world metres for `bounds`: a named region (fractions of the
+// extent) becomes the world box it covers there, keeping its name; discs and boxes given in metres
+// are unchanged. What a model or the local reasoner gets, since neither knows the bounds.
+StructuredPreference InWorldFrame(const StructuredPreference& p, const MapBounds& bounds);
+// The stages, avoid regions and behaviours with each region's extent in world metres (x to the
+// right, y up), for a language model: "stage 1 [bottom-left corner: x -40.0 to 10.0 m, y -30.0 to
+// 20.0 m] then stage 2 [right half: …]; avoid [within 15 m of (20, -10)]; do not revisit explored
+// places; unexplored space first". Named regions are resolved with `bounds`. Empty when nothing
+// was understood.
+std::string DescribeInWorld(const StructuredPreference& p, const MapBounds& bounds);
 
 // The offline, rule-based compiler. INVALID_ARGUMENT explaining what is accepted when the text is
 // empty or names no region, area to avoid or behaviour.

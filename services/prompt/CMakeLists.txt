@@ -1,9 +1,11 @@
 add_library(prompt_core prompt_core.cc)
 target_include_directories(prompt_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(prompt_core PUBLIC helm_common absl::str_format PRIVATE helm_warnings)
+target_link_libraries(prompt_core PUBLIC helm_common preference_core absl::str_format
+  PRIVATE helm_warnings)
 
 add_library(prompt_service prompt_service.cc)
-target_link_libraries(prompt_service PUBLIC prompt_core helm_rpc PRIVATE helm_warnings)
+target_link_libraries(prompt_service PUBLIC prompt_core helm_rpc preference_convert
+  PRIVATE helm_warnings)
 add_executable(helm-prompt main.cc)
 target_link_libraries(helm-prompt PRIVATE prompt_service helm_warnings)
 

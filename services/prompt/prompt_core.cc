@@ -90,9 +90,9 @@ const std::set<std::string>& PromptComposer::DescriberPlaceholders() {
 }
 
 const std::set<std::string>& PromptComposer::QuestionerPlaceholders() {
-  static const std::set<std::string> k = {"graph_description", "preference",   "step",
-                                          "explored_percent",  "path_history", "visited_nodes",
-                                          "candidates"};
+  static const std::set<std::string> k = {
+      "graph_description", "preference",   "preference_understood", "step",
+      "explored_percent",  "path_history", "visited_nodes",         "candidates"};
   return k;
 }
 
@@ -177,6 +177,14 @@ absl::StatusOr<ComposedPrompt> PromptComposer::Compose(const PromptInput& in) co
   for (const PromptNode& p : in.nodes) {
     if (p.visited) absl::StrAppend(&visited, visited.empty() ? "" : ", ", Coord(p.position));
   }
+  // What the rule compiler understood, on a line of its own after the words; nothing without it.
+  std::string understood;
+  if (in.preference_regions) {
+    const std::string regions = DescribeInWorld(*in.preference_regions, {});
+    if (!regions.empty()) {
+      understood = absl::StrCat("\nUnderstood as (x to the right, y up, metres): ", regions);
+    }
+  }
   auto render = [&]() {
     std::string history;
     if (history_from > 0) absl::StrAppend(&history, "(", history_from, " earlier poses) -> ");
@@ -220,6 +228,7 @@ absl::StatusOr<ComposedPrompt> PromptComposer::Compose(const PromptInput& in) co
     return questioner_.Render(
         {{"graph_description", description},
          {"preference", in.preference.empty() ? "None: explore efficiently." : in.preference},
+         {"preference_understood", understood},
          {"step", std::to_string(in.step)},
          {"explored_percent", absl::StrFormat("%.1f", 100 * in.explored_ratio)},
          {"path_history", history.empty() ? "none yet" : history},

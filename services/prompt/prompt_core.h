@@ -5,12 +5,14 @@
 #define HELM_SERVICES_PROMPT_PROMPT_CORE_H_
 
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
 #include "common/grid.h"
+#include "services/preference/preference.h"
 
 namespace helm {
 
@@ -32,6 +34,9 @@ struct PromptInput {
   std::vector<PromptNode> nodes;  // the sparse graph, robot's node included
   std::vector<PromptEdge> edges;
   std::string preference;
+  // The preference as the rule compiler understood it, regions in world metres (InWorldFrame):
+  // the prompt then names the regions with their extents after the words. Absent: the words alone.
+  std::optional<StructuredPreference> preference_regions;
   std::vector<Point2> path_history;
   double explored_ratio = 0;
   int step = 0;

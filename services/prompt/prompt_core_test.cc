@@ -58,6 +58,71 @@ TEST(PromptComposerTest, DescribesTheGraphAndListsNeighboursAsCandidates) {
             EstimateTokens(p->messages[0].content) + EstimateTokens(p->messages[1].content));
 }
 
+TEST(PromptTemplateTest, TheQuestionerMayNameWhatWasUnderstood) {
+  const std::set<std::string>& q = PromptComposer::QuestionerPlaceholders();
+  EXPECT_TRUE(
+      PromptTemplate::Parse("Preference:\n{preference}{preference_understood}\n", "q", q).ok());
+  absl::StatusOr<PromptTemplate> typo =
+      PromptTemplate::Parse("{preference}{preference_understod}", "q.txt", q);
+  ASSERT_EQ(typo.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(typo.status().message().find("{preference_understood}"), std::string::npos)
+      << typo.status();  // the known ones are listed
+  // The shipped template uses it.
+  absl::StatusOr<PromptTemplate> shipped =
+      PromptTemplate::Load(std::string(HELM_TEMPLATE_DIR) + "/task_questioner.txt", q);
+  ASSERT_TRUE(shipped.ok()) << shipped.status();
+  EXPECT_EQ(shipped->placeholders().count("preference_understood"), 1u);
+}
+
+PromptInput SmallGraph() {
+  PromptInput in;
+  in.robot = {0, 0};
+  in.nodes = {{10, {0, 0}, 0, true}, {11, {4, 0}, 5, false}};
+  in.edges = {{10, 11, 4.0}};
+  return in;
+}
+
+TEST(PromptComposerTest, TheUnderstoodRegionsFollowTheWordsInMetres) {
+  const PromptComposer composer = LoadComposer();
+  PromptInput in = SmallGraph();
+  in.preference = "explore the bottom-left corner first, avoid within 5 m of (30, 30)";
+  absl::StatusOr<StructuredPreference> compiled = CompilePreference(in.preference);
+  ASSERT_TRUE(compiled.ok()) << compiled.status();
+  in.preference_regions = InWorldFrame(*compiled, {-40, -30, 60, 70});
+  absl::StatusOr<ComposedPrompt> p = composer.Compose(in);
+  ASSERT_TRUE(p.ok()) << p.status();
+  const std::string& user = p->messages[1].content;
+  EXPECT_NE(user.find("Preference:\n" + in.preference +
+                      "\nUnderstood as (x to the right, y up, metres): stage 1 [bottom-left "
+                      "corner: x -40.0 to 10.0 m, y -30.0 to 20.0 m]; avoid [within 5 m of (30, "
+                      "30): centre (30.0, 30.0), radius 5.0 m]\n\nIntermediate memory:"),
+            std::string::npos)
+      << user;
+}
+
+TEST(PromptComposerTest, WithoutAnUnderstoodPreferenceNothingIsAdded) {
+  const PromptComposer composer = LoadComposer();
+  PromptInput in = SmallGraph();
+  absl::StatusOr<ComposedPrompt> none = composer.Compose(in);
+  ASSERT_TRUE(none.ok());
+  EXPECT_NE(none->messages[1].content.find(
+                "Preference:\nNone: explore efficiently.\n\nIntermediate memory:"),
+            std::string::npos)
+      << none->messages[1].content;
+  EXPECT_EQ(none->messages[1].content.find("Understood"), std::string::npos);
+  // Words alone (the compiler found nothing, or the caller sent no regions): the words only.
+  in.preference = "explore the kitchen";
+  absl::StatusOr<ComposedPrompt> words = composer.Compose(in);
+  ASSERT_TRUE(words.ok());
+  EXPECT_NE(
+      words->messages[1].content.find("Preference:\nexplore the kitchen\n\nIntermediate memory:"),
+      std::string::npos);
+  // The same prompt as without a preference, but for the words.
+  std::string expected = none->messages[1].content;
+  expected.replace(expected.find("None: explore efficiently."), 26, in.preference);
+  EXPECT_EQ(words->messages[1].content, expected);
+}
+
 TEST(PromptComposerTest, RejectsMalformedGraphs) {
   const PromptComposer composer = LoadComposer();
   PromptInput in;

@@ -2,6 +2,7 @@
 
 #include "common/rpc/convert.h"
 #include "common/rpc/unary.h"
+#include "services/preference/preference_convert.h"
 
 namespace helm {
 
@@ -21,13 +22,14 @@ void ToProto(const PromptInput& in, v1::ComposeRequest* out) {
     p->set_length_m(e.length_m);
   }
   out->set_preference(in.preference);
+  if (in.preference_regions) ToProto(*in.preference_regions, out->mutable_preference_regions());
   for (const Point2& p : in.path_history) *out->add_path_history() = rpc::ToProto(p);
   out->set_explored_ratio(in.explored_ratio);
   out->set_step(in.step);
   out->set_token_budget(in.token_budget);
 }
 
-PromptInput FromProto(const v1::ComposeRequest& req) {
+absl::StatusOr<PromptInput> FromProto(const v1::ComposeRequest& req) {
   PromptInput in;
   in.robot = rpc::FromProto(req.robot());
   for (const v1::GraphNode& n : req.nodes()) {
@@ -35,6 +37,11 @@ PromptInput FromProto(const v1::ComposeRequest& req) {
   }
   for (const v1::GraphEdge& e : req.edges()) in.edges.push_back({e.a(), e.b(), e.length_m()});
   in.preference = req.preference();
+  if (absl::Status s = ReadPreferenceRegions(req.has_preference_regions(), req.preference_regions(),
+                                             in.preference, &in.preference_regions);
+      !s.ok()) {
+    return s;
+  }
   for (const v1::Point2& p : req.path_history()) in.path_history.push_back(rpc::FromProto(p));
   in.explored_ratio = req.explored_ratio();
   in.step = req.step();
@@ -76,7 +83,9 @@ grpc::ServerUnaryReactor* PromptService::Compose(grpc::CallbackServerContext* ct
                                                  v1::ComposeReply* resp) {
   return rpc::Unary(ctx, "Compose", [&]() -> absl::Status {
     if (!req->has_robot()) return absl::InvalidArgumentError("robot: required");
-    absl::StatusOr<ComposedPrompt> out = composer_->Compose(FromProto(*req));
+    absl::StatusOr<PromptInput> in = FromProto(*req);
+    if (!in.ok()) return in.status();
+    absl::StatusOr<ComposedPrompt> out = composer_->Compose(*in);
     if (!out.ok()) return out.status();
     ToProto(*out, resp);
     return absl::OkStatus();

@@ -20,7 +20,8 @@ class PromptService final : public v1::PromptService::CallbackService {
 };
 
 void ToProto(const PromptInput& in, v1::ComposeRequest* out);
-PromptInput FromProto(const v1::ComposeRequest& req);
+// INVALID_ARGUMENT naming the field for malformed preference regions.
+absl::StatusOr<PromptInput> FromProto(const v1::ComposeRequest& req);
 void ToProto(const ComposedPrompt& p, v1::ComposeReply* out);
 ComposedPrompt FromProto(const v1::ComposeReply& reply);
 

@@ -15,6 +15,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_replace.h"
 #include "absl/strings/str_split.h"
 #include "services/mission/episode_render.h"
 
@@ -192,7 +193,8 @@ std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptio
                                    r.distance, r.moves);
         const std::string file =
             (fs::path(options.render_dir) /
-             absl::StrCat(FileStem(r.map), "_", r.planner, "_s", r.seed, ".png"))
+             absl::StrCat(FileStem(r.map), "_", absl::StrReplaceAll(r.planner, {{"/", "-"}}), "_s",
+                          r.seed, ".png"))
                 .string();
         if (absl::Status s = WriteRgbPng(file, RenderEpisode(in)); !s.ok()) {
           std::lock_guard<std::mutex> lock(progress_mu);

@@ -1,0 +1,167 @@
+// The gateway's proto edge: the preference regions and the graph nodes of a decision survive the
+// conversion both ways (and the prompt's request carries the regions too); malformed regions are
+// INVALID_ARGUMENT naming the field.
+#include "services/llm_gateway/llm_service.h"
+
+#include "gtest/gtest.h"
+#include "services/prompt/prompt_service.h"
+
+namespace helm {
+namespace {
+
+// "Bottom-left corner" as a box in metres, an avoided disc, avoid_revisit and an unused word.
+StructuredPreference WorldRegions() {
+  StructuredPreference p;
+  PreferenceRegion corner;
+  corner.name = "bottom-left corner";
+  corner.frame = PreferenceRegion::Frame::kWorld;
+  corner.x0 = -40;
+  corner.y0 = -30;
+  corner.x1 = -2;
+  corner.y1 = 20;
+  p.stages.push_back({{corner}});
+  PreferenceRegion disc;
+  disc.name = "within 5 m of (30, 30)";
+  disc.frame = PreferenceRegion::Frame::kWorld;
+  disc.shape = PreferenceRegion::Shape::kDisc;
+  disc.cx = 30;
+  disc.cy = 30;
+  disc.radius = 5;
+  p.avoid.push_back(disc);
+  p.avoid_revisit = true;
+  p.unused = {"kitchen"};
+  return p;
+}
+
+void ExpectSameRegion(const PreferenceRegion& a, const PreferenceRegion& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.frame, PreferenceRegion::Frame::kWorld);
+  EXPECT_EQ(a.shape, b.shape);
+  if (a.shape == PreferenceRegion::Shape::kBox) {
+    EXPECT_EQ(a.x0, b.x0);
+    EXPECT_EQ(a.y0, b.y0);
+    EXPECT_EQ(a.x1, b.x1);
+    EXPECT_EQ(a.y1, b.y1);
+  } else {
+    EXPECT_EQ(a.cx, b.cx);
+    EXPECT_EQ(a.cy, b.cy);
+    EXPECT_EQ(a.radius, b.radius);
+  }
+  EXPECT_EQ(a.weight, b.weight);
+}
+
+void ExpectSamePreference(const StructuredPreference& a, const StructuredPreference& b) {
+  ASSERT_EQ(a.stages.size(), b.stages.size());
+  for (size_t i = 0; i < a.stages.size(); ++i) {
+    ASSERT_EQ(a.stages[i].regions.size(), b.stages[i].regions.size());
+    for (size_t k = 0; k < a.stages[i].regions.size(); ++k) {
+      ExpectSameRegion(a.stages[i].regions[k], b.stages[i].regions[k]);
+    }
+  }
+  ASSERT_EQ(a.avoid.size(), b.avoid.size());
+  for (size_t k = 0; k < a.avoid.size(); ++k) ExpectSameRegion(a.avoid[k], b.avoid[k]);
+  EXPECT_EQ(a.avoid_revisit, b.avoid_revisit);
+  EXPECT_EQ(a.prioritize_unknown, b.prioritize_unknown);
+  EXPECT_EQ(a.unused, b.unused);
+  EXPECT_EQ(a.Summary(), b.Summary());
+}
+
+// Robot at (0, 0); A (4, 0) is a little better by utility per metre, B (-4, 0) lies in the corner.
+DecideInput Decision() {
+  DecideInput in;
+  in.messages = {{"user", "pick"}};
+  in.robot = {0, 0};
+  in.candidates = {{{4, 0}, 10, 4.0, false}, {{-4, 0}, 8, 4.0, false}};
+  in.preference = "explore the bottom-left corner first";
+  in.nodes = {{0, {0, 0}, 0, true}, {3, {4, 0}, 10, false}, {7, {-4, 0}, 8, false}};
+  return in;
+}
+
+TEST(LlmServiceConvertTest, DecideRequestCarriesTheRegionsAndTheGraph) {
+  DecideInput in = Decision();
+  in.preference_regions = WorldRegions();
+  v1::DecideRequest req;
+  ToProto(in, &req);
+  ASSERT_TRUE(req.has_preference_regions());
+  EXPECT_EQ(req.preference_regions().stages(0).regions(0).box().x1(), -2);
+  EXPECT_EQ(req.preference_regions().avoid(0).disc().radius_m(), 5);
+  absl::StatusOr<DecideInput> back = FromProto(req);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->preference, in.preference);
+  ASSERT_TRUE(back->preference_regions.has_value());
+  EXPECT_EQ(back->preference_regions->text, in.preference);
+  ExpectSamePreference(*back->preference_regions, *in.preference_regions);
+  ASSERT_EQ(back->nodes.size(), in.nodes.size());
+  for (size_t i = 0; i < in.nodes.size(); ++i) {
+    EXPECT_EQ(back->nodes[i].id, in.nodes[i].id);
+    EXPECT_EQ(back->nodes[i].position, in.nodes[i].position);
+    EXPECT_EQ(back->nodes[i].utility, in.nodes[i].utility);
+    EXPECT_EQ(back->nodes[i].visited, in.nodes[i].visited);
+  }
+  EXPECT_EQ(back->candidates.size(), 2u);
+
+  // Without a preference nothing extra travels, and nothing comes back.
+  DecideInput plain = Decision();
+  plain.preference.clear();
+  plain.nodes.clear();
+  v1::DecideRequest plain_req;
+  ToProto(plain, &plain_req);
+  EXPECT_FALSE(plain_req.has_preference_regions());
+  EXPECT_EQ(plain_req.nodes_size(), 0);
+  EXPECT_FALSE(FromProto(plain_req)->preference_regions.has_value());
+}
+
+TEST(LlmServiceConvertTest, MalformedRegionsAreInvalidArgumentNamingTheField) {
+  DecideInput in = Decision();
+  in.preference_regions = WorldRegions();
+  v1::DecideRequest req;
+  ToProto(in, &req);
+  v1::DecideRequest bad = req;
+  bad.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->mutable_box()->set_x0(
+      5);  // x0 > x1
+  absl::StatusOr<DecideInput> r = FromProto(bad);
+  ASSERT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("preference_regions.stages[0].regions[0].box"),
+            std::string::npos)
+      << r.status();
+  bad = req;
+  bad.mutable_preference_regions()->mutable_avoid(0)->clear_disc();
+  r = FromProto(bad);
+  ASSERT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("preference_regions.avoid[0]: give a box or a disc"),
+            std::string::npos)
+      << r.status();
+  bad = req;
+  bad.mutable_preference_regions()->mutable_avoid(0)->mutable_disc()->set_radius_m(0);
+  EXPECT_EQ(FromProto(bad).status().code(), absl::StatusCode::kInvalidArgument);
+  bad = req;
+  bad.mutable_preference_regions()->add_stages();
+  r = FromProto(bad);
+  ASSERT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("stages[1]"), std::string::npos) << r.status();
+}
+
+TEST(LlmServiceConvertTest, ComposeRequestCarriesTheRegions) {
+  PromptInput in;
+  in.robot = {0, 0};
+  in.nodes = {{0, {0, 0}, 0, true}, {1, {4, 0}, 3, false}};
+  in.edges = {{0, 1, 4.0}};
+  in.preference = "explore the bottom-left corner first";
+  in.preference_regions = WorldRegions();
+  v1::ComposeRequest req;
+  ToProto(in, &req);
+  absl::StatusOr<PromptInput> back = FromProto(req);
+  ASSERT_TRUE(back.ok()) << back.status();
+  ASSERT_TRUE(back->preference_regions.has_value());
+  EXPECT_EQ(back->preference_regions->text, in.preference);
+  ExpectSamePreference(*back->preference_regions, *in.preference_regions);
+  in.preference_regions.reset();
+  v1::ComposeRequest plain;
+  ToProto(in, &plain);
+  EXPECT_FALSE(plain.has_preference_regions());
+  req.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->clear_box();
+  EXPECT_EQ(FromProto(req).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace helm

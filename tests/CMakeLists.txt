@@ -52,3 +52,7 @@ endif()
 helm_add_test(compiled_planner_test
   SOURCES compiled_planner_test.cc
   LIBS helm_bench_lib)
+if(HELM_BUILD_TESTS)
+  target_compile_definitions(compiled_planner_test PRIVATE
+    HELM_TEMPLATE_DIR="${PROJECT_SOURCE_DIR}/services/prompt/templates")
+endif()

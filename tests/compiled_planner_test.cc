@@ -1,30 +1,37 @@
-// The compiled planner: a corner preference brings the corner's coverage forward.
+// The compiled planner, and the llm planner with the local reasoner: a corner preference brings
+// the corner's coverage forward.
 #include "gtest/gtest.h"
 #include "services/graph/planner/planner.h"
 #include "services/mission/episode.h"
+#include "services/mission/llm_planner.h"
 #include "services/simulation/world.h"
 #include "tools/helm_bench/preference_meter.h"
 
 namespace helm {
 namespace {
 
-// D95 of the preference's stage 1 on generated dungeon `seed`, with or without the preference.
-double D95(uint64_t seed, const StructuredPreference& pref, bool with) {
+// D95 of the preference's stage 1 on generated dungeon `seed` with `planner`.
+double D95(uint64_t seed, const StructuredPreference& pref, PlannerInterface& planner) {
   absl::StatusOr<World> world = GenerateWorld(seed);
   EXPECT_TRUE(world.ok());
+  bench::PreferenceMeter meter(pref, world->ground_truth);
+  EpisodeOptions o;
+  o.stop_on_coverage = true;
+  o.on_step = [&](const Grid& b, const Point2& p, double d) { meter.OnStep(b, p, d); };
+  absl::StatusOr<EpisodeResult> r = RunEpisode(*world, planner, o);
+  EXPECT_TRUE(r.ok()) << r.status();
+  EXPECT_TRUE(r->coverage_done.has_value());
+  return meter.figures().d95.value_or(1e9);
+}
+
+// The compiled planner, with or without the preference.
+double D95(uint64_t seed, const StructuredPreference& pref, bool with) {
   auto planner = CreatePlanner(
       "compiled",
       {.seed = 1,
        .preference = with ? std::make_shared<const StructuredPreference>(pref) : nullptr});
   EXPECT_TRUE(planner.ok());
-  bench::PreferenceMeter meter(pref, world->ground_truth);
-  EpisodeOptions o;
-  o.stop_on_coverage = true;
-  o.on_step = [&](const Grid& b, const Point2& p, double d) { meter.OnStep(b, p, d); };
-  absl::StatusOr<EpisodeResult> r = RunEpisode(*world, **planner, o);
-  EXPECT_TRUE(r.ok()) << r.status();
-  EXPECT_TRUE(r->coverage_done.has_value());
-  return meter.figures().d95.value_or(1e9);
+  return D95(seed, pref, **planner);
 }
 
 TEST(CompiledPlannerTest, ACornerPreferenceCoversTheCornerSooner) {
@@ -35,6 +42,25 @@ TEST(CompiledPlannerTest, ACornerPreferenceCoversTheCornerSooner) {
     for (uint64_t seed : {1, 2, 3, 4}) {
       with_sum += D95(seed, *pref, true);
       without_sum += D95(seed, *pref, false);
+    }
+    EXPECT_LT(with_sum, 0.8 * without_sum) << text;
+  }
+}
+
+TEST(LlmPlannerPreferenceTest, TheLocalReasonerCoversACornerSooner) {
+  absl::StatusOr<PromptComposer> composer = PromptComposer::FromDirectory(HELM_TEMPLATE_DIR);
+  ASSERT_TRUE(composer.ok()) << composer.status();
+  auto shared_composer = std::make_shared<const PromptComposer>(std::move(*composer));
+  auto gateway = std::make_shared<const LlmGateway>(*LlmGateway::Create("local"));
+  for (const char* text : {"the bottom-left corner first", "the top-right corner first"}) {
+    absl::StatusOr<StructuredPreference> pref = CompilePreference(text);
+    ASSERT_TRUE(pref.ok());
+    double with_sum = 0, without_sum = 0;
+    for (uint64_t seed : {1, 2, 3, 4, 5, 6, 7, 8}) {  // four were too few to be clear
+      LlmPlanner with(shared_composer, gateway, text);
+      LlmPlanner without(shared_composer, gateway);
+      with_sum += D95(seed, *pref, with);
+      without_sum += D95(seed, *pref, without);
     }
     EXPECT_LT(with_sum, 0.8 * without_sum) << text;
   }

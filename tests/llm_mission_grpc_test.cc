@@ -193,6 +193,9 @@ TEST_F(LlmMissionGrpcTest, AnEndpointThatRefusesAndEchoesTheKeyFallsBackWithoutL
   EXPECT_EQ(report.llm_fallbacks(), report.llm_steps_size());
   const v1::LlmExchange& x = report.llm_steps(0).exchange();
   EXPECT_TRUE(x.fallback());
+  // The local reasoner got the regions through the gateway's edge and served them.
+  EXPECT_NE(x.reasoning().find("Serving stage 1 of 1 (left half)"), std::string::npos)
+      << x.reasoning();
   EXPECT_NE(x.fallback_reason().find("HTTP 401"), std::string::npos) << x.fallback_reason();
   EXPECT_NE(x.fallback_reason().find("[redacted]"), std::string::npos) << x.fallback_reason();
   // The gateway logged each fallback with the endpoint's (redacted) words.

@@ -23,45 +23,204 @@ std::string Direction(const Point2& from, const Point2& to) {
   return kNames[k];
 }
 
+// Utility per metre, with a 4 m floor on distance (one lattice step); revisits cost half.
+double UtilityPerMetre(const PromptCandidate& c) {
+  double score = c.utility / std::max(c.distance_m, 4.0);
+  if (c.visited) score *= 0.5;
+  return score;
+}
+
+// The name of the first region of `regions` that holds p, or nullptr.
+const PreferenceRegion* RegionAt(const std::vector<PreferenceRegion>& regions, const Point2& p) {
+  for (const PreferenceRegion& r : regions) {
+    if (RegionContains(r, {}, p)) return &r;
+  }
+  return nullptr;
+}
+
+std::string Names(const std::vector<PreferenceRegion>& regions) {
+  std::string out;
+  for (const PreferenceRegion& r : regions)
+    absl::StrAppend(&out, out.empty() ? "" : " and ", r.name);
+  return out;
+}
+
+// The choice of the reasoner without a preference it can act on: utility per metre.
+int PlainChoice(const DecideInput& in) {
+  int best = -1;
+  double best_score = -1;
+  for (size_t i = 0; i < in.candidates.size(); ++i) {
+    const double score = UtilityPerMetre(in.candidates[i]);
+    if (score > best_score) {
+      best_score = score;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+// How the local reasoner follows a preference (tuned on the 200 DARE maps with the bottom-left and
+// top-right corners; docs/BENCHMARKS.md has all four). A node with utility within kNearM of a
+// stage's regions may see frontier inside them (the utility range is 16 m): the stage lasts while
+// the graph has one. Median D95 ratios (bottom-left, top-right) with kNearFactor 0.5: 16 m 0.73,
+// 0.73; 8 m 0.77, 0.76 (4–9 points less distance overhead); inside only 0.87, 0.91 — the last
+// stubs, seen from outside, were left for later. Candidates near the regions but outside count
+// kNearFactor of their utility per metre: 0.2 gives 0.72, 0.70 at the same overhead; 0.05 gives
+// 0.71, 0.67 for 2–4 points more. Heading for a stage no candidate is near yet: graph distance
+// plus kHead times the candidate's remaining straight-line distance to its regions, the compiled
+// planner's rule (towards the nearest node with utility there instead: the same within 0.01).
+constexpr double kNearM = 16.0;
+constexpr double kNearFactor = 0.2;
+constexpr double kHead = 3.0;
+
+// The choice with a preference in world metres, and the conclusion of the reasoning.
+int PreferredChoice(const DecideInput& in, const StructuredPreference& p, std::string* why) {
+  const MapBounds world{};  // every region is in metres already
+  auto avoided = [&](const Point2& q) { return AnyRegionContains(p.avoid, world, q); };
+  // Where utility is left: the graph's nodes, or the candidates when the request has no graph.
+  std::vector<Point2> work;
+  for (const PromptNode& n : in.nodes) {
+    if (n.utility > 0 && !avoided(n.position)) work.push_back(n.position);
+  }
+  if (in.nodes.empty()) {
+    for (const PromptCandidate& c : in.candidates) {
+      if (c.utility > 0 && !avoided(c.position)) work.push_back(c.position);
+    }
+  }
+  // The stage in force: the first whose regions still have utility in or near them.
+  int stage = -1;
+  for (size_t s = 0; s < p.stages.size() && stage < 0; ++s) {
+    for (const Point2& q : work) {
+      if (DistanceToRegions(p.stages[s].regions, world, q) <= kNearM) {
+        stage = static_cast<int>(s);
+        break;
+      }
+    }
+  }
+  const std::vector<PreferenceRegion>* regions = stage >= 0 ? &p.stages[stage].regions : nullptr;
+  // Whether a candidate serves the stage: it has utility, in or near its regions.
+  bool serving = false;
+  if (regions) {
+    for (const PromptCandidate& c : in.candidates) {
+      serving |= c.utility > 0 && !avoided(c.position) &&
+                 DistanceToRegions(*regions, world, c.position) <= kNearM;
+    }
+  }
+  int best = -1;
+  double best_score = 0;
+  bool best_avoided = true;
+  for (size_t i = 0; i < in.candidates.size(); ++i) {
+    const PromptCandidate& c = in.candidates[i];
+    const bool avoid = avoided(c.position);
+    double score = UtilityPerMetre(c);
+    if (p.avoid_revisit && c.visited) score *= 0.5;
+    if (regions) {
+      const double r = DistanceToRegions(*regions, world, c.position);
+      if (serving) {
+        if (c.utility <= 0 || r > kNearM) continue;  // only the candidates that serve it
+        if (r > 0) score *= kNearFactor;
+      } else {
+        score = -(c.distance_m + kHead * r) + 1e-3 * c.utility;
+      }
+    }
+    // An avoided candidate only when nothing else is left.
+    if (best < 0 || (best_avoided && !avoid) || (avoid == best_avoided && score > best_score)) {
+      best = static_cast<int>(i);
+      best_score = score;
+      best_avoided = avoid;
+    }
+  }
+  const PromptCandidate& c = in.candidates[best];
+  if (regions) {
+    const std::string stage_name =
+        absl::StrFormat("stage %d of %d (%s)", stage + 1, p.stages.size(), Names(*regions));
+    *why = serving ? absl::StrFormat(
+                         "Serving %s: (%.1f, %.1f) offers the most unexplored frontier per metre "
+                         "in or near it, so the robot should move there.",
+                         stage_name, c.position.x, c.position.y)
+                   : absl::StrFormat(
+                         "Serving %s: no neighbour is near it yet, and (%.1f, %.1f) brings the "
+                         "robot closest to it for the distance travelled, so the robot should "
+                         "move there.",
+                         stage_name, c.position.x, c.position.y);
+  } else if (c.utility > 0) {
+    *why = absl::StrFormat(
+        "%s(%.1f, %.1f) offers the most unexplored frontier per metre travelled, so the robot "
+        "should move there.",
+        p.stages.empty() ? "" : "No unexplored space is left in or near the preferred regions; ",
+        c.position.x, c.position.y);
+  } else {
+    *why =
+        "No neighbour sees unexplored space; the nearest one keeps the robot moving towards the "
+        "rest of the graph.";
+  }
+  if (best_avoided && !p.avoid.empty()) {
+    absl::StrAppend(why, " It lies in the avoided ", Names(p.avoid),
+                    ", taken only because no other neighbour is left.");
+  } else if (!p.avoid.empty()) {
+    absl::StrAppend(why, " The ", Names(p.avoid), " stays avoided.");
+  }
+  return best;
+}
+
 }  // namespace
 
 DecideOutput LocalDecide(const DecideInput& in) {
   const auto t0 = std::chrono::steady_clock::now();
   DecideOutput out;
   out.backend = "local";
+  const StructuredPreference* p =
+      in.preference_regions &&
+              (!in.preference_regions->stages.empty() || !in.preference_regions->avoid.empty() ||
+               in.preference_regions->avoid_revisit)
+          ? &*in.preference_regions
+          : nullptr;
   std::string reasoning = absl::StrFormat("The robot is at (%.1f, %.1f). ", in.robot.x, in.robot.y);
   absl::StrAppend(&reasoning, "Checking the ", in.candidates.size(), " neighbouring nodes: ");
-  int best = -1;
-  double best_score = -1;
-  for (size_t i = 0; i < in.candidates.size(); ++i) {
-    const PromptCandidate& c = in.candidates[i];
-    // Utility per metre, with a 4 m floor on distance (one lattice step); revisits cost half.
-    double score = c.utility / std::max(c.distance_m, 4.0);
-    if (c.visited) score *= 0.5;
+  for (const PromptCandidate& c : in.candidates) {
+    std::string where;
+    if (p) {
+      const PreferenceRegion* r = nullptr;
+      for (const PreferenceStage& s : p->stages) {
+        if (!r) r = RegionAt(s.regions, c.position);
+      }
+      if (!r) r = RegionAt(p->avoid, c.position);
+      if (r) where = absl::StrCat(", in the ", r->name);
+    }
     absl::StrAppend(&reasoning,
-                    absl::StrFormat("(%.1f, %.1f) to the %s has utility %d at %.2f m%s; ",
+                    absl::StrFormat("(%.1f, %.1f) to the %s has utility %d at %.2f m%s%s; ",
                                     c.position.x, c.position.y, Direction(in.robot, c.position),
-                                    c.utility, c.distance_m, c.visited ? " (visited)" : ""));
-    if (score > best_score) {
-      best_score = score;
-      best = static_cast<int>(i);
+                                    c.utility, c.distance_m, c.visited ? " (visited)" : "", where));
+  }
+  int best;
+  if (p) {
+    std::string why;
+    best = PreferredChoice(in, *p, &why);
+    absl::StrAppend(&reasoning, why);
+  } else {
+    best = PlainChoice(in);
+    const PromptCandidate& c = in.candidates[best];
+    if (c.utility > 0) {
+      absl::StrAppend(&reasoning,
+                      absl::StrFormat("(%.1f, %.1f) offers the most unexplored frontier per metre "
+                                      "travelled, so the robot should move there.",
+                                      c.position.x, c.position.y));
+    } else {
+      absl::StrAppend(&reasoning,
+                      "No neighbour sees unexplored space; the nearest one keeps the "
+                      "robot moving towards the rest of the graph.");
+    }
+    if (in.preference_regions && in.preference_regions->prioritize_unknown) {
+      absl::StrAppend(&reasoning, " (The preference \"", in.preference,
+                      "\" asks for unexplored space first, which is what this reasoner weighs "
+                      "anyway.)");
+    } else if (!in.preference.empty()) {
+      absl::StrAppend(&reasoning, " (The preference \"", in.preference,
+                      "\" is recorded; this offline reasoner acts on the regions and behaviours "
+                      "the rule compiler finds in it, and found none it can steer by.)");
     }
   }
   const PromptCandidate& c = in.candidates[best];
-  if (c.utility > 0) {
-    absl::StrAppend(&reasoning,
-                    absl::StrFormat("(%.1f, %.1f) offers the most unexplored frontier per metre "
-                                    "travelled, so the robot should move there.",
-                                    c.position.x, c.position.y));
-  } else {
-    absl::StrAppend(&reasoning,
-                    "No neighbour sees unexplored space; the nearest one keeps the "
-                    "robot moving towards the rest of the graph.");
-  }
-  if (!in.preference.empty()) {
-    absl::StrAppend(&reasoning, " (The preference \"", in.preference,
-                    "\" is recorded; this offline reasoner does not interpret it yet.)");
-  }
   out.choice = c.position;
   out.reasoning = reasoning;
   out.raw_answer =

@@ -53,6 +53,13 @@ struct CompleteOutput {
 
 // The deterministic offline reasoner: it weighs each candidate's utility against its distance,
 // prefers unvisited nodes, and writes its reasoning in the spirit of the paper's decision example.
+// With preference_regions it follows them (constants and their measurement in llm_core.cc): the
+// first stage whose regions still have nodes with utility in or within 16 m of them is served —
+// by the candidates in or near them (utility per metre, those outside counting a fifth) or, when
+// no candidate is near yet, by the one that heads there; candidates in avoid regions only when no
+// other is left; avoid_revisit halves visited ones again. Its reasoning names the stage and the
+// region it serves. Without regions (none given, or nothing the compiler could use) its choice
+// does not depend on the words.
 DecideOutput LocalDecide(const DecideInput& input);
 
 struct LlmGatewayOptions {

@@ -1,8 +1,11 @@
 // The gateway's proto edge: the preference regions and the graph nodes of a decision survive the
 // conversion both ways (and the prompt's request carries the regions too); malformed regions are
-// INVALID_ARGUMENT naming the field.
+// INVALID_ARGUMENT naming the field; over gRPC the local reasoner acts on them.
 #include "services/llm_gateway/llm_service.h"
 
+#include <chrono>
+
+#include "common/rpc/server.h"
 #include "gtest/gtest.h"
 #include "services/prompt/prompt_service.h"
 
@@ -161,6 +164,41 @@ TEST(LlmServiceConvertTest, ComposeRequestCarriesTheRegions) {
   EXPECT_FALSE(plain.has_preference_regions());
   req.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->clear_box();
   EXPECT_EQ(FromProto(req).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(LlmGatewayServiceTest, TheLocalReasonerFollowsTheRegionsSentOverGrpc) {
+  absl::StatusOr<LlmGateway> gateway = LlmGateway::Create("local");
+  ASSERT_TRUE(gateway.ok());
+  LlmGatewayService service(&*gateway);
+  absl::StatusOr<std::unique_ptr<rpc::RpcServer>> server = rpc::RpcServer::Start(
+      {.name = "llm_gateway", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {&service},
+      std::make_shared<rpc::Metrics>("llm_gateway"));
+  ASSERT_TRUE(server.ok()) << server.status();
+  auto stub = v1::LlmGatewayService::NewStub(
+      grpc::CreateChannel((*server)->address(), grpc::InsecureChannelCredentials()));
+  auto decide = [&](const DecideInput& in, v1::DecideReply* reply) {
+    v1::DecideRequest req;
+    ToProto(in, &req);
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    return stub->Decide(&ctx, req, reply);
+  };
+  DecideInput in = Decision();
+  v1::DecideReply reply;
+  ASSERT_TRUE(decide(in, &reply).ok());
+  EXPECT_EQ(reply.choice().x(), 4);  // the words alone: utility per metre
+  in.preference_regions = WorldRegions();
+  ASSERT_TRUE(decide(in, &reply).ok());
+  EXPECT_EQ(reply.choice().x(), -4);  // the regions: the corner's candidate
+  EXPECT_NE(reply.reasoning().find("Serving stage 1 of 1 (bottom-left corner)"), std::string::npos)
+      << reply.reasoning();
+  // A malformed region is the caller's error.
+  v1::DecideRequest req;
+  ToProto(in, &req);
+  req.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->clear_box();
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  EXPECT_EQ(stub->Decide(&ctx, req, &reply).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
 }
 
 }  // namespace

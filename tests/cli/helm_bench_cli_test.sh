@@ -92,6 +92,12 @@ check "llm table has the model section" contains "$T/l.txt" "Language model (loc
 check "llm table has prompt tokens" contains "$T/l.txt" "prompt tokens p50 / max"
 check "llm json has its figures" contains "$T/l.json" '"llm_calls":[1-9]'
 check "llm json has prompt tokens" contains "$T/l.json" '"prompt_tokens_max":'
+"$BIN" --generate 2 --planner llm --template-dir "$TPL" --preference "the bottom-left corner first" \
+  --compare-none --quiet --json "$T/lp.json" >"$T/lp.txt" 2>"$T/lp.err"
+check "llm with a preference exits 0" test $? -eq 0
+check "llm with a preference has its twin" contains "$T/lp.json" '"name":"llm/none"'
+check "llm with a preference is measured" contains "$T/lp.json" '"preference_maps":'
+check "llm with a preference in the table" contains "$T/lp.txt" "D95 ratio"
 "$BIN" --generate 1 --planner llm --template-dir "$T/none" 2>"$T/l2.err" >/dev/null
 check "missing templates exit 2" test $? -eq 2
 check "missing templates named" contains "$T/l2.err" "$T/none"

@@ -169,6 +169,10 @@ TEST_F(LlmMissionGrpcTest, AWholeMissionCompletesAgainstAnOpenAiCompatibleEndpoi
     EXPECT_NE(x.raw_answer().find("\"next\""), std::string::npos);
     ASSERT_EQ(x.prompt_size(), 2);
     EXPECT_NE(x.prompt(1).content().find("the west wing first"), std::string::npos);
+    // The regions the compiler understood crossed the prompt service's edge, in metres.
+    EXPECT_NE(x.prompt(1).content().find(
+                  "Understood as (x to the right, y up, metres): stage 1 [left half: x "),
+              std::string::npos);
   }
   int with_llm = 0;
   for (const MissionEvent& e : events)
@@ -190,6 +194,9 @@ TEST_F(LlmMissionGrpcTest, AnEndpointThatRefusesAndEchoesTheKeyFallsBackWithoutL
   EXPECT_EQ(report.llm_fallbacks(), report.llm_steps_size());
   const v1::LlmExchange& x = report.llm_steps(0).exchange();
   EXPECT_TRUE(x.fallback());
+  // The local reasoner got the regions through the gateway's edge and served them.
+  EXPECT_NE(x.reasoning().find("Serving stage 1 of 1 (left half)"), std::string::npos)
+      << x.reasoning();
   EXPECT_NE(x.fallback_reason().find("HTTP 401"), std::string::npos) << x.fallback_reason();
   EXPECT_NE(x.fallback_reason().find("[redacted]"), std::string::npos) << x.fallback_reason();
   // The gateway logged each fallback with the endpoint's (redacted) words.

@@ -33,8 +33,14 @@ std::string UncompiledUnderstood(const std::string& planner, const std::string& 
                                  int applies_from_step) {
   if (text.empty()) return StructuredPreference().Understood();  // "no preference: …"
   if (planner == "llm") {
+    // The llm planner sends the regions the rule compiler understood along with the words.
+    absl::StatusOr<StructuredPreference> regions = CompilePreference(text);
     return absl::StrCat("given to the language model from step ", applies_from_step,
-                        " (it decides afresh then): \"", text, "\"");
+                        " (it decides afresh then): \"", text, "\"",
+                        regions.ok() ? absl::StrCat("; with the regions the rule compiler "
+                                                    "understood: ",
+                                                    regions->Understood())
+                                     : std::string());
   }
   return absl::StrCat("kept as free text: \"", text, "\". The ", planner,
                       " planner does not read preferences; the llm and compiled planners act on "
@@ -515,6 +521,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
         ctx.step = m.snap.step;
       }
       ctx.path_history = h.poses;
+      ctx.bounds = BoundsOf(h.belief);
       const auto t0 = std::chrono::steady_clock::now();
       absl::StatusOr<LlmStep> st = policy.Next(
           ctx,

@@ -9,7 +9,6 @@
 #include "common/rpc/convert.h"
 #include "common/rpc/unary.h"
 #include "services/preference/preference_proto.h"
-#include "services/preference/preference_convert.h"
 
 namespace helm {
 namespace {

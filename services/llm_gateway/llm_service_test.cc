@@ -86,8 +86,10 @@ TEST(LlmServiceConvertTest, DecideRequestCarriesTheRegionsAndTheGraph) {
   v1::DecideRequest req;
   ToProto(in, &req);
   ASSERT_TRUE(req.has_preference_regions());
-  EXPECT_EQ(req.preference_regions().stages(0).regions(0).box().x1(), -2);
-  EXPECT_EQ(req.preference_regions().avoid(0).disc().radius_m(), 5);
+  EXPECT_EQ(req.preference_regions().stages(0).regions(0).x1(), -2);
+  EXPECT_EQ(req.preference_regions().stages(0).regions(0).frame(),
+            v1::PreferenceRegion::FRAME_WORLD);
+  EXPECT_EQ(req.preference_regions().avoid(0).radius(), 5);
   absl::StatusOr<DecideInput> back = FromProto(req);
   ASSERT_TRUE(back.ok()) << back.status();
   EXPECT_EQ(back->preference, in.preference);
@@ -120,22 +122,26 @@ TEST(LlmServiceConvertTest, MalformedRegionsAreInvalidArgumentNamingTheField) {
   v1::DecideRequest req;
   ToProto(in, &req);
   v1::DecideRequest bad = req;
-  bad.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->mutable_box()->set_x0(
-      5);  // x0 > x1
+  bad.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->set_x0(5);  // x0 > x1
   absl::StatusOr<DecideInput> r = FromProto(bad);
   ASSERT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(r.status().message().find("preference_regions.stages[0].regions[0].box"),
-            std::string::npos)
+  EXPECT_NE(r.status().message().find("preference_regions.stages[0].regions[0]"), std::string::npos)
       << r.status();
   bad = req;
-  bad.mutable_preference_regions()->mutable_avoid(0)->clear_disc();
+  bad.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->set_frame(
+      v1::PreferenceRegion::FRAME_EXTENT);
+  bad.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->set_x0(0.1);
+  bad.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->set_x1(0.5);
+  bad.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->set_y0(0.1);
+  bad.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->set_y1(0.5);
   r = FromProto(bad);
   ASSERT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(r.status().message().find("preference_regions.avoid[0]: give a box or a disc"),
+  EXPECT_NE(r.status().message().find("preference_regions.stages[0].regions[0]: regions here are "
+                                      "resolved to world metres"),
             std::string::npos)
       << r.status();
   bad = req;
-  bad.mutable_preference_regions()->mutable_avoid(0)->mutable_disc()->set_radius_m(0);
+  bad.mutable_preference_regions()->mutable_avoid(0)->set_radius(0);
   EXPECT_EQ(FromProto(bad).status().code(), absl::StatusCode::kInvalidArgument);
   bad = req;
   bad.mutable_preference_regions()->add_stages();
@@ -162,7 +168,7 @@ TEST(LlmServiceConvertTest, ComposeRequestCarriesTheRegions) {
   v1::ComposeRequest plain;
   ToProto(in, &plain);
   EXPECT_FALSE(plain.has_preference_regions());
-  req.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->clear_box();
+  req.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->set_x0(5);  // > x1
   EXPECT_EQ(FromProto(req).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
@@ -195,7 +201,7 @@ TEST(LlmGatewayServiceTest, TheLocalReasonerFollowsTheRegionsSentOverGrpc) {
   // A malformed region is the caller's error.
   v1::DecideRequest req;
   ToProto(in, &req);
-  req.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->clear_box();
+  req.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->set_x0(5);  // > x1
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
   EXPECT_EQ(stub->Decide(&ctx, req, &reply).error_code(), grpc::StatusCode::INVALID_ARGUMENT);

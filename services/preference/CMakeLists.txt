@@ -12,6 +12,3 @@ helm_add_test(preference_test
   SOURCES preference_test.cc preference_proto_test.cc
   LIBS preference_core preference_proto)
 
-# The proto edge: WorldPreference ⇄ StructuredPreference (for the prompt and llm_gateway adapters).
-add_library(preference_convert preference_convert.cc)
-target_link_libraries(preference_convert PUBLIC preference_core helm_proto PRIVATE helm_warnings)

@@ -104,4 +104,37 @@ absl::StatusOr<StructuredPreference> FromProto(const v1::StructuredPreference& p
   return out;
 }
 
+absl::Status ReadPreferenceRegions(bool present, const v1::StructuredPreference& p,
+                                   const std::string& text,
+                                   std::optional<StructuredPreference>* out) {
+  out->reset();
+  if (!present) return absl::OkStatus();
+  constexpr char kField[] = "preference_regions";
+  absl::StatusOr<StructuredPreference> r = FromProto(p, kField);
+  if (!r.ok()) return r.status();
+  if (absl::Status valid = ValidatePreference(*r); !valid.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(kField, ".", valid.message()));
+  }
+  auto world = [&](const std::vector<PreferenceRegion>& rs, const std::string& path) {
+    for (size_t k = 0; k < rs.size(); ++k) {
+      if (rs[k].frame != PreferenceRegion::Frame::kWorld) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(kField, ".", path, "[", k,
+                         "]: regions here are resolved to world metres; set frame FRAME_WORLD"));
+      }
+    }
+    return absl::OkStatus();
+  };
+  for (size_t i = 0; i < r->stages.size(); ++i) {
+    if (absl::Status s = world(r->stages[i].regions, absl::StrCat("stages[", i, "].regions"));
+        !s.ok()) {
+      return s;
+    }
+  }
+  if (absl::Status s = world(r->avoid, "avoid"); !s.ok()) return s;
+  r->text = text;
+  *out = std::move(*r);
+  return absl::OkStatus();
+}
+
 }  // namespace helm

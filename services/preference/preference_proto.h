@@ -3,6 +3,9 @@
 #ifndef HELM_SERVICES_PREFERENCE_PREFERENCE_PROTO_H_
 #define HELM_SERVICES_PREFERENCE_PREFERENCE_PROTO_H_
 
+#include <optional>
+#include <string>
+
 #include "absl/status/statusor.h"
 #include "helm/v1/types.pb.h"
 #include "services/preference/preference.h"
@@ -15,6 +18,14 @@ void ToProto(const StructuredPreference& p, v1::StructuredPreference* out);
 // content is checked by ValidatePreference in the core that takes it.
 absl::StatusOr<StructuredPreference> FromProto(const v1::StructuredPreference& p,
                                                const char* field);
+
+// A request's optional `preference_regions` (a preference resolved to world metres, see
+// InWorldFrame): `out` gets it, with the request's words `text`, when `present`, nothing
+// otherwise. INVALID_ARGUMENT naming the field ("preference_regions.stages[0].regions[1]: …") when
+// it fails ValidatePreference or a region is not in the world frame.
+absl::Status ReadPreferenceRegions(bool present, const v1::StructuredPreference& p,
+                                   const std::string& text,
+                                   std::optional<StructuredPreference>* out);
 
 }  // namespace helm
 

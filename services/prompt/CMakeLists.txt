@@ -4,7 +4,7 @@ target_link_libraries(prompt_core PUBLIC helm_common preference_core absl::str_f
   PRIVATE helm_warnings)
 
 add_library(prompt_service prompt_service.cc)
-target_link_libraries(prompt_service PUBLIC prompt_core helm_rpc preference_convert
+target_link_libraries(prompt_service PUBLIC prompt_core helm_rpc preference_proto
   PRIVATE helm_warnings)
 add_executable(helm-prompt main.cc)
 target_link_libraries(helm-prompt PRIVATE prompt_service helm_warnings)

@@ -2,7 +2,7 @@
 
 #include "common/rpc/convert.h"
 #include "common/rpc/unary.h"
-#include "services/preference/preference_convert.h"
+#include "services/preference/preference_proto.h"
 
 namespace helm {
 

@@ -270,6 +270,13 @@ TEST(LlmMissionTest, APreferenceChangeReachesTheNextPrompt) {
   EXPECT_TRUE(asked_after) << "applies from " << ack->applies_from_step;
 }
 
+// Waits (up to 20 s) until mission `id` has made `step` decisions.
+void WaitForStep(MissionManager& manager, const std::string& id, int step) {
+  for (int i = 0; i < 10000 && manager.Get(id)->step < step; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
 TEST(CompiledMissionTest, APreferenceChangeReachesTheGraphPlanner) {
   test_support::LocalStack stack;
   MissionSpec spec;
@@ -279,9 +286,7 @@ TEST(CompiledMissionTest, APreferenceChangeReachesTheGraphPlanner) {
   spec.step_interval_ms = 10;
   absl::StatusOr<std::string> id = stack.manager.Start(spec);
   ASSERT_TRUE(id.ok()) << id.status();
-  for (int i = 0; i < 2000 && stack.manager.Get(*id)->step < 10; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
+  WaitForStep(stack.manager, *id, 10);
   absl::StatusOr<PreferenceAck> ack =
       stack.manager.SetPreference(*id, "now the bottom-right corner first");
   ASSERT_TRUE(ack.ok()) << ack.status();
@@ -352,9 +357,7 @@ TEST(CompiledMissionTest, SwitchingFromBottomLeftToBottomRightAtStep15TurnsTheRo
     spec.step_interval_ms = 30;
     absl::StatusOr<std::string> id = stack.manager.Start(spec);
     ASSERT_TRUE(id.ok()) << id.status();
-    for (int i = 0; i < 20000 && stack.manager.Get(*id)->step < 15; ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
+    WaitForStep(stack.manager, *id, 15);
     absl::StatusOr<PreferenceAck> ack =
         stack.manager.SetPreference(*id, "explore the bottom-right corner first");
     ASSERT_TRUE(ack.ok()) << ack.status();
@@ -419,12 +422,6 @@ const MissionEvent* FirstOf(const std::vector<MissionEvent>& events, MissionEven
     if (e.kind == kind) return &e;
   }
   return nullptr;
-}
-
-void WaitForStep(MissionManager& manager, const std::string& id, int step) {
-  for (int i = 0; i < 4000 && manager.Get(id)->step < step; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
 }
 
 TEST(CompiledMissionTest, TheGatewaysModelCompilesThePreference) {

@@ -191,32 +191,6 @@ class CompiledPlanner final : public PlannerInterface {
     return false;
   }
 
-  // Metres from p to the nearest of the regions (0 inside one).
-  static double DistanceToRegions(const std::vector<PreferenceRegion>& regions, const MapBounds& b,
-                                  const Point2& p) {
-    double best = std::numeric_limits<double>::infinity();
-    for (const PreferenceRegion& r : regions) {
-      double d;
-      if (r.shape == PreferenceRegion::Shape::kDisc) {
-        d = std::max(0.0, std::hypot(p.x - r.cx, p.y - r.cy) - r.radius);
-      } else {
-        double x0 = r.x0, x1 = r.x1, y0 = r.y0, y1 = r.y1;
-        if (r.frame == PreferenceRegion::Frame::kExtent) {
-          const double w = b.x1 - b.x0, h = b.y1 - b.y0;
-          x0 = b.x0 + r.x0 * w;
-          x1 = b.x0 + r.x1 * w;
-          y0 = b.y0 + r.y0 * h;
-          y1 = b.y0 + r.y1 * h;
-        }
-        const double dx = std::max({x0 - p.x, 0.0, p.x - x1});
-        const double dy = std::max({y0 - p.y, 0.0, p.y - y1});
-        d = std::hypot(dx, dy);
-      }
-      best = std::min(best, d);
-    }
-    return best;
-  }
-
   // Per cell of the belief, the weight of the stage's region it lies in (0 outside them; the
   // largest where regions overlap). Cached per stage: the map's bounds do not change.
   const std::vector<float>& StageMask(const Grid& belief, const MapBounds& b, int stage) {

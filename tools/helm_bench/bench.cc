@@ -92,15 +92,15 @@ std::string FileStem(const std::string& name) { return fs::path(name).stem().str
 // The regions as world rectangles (a disc as its bounding square) for the pictures.
 std::vector<EpisodeRenderInput::Box> WorldBoxes(const std::vector<PreferenceRegion>& regions,
                                                 const MapBounds& b) {
+  StructuredPreference one;
+  one.stages.push_back(PreferenceStage{regions});
+  const StructuredPreference world = InWorldFrame(one, b);
   std::vector<EpisodeRenderInput::Box> out;
-  for (const PreferenceRegion& r : regions) {
+  for (const PreferenceRegion& r : world.stages.front().regions) {
     if (r.shape == PreferenceRegion::Shape::kDisc) {
       out.push_back({r.cx - r.radius, r.cy - r.radius, r.cx + r.radius, r.cy + r.radius});
-    } else if (r.frame == PreferenceRegion::Frame::kWorld) {
-      out.push_back({r.x0, r.y0, r.x1, r.y1});
     } else {
-      const double w = b.x1 - b.x0, h = b.y1 - b.y0;
-      out.push_back({b.x0 + r.x0 * w, b.y0 + r.y0 * h, b.x0 + r.x1 * w, b.y0 + r.y1 * h});
+      out.push_back({r.x0, r.y0, r.x1, r.y1});
     }
   }
   return out;
@@ -209,11 +209,10 @@ std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptio
         in.nodes = r.final_nodes;
         in.title = absl::StrFormat("%s  %s  seed %d  %.1f m  %d moves", r.map, row.planner, r.seed,
                                    r.distance, r.moves);
-        const std::string file =
-            (fs::path(options.render_dir) /
-             absl::StrCat(FileStem(r.map), "_", absl::StrReplaceAll(row.planner, {{"/", "-"}}),
-                          "_s", r.seed, ".png"))
-                .string();
+        // "compiled/none" → "compiled-none": one file name per planner row.
+        const std::string stem = absl::StrCat(
+            FileStem(r.map), "_", absl::StrReplaceAll(row.planner, {{"/", "-"}}), "_s", r.seed);
+        const std::string file = (fs::path(options.render_dir) / (stem + ".png")).string();
         if (absl::Status s = WriteRgbPng(file, RenderEpisode(in)); !s.ok()) {
           std::lock_guard<std::mutex> lock(progress_mu);
           std::cerr << "\nwarning: " << s.message() << "\n";
@@ -240,10 +239,7 @@ std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptio
                               100.0 * (f.curve.empty() ? 0.0 : f.curve[f.snapshot_step].second),
                               f.d95 ? " (D95)" : " (end: never 95 %)");
           const std::string pfile =
-              (fs::path(options.render_dir) /
-               absl::StrCat(FileStem(r.map), "_", absl::StrReplaceAll(row.planner, {{"/", "-"}}),
-                            "_s", r.seed, "_preference.png"))
-                  .string();
+              (fs::path(options.render_dir) / (stem + "_preference.png")).string();
           if (absl::Status s = WriteRgbPng(pfile, RenderPreferenceFigure(pf)); !s.ok()) {
             std::lock_guard<std::mutex> lock(progress_mu);
             std::cerr << "\nwarning: " << s.message() << "\n";

@@ -20,6 +20,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "common/grid.h"
+#include "common/image.h"
 #include "common/pyfloat.h"
 #include "common/testing/shared_data.h"
 #include "gtest/gtest.h"
@@ -417,6 +418,35 @@ TEST(BenchTest, CollectFailuresListsLoadErrorsOnlyWhenAllSucceed) {
   ASSERT_EQ(failures.size(), 1u);
   EXPECT_EQ(failures[0].map, "broken.png");
   EXPECT_EQ(failures[0].error, maps[1].error);
+}
+
+TEST(BenchTest, RenderWithAPreferenceDrawsThePreferenceFigureForEachTwin) {
+  std::vector<MapEntry> maps = {TinyMaps()[0]};
+  RunOptions o = TinyOptions();
+  o.planners = {"compiled", "compiled/none"};
+  o.seeds = 1;
+  absl::StatusOr<StructuredPreference> p = CompilePreference("the bottom-left corner first");
+  ASSERT_TRUE(p.ok());
+  o.compiled = std::make_shared<const StructuredPreference>(*p);
+  const fs::path dir = fs::path(::testing::TempDir()) / "bench_render_preference";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  o.render_dir = dir.string();
+  const std::vector<EpisodeRow> rows = RunAll(maps, o);
+  ASSERT_EQ(rows.size(), 2u);
+  const std::string stem = fs::path(maps[0].name).stem().string();
+  for (const char* planner : {"compiled", "compiled-none"}) {
+    for (const char* suffix : {"", "_preference"}) {
+      const fs::path file = dir / absl::StrCat(stem, "_", planner, "_s1", suffix, ".png");
+      EXPECT_TRUE(fs::exists(file)) << file;
+      absl::StatusOr<GrayImage> not_gray = ReadGrayPng(file.string());
+      EXPECT_FALSE(not_gray.ok()) << "an RGB picture";
+    }
+  }
+  for (const EpisodeRow& r : rows) {
+    ASSERT_TRUE(r.preference.has_value());
+    EXPECT_FALSE(r.preference->snapshot.has_value()) << "the snapshot is dropped once drawn";
+  }
 }
 
 TEST(BenchTest, CappedEpisodesAreFailures) {

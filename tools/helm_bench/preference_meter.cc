@@ -1,5 +1,7 @@
 #include "tools/helm_bench/preference_meter.h"
 
+#include "services/mission/environment.h"
+
 namespace helm::bench {
 
 PreferenceMeter::PreferenceMeter(const StructuredPreference& p, const Grid& gt)
@@ -47,7 +49,7 @@ void PreferenceMeter::OnStep(const Grid& belief, const Point2& robot, double dis
   if (!done_) {
     int unknown = 0;
     for (uint32_t i : free_cells_) unknown += belief.cells()[i] == kUnknown;
-    done_ = unknown <= kDoneRemainingCells;
+    done_ = unknown <= kCoverageDoneRemaining;  // the coverage test (§11), as the episode's
   }
 }
 

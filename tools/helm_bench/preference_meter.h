@@ -36,8 +36,6 @@ class PreferenceMeter {
   const PreferenceFigures& figures() const { return f_; }
 
  private:
-  // The coverage test of the protocol (§11): at most this many free cells still unknown.
-  static constexpr int kDoneRemainingCells = 250;
   std::vector<uint32_t> stage1_cells_;  // ground-truth free cells inside stage 1's regions
   std::vector<uint32_t> free_cells_;    // all ground-truth free cells
   bool done_ = false;                   // the coverage test held at an earlier step

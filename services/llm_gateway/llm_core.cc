@@ -50,10 +50,10 @@ std::string Names(const std::vector<PreferenceRegion>& regions) {
 // The choice of the reasoner without a preference it can act on: utility per metre.
 int PlainChoice(const DecideInput& in) {
   int best = -1;
-  double best_score = -1;
+  double best_score = 0;
   for (size_t i = 0; i < in.candidates.size(); ++i) {
     const double score = UtilityPerMetre(in.candidates[i]);
-    if (score > best_score) {
+    if (best < 0 || score > best_score) {
       best_score = score;
       best = static_cast<int>(i);
     }
@@ -264,6 +264,17 @@ std::string CandidateList(const std::vector<PromptCandidate>& candidates) {
 absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input) const {
   if (input.candidates.empty()) {
     return absl::InvalidArgumentError("candidates: at least one candidate node is needed");
+  }
+  for (size_t i = 0; i < input.candidates.size(); ++i) {
+    const PromptCandidate& c = input.candidates[i];
+    if (c.utility < 0 || !std::isfinite(c.distance_m) || c.distance_m < 0 ||
+        !std::isfinite(c.position.x) || !std::isfinite(c.position.y)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("candidates[", i,
+                       "]: utility must be >= 0 and distance_m and position finite (distance "
+                       ">= 0); got utility ",
+                       c.utility, ", distance_m ", c.distance_m));
+    }
   }
   if (!openai_) {
     DecideOutput local = LocalDecide(input);

@@ -1,5 +1,8 @@
 #include "services/llm_gateway/llm_core.h"
 
+#include <cmath>
+#include <limits>
+
 #include "gtest/gtest.h"
 
 namespace helm {
@@ -25,6 +28,30 @@ TEST(LlmGatewayTest, LocalReasonerPicksUtilityPerMetre) {
   EXPECT_EQ(d->backend, "local");
   in.candidates[2].utility = 6;  // 6/4/2 = 0.75 now loses
   EXPECT_EQ(g->Decide(in)->choice, (Point2{4, 0}));
+}
+
+TEST(LlmGatewayTest, MalformedCandidatesAreInvalidArgumentNamingTheCandidate) {
+  absl::StatusOr<LlmGateway> g = LlmGateway::Create("local");
+  ASSERT_TRUE(g.ok());
+  DecideInput in;
+  in.candidates = {{{4, 0}, 10, 4.0, false}, {{0, 8}, -12, 8.0, false}};
+  absl::StatusOr<DecideOutput> d = g->Decide(in);
+  EXPECT_EQ(d.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(d.status().message().find("candidates[1]"), std::string::npos) << d.status();
+  in.candidates[1].utility = 12;
+  in.candidates[1].distance_m = std::nan("");
+  EXPECT_EQ(g->Decide(in).status().code(), absl::StatusCode::kInvalidArgument);
+  in.candidates[1].distance_m = 8.0;
+  in.candidates[1].position.x = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(g->Decide(in).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(LlmGatewayTest, TheLocalReasonerAlwaysChoosesACandidate) {
+  // Called directly (in-process) with candidates worth nothing, it still names one of them.
+  DecideInput in;
+  in.candidates = {{{4, 0}, 0, 4.0, true}, {{0, 8}, 0, 8.0, true}};
+  const DecideOutput d = LocalDecide(in);
+  EXPECT_TRUE(d.choice == (Point2{4, 0}) || d.choice == (Point2{0, 8}));
 }
 
 // A box in world metres, as the llm planner resolves a named region for the map's bounds.

@@ -305,7 +305,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
                          "(?:of|from|around)\\s+(?:the\\s+point\\s+)?\\(?\\s*" + n + "\\s*,\\s*" +
                          n + "\\s*\\)?"),
               [](const std::smatch& m) {
-                return WorldDisc(Num(m[2].str()), Num(m[3].str()), std::abs(Num(m[1].str())));
+                return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
               });
   replace_all(
       std::regex("(?:near|around|close\\s+to)\\s+\\(\\s*" + n + "\\s*,\\s*" + n + "\\s*\\)"),
@@ -447,6 +447,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         "avoid or a behaviour; say e.g. \"explore the bottom-left corner first\", \"the left half "
         "first, then the right half\", \"avoid the east side\", \"don't revisit\"",
         p.unused.empty() ? "" : absl::StrCat("; could not use: ", absl::StrJoin(p.unused, ", "))));
+  }
+  // What the words say must also make sense ("within 0 m of …", a box of no area): the same check
+  // as for a structured form from a model or a client.
+  if (absl::Status valid = ValidatePreference(p); !valid.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("preference \"", text, "\": ", valid.message()));
   }
   return p;
 }

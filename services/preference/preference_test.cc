@@ -115,6 +115,16 @@ TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   EXPECT_NE(p.status().message().find("could not use: kitchen"), std::string::npos) << p.status();
 }
 
+TEST(CompilerTest, ADiscWithoutAPositiveRadiusIsInvalidArgumentNotFlipped) {
+  for (const char* text : {"within 0 m of (20, -10)", "within -5 m of (20, -10)"}) {
+    absl::StatusOr<StructuredPreference> p = CompilePreference(text);
+    ASSERT_FALSE(p.ok()) << text << " -> " << p->Summary();
+    EXPECT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(p.status().message().find("radius"), std::string::npos) << p.status();
+  }
+  EXPECT_TRUE(CompilePreference("within 15 m of (20, -10)").ok());
+}
+
 TEST(CompilerTest, RegionsAreFractionsOfTheExtentWithYUp) {
   absl::StatusOr<StructuredPreference> p = CompilePreference("top-left, then the right half");
   ASSERT_TRUE(p.ok());

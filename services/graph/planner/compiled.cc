@@ -64,7 +64,9 @@ class CompiledPlanner final : public PlannerInterface {
         }
       }
     }
-    std::vector<double> gain(goals.size(), 0.0);
+    // Per goal: the stage's unknown cells in view (weighted) and all unknown cells in view, from
+    // one ray cast each.
+    std::vector<double> gain(goals.size(), 0.0), in_view(goals.size(), 0.0);
     double best_gain = 0;
     double min_gain = kMinStageGain;
     while (stage_ < stages.size()) {
@@ -84,7 +86,9 @@ class CompiledPlanner final : public PlannerInterface {
       }
       best_gain = 0;
       for (size_t k = 0; k < goals.size(); ++k) {
-        gain[k] = VisibleUnknown(ctx.belief, store.node(goals[k]).position, &weight);
+        const View v = VisibleUnknown(ctx.belief, store.node(goals[k]).position, &weight);
+        gain[k] = v.region;
+        in_view[k] = v.all;
         best_gain = std::max(best_gain, gain[k]);
       }
       min_gain = std::max(kMinStageGain, kMinStageGainShare * known);
@@ -120,13 +124,12 @@ class CompiledPlanner final : public PlannerInterface {
       const double d = route.dist_cm[i] / 100.0;
       double score;
       if (seeing) {
-        score = (gain[k] + kAllUnknownShare * VisibleUnknown(ctx.belief, n.position, nullptr)) /
-                std::pow(d, kDistanceExponent);
+        score = (gain[k] + kAllUnknownShare * in_view[k]) / std::pow(d, kDistanceExponent);
       } else if (staged) {
         score = -(d + 3.0 * DistanceToRegions(stages[stage_].regions, bounds, n.position)) +
                 1e-3 * n.utility;
       } else if (p_ && p_->prioritize_unknown) {
-        score = VisibleUnknown(ctx.belief, n.position, nullptr) / d;
+        score = VisibleUnknown(ctx.belief, n.position, nullptr).all / d;
       } else {
         score = n.utility / d;
       }
@@ -213,8 +216,12 @@ class CompiledPlanner final : public PlannerInterface {
 
   // The unknown cells a scan from p could see (rays every degree out to the sensor's range,
   // stopped by known obstacles, passing through unknown space: an optimistic estimate), each
-  // counted once, weighted by `weight` (null: all count 1).
-  double VisibleUnknown(const Grid& belief, const Point2& p, const std::vector<float>* weight) {
+  // counted once: `all` of them, and `region` weighted by `weight` (null: all count 1).
+  struct View {
+    double region = 0;
+    double all = 0;
+  };
+  View VisibleUnknown(const Grid& belief, const Point2& p, const std::vector<float>* weight) {
     if (seen_.size() != belief.cells().size()) {
       seen_.assign(belief.cells().size(), 0);
       tag_ = 0;
@@ -225,10 +232,17 @@ class CompiledPlanner final : public PlannerInterface {
     }
     const Cell o = belief.CellOf(p);
     const int steps = static_cast<int>(kSensorRange / kCellSize);
-    double total = 0;
-    for (int a = 0; a < kRays; ++a) {
-      const double th = 2.0 * M_PI * a / kRays;
-      const double dc = std::cos(th), dr = std::sin(th);
+    static const std::vector<Point2> kDirections = [] {
+      std::vector<Point2> d(kRays);
+      for (int a = 0; a < kRays; ++a) {
+        const double th = 2.0 * M_PI * a / kRays;
+        d[a] = {std::cos(th), std::sin(th)};
+      }
+      return d;
+    }();
+    View view;
+    for (const Point2& dir : kDirections) {
+      const double dc = dir.x, dr = dir.y;
       int pc = o.c, pr = o.r;
       for (int t = 1; t <= steps; ++t) {
         const int c = o.c + static_cast<int>(std::lround(t * dc));
@@ -245,10 +259,11 @@ class CompiledPlanner final : public PlannerInterface {
         if (v == kOccupied) break;
         if (v != kUnknown || seen_[k] == tag_) continue;
         seen_[k] = tag_;
-        total += weight ? (*weight)[k] : 1.0f;
+        view.region += weight ? (*weight)[k] : 1.0f;
+        view.all += 1;
       }
     }
-    return total;
+    return view;
   }
 
   std::shared_ptr<const StructuredPreference> p_;

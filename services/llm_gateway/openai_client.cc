@@ -2,6 +2,7 @@
 
 #include <curl/curl.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <mutex>
@@ -52,7 +53,8 @@ size_t OnHeader(char* data, size_t size, size_t n, void* user) {
   if (absl::StartsWithIgnoreCase(line, "retry-after:")) {
     int seconds = 0;
     if (absl::SimpleAtoi(absl::StripAsciiWhitespace(line.substr(12)), &seconds) && seconds >= 0) {
-      *static_cast<int*>(user) = seconds * 1000;
+      // A day at most (the wait is capped at max_backoff_ms anyway): no int overflow.
+      *static_cast<int*>(user) = std::min(seconds, 86400) * 1000;
     }
   }
   return size * n;

@@ -177,5 +177,32 @@ TEST(PreferenceMeterTest, MovesAfterTheCoverageTestAreNotCounted) {
   EXPECT_EQ(meter.figures().curve.size(), 4u) << "the coverage curve goes on";
 }
 
+TEST(PreferenceMeterTest, CountsThePartsEachStageFallsInto) {
+  // A 61 x 21 all-free map, x from 0 to 24 m: left half cols 0-30, right half cols 31-60. A wall
+  // along row 10 from col 20 to the right edge splits the right half into two parts (each 300
+  // cells) but leaves the left half whole; a walled-in 1-cell pocket in the left half (under 2 %
+  // of it) does not count.
+  Grid gt(61, 21, kFree);
+  for (int c = 20; c < 61; ++c) gt.set(c, 10, kOccupied);
+  gt.set(1, 0, kOccupied);
+  gt.set(0, 1, kOccupied);  // cell (0, 0) is cut off
+  absl::StatusOr<StructuredPreference> p = CompilePreference("the left half, then the right half");
+  ASSERT_TRUE(p.ok());
+  const bench::PreferenceMeter staged(*p, gt);
+  EXPECT_EQ(staged.figures().stage1_parts, 1);
+  EXPECT_EQ(staged.figures().stage2_parts, 2);
+
+  absl::StatusOr<StructuredPreference> q = CompilePreference("the right half, then the left half");
+  ASSERT_TRUE(q.ok());
+  const bench::PreferenceMeter swapped(*q, gt);
+  EXPECT_EQ(swapped.figures().stage1_parts, 2);
+  EXPECT_EQ(swapped.figures().stage2_parts, 1);
+
+  absl::StatusOr<StructuredPreference> corner = CompilePreference("the bottom-left corner first");
+  ASSERT_TRUE(corner.ok());
+  const bench::PreferenceMeter single(*corner, gt);
+  EXPECT_EQ(single.figures().stage1_parts, 0) << "parts are counted for staged preferences";
+}
+
 }  // namespace
 }  // namespace helm

@@ -107,12 +107,16 @@ struct PlannerSummary {
   int llm_calls = 0, llm_retries = 0, llm_fallbacks = 0;
   double prompt_tokens_p50 = 0, prompt_tokens_max = 0, llm_ms_p50 = 0;
   // With a preference and --compare-none, against the same planner without it (per map, then the
-  // median): D95 ratio over maps whose stage 1 was less than half seen at the start, total
+  // median): D95 ratio over maps whose stage 1 was less than 5 % seen at the start, total
   // distance overhead, and for staged preferences stage-1 coverage at the first entry into
   // stage 2 and re-entries into stage 1.
   int preference_maps = 0;
   std::optional<double> d95_ratio_median, distance_overhead_median;
   std::optional<double> stage1_coverage_at_entry_median, reentries_median;
+  // Re-entries over the maps where stage 1 and stage 2 are one part each (where the map forces
+  // none; PreferenceFigures::stage1_parts).
+  std::optional<double> reentries_connected_median;
+  int connected_maps = 0;
 };
 
 // Fills the preference figures of the planners that have a "/none" twin in `rows`.

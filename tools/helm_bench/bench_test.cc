@@ -649,8 +649,12 @@ TEST(BenchTest, WriteCsvCarriesThePreferenceFiguresPerMap) {
   rows[0].map = "a.png";
   rows[0].planner = "nearest";
   rows[0].error = "no";
-  rows[0].preference = PreferenceFigures{
-      .initial_coverage = 0.02, .d95 = 123.4567, .stage1_at_entry = 0.9125, .reentries = 2};
+  rows[0].preference = PreferenceFigures{.initial_coverage = 0.02,
+                                         .d95 = 123.4567,
+                                         .stage1_at_entry = 0.9125,
+                                         .reentries = 2,
+                                         .stage1_parts = 1,
+                                         .stage2_parts = 3};
   rows[1].map = "b.png";
   rows[1].planner = "nearest";
   rows[1].error = "no";
@@ -667,7 +671,48 @@ TEST(BenchTest, WriteCsvCarriesThePreferenceFiguresPerMap) {
   EXPECT_EQ(with[ColumnOf(header, "pref_d95_m")], "123.457");
   EXPECT_EQ(with[ColumnOf(header, "pref_stage1_at_entry")], "0.91250");
   EXPECT_EQ(with[ColumnOf(header, "pref_reentries")], "2");
+  EXPECT_EQ(with[ColumnOf(header, "pref_stage1_parts")], "1");
+  EXPECT_EQ(with[ColumnOf(header, "pref_stage2_parts")], "3");
   EXPECT_EQ(without[ColumnOf(header, "pref_d95_m")], "") << "no preference, no figures";
+  EXPECT_EQ(without[ColumnOf(header, "pref_stage2_parts")], "");
+}
+
+TEST(BenchTest, SummarisePreferenceCountsReentriesAlsoWhereEachStageIsOnePart) {
+  // Three maps, left-then-right: re-entries 0 (both halves one part), 2 (the right half in two
+  // parts) and 1 (both one part); the twins without the preference only need to exist.
+  std::vector<EpisodeRow> rows;
+  auto add = [&](const std::string& map, const std::string& planner, PreferenceFigures f) {
+    EpisodeRow r;
+    r.map = map;
+    r.planner = planner;
+    r.seed = 1;
+    r.result = EpisodeResult{};
+    r.result->coverage_done = DoneMark{.moves = 10, .distance = 100};
+    r.preference = std::move(f);
+    rows.push_back(std::move(r));
+  };
+  const struct {
+    const char* map;
+    int reentries, parts2;
+  } maps[] = {{"a.png", 0, 1}, {"b.png", 2, 2}, {"c.png", 1, 1}};
+  for (const auto& m : maps) {
+    add(m.map, "compiled",
+        {.stage1_at_entry = 0.95,
+         .reentries = m.reentries,
+         .stage1_parts = 1,
+         .stage2_parts = m.parts2});
+    add(m.map, "compiled/none", {.stage1_at_entry = 0.5, .reentries = 3});
+  }
+  std::vector<PlannerSummary> out(2);
+  out[0].name = "compiled";
+  out[1].name = "compiled/none";
+  SummarisePreference(rows, &out);
+  ASSERT_TRUE(out[0].reentries_median.has_value());
+  EXPECT_DOUBLE_EQ(*out[0].reentries_median, 1);
+  ASSERT_TRUE(out[0].reentries_connected_median.has_value());
+  EXPECT_DOUBLE_EQ(*out[0].reentries_connected_median, 0.5);
+  EXPECT_EQ(out[0].connected_maps, 2);
+  EXPECT_FALSE(out[1].reentries_connected_median.has_value()) << "the twin has no twin";
 }
 
 TEST(BenchTest, WriteCurvesListsEachStepOfEachEpisodeWithAPreference) {

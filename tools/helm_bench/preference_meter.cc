@@ -1,8 +1,46 @@
 #include "tools/helm_bench/preference_meter.h"
 
+#include <cmath>
+
 #include "services/mission/environment.h"
 
 namespace helm::bench {
+
+namespace {
+
+// The 4-connected parts of `cells` (indices into a grid `width` × `height`), counting parts of at
+// least `min_share` of them.
+int Parts(const std::vector<uint32_t>& cells, int width, int height, double min_share) {
+  if (cells.empty()) return 0;
+  std::vector<char> left(static_cast<size_t>(width) * height, 0);
+  for (uint32_t i : cells) left[i] = 1;
+  const size_t min_size = static_cast<size_t>(std::ceil(min_share * cells.size()));
+  int parts = 0;
+  std::vector<uint32_t> queue;
+  for (uint32_t seed : cells) {
+    if (!left[seed]) continue;
+    left[seed] = 0;
+    queue.assign(1, seed);
+    for (size_t head = 0; head < queue.size(); ++head) {
+      const uint32_t i = queue[head];
+      const int c = static_cast<int>(i % width), r = static_cast<int>(i / width);
+      auto visit = [&](uint32_t j) {
+        if (left[j]) {
+          left[j] = 0;
+          queue.push_back(j);
+        }
+      };
+      if (c > 0) visit(i - 1);
+      if (c + 1 < width) visit(i + 1);
+      if (r > 0) visit(i - width);
+      if (r + 1 < height) visit(i + width);
+    }
+    parts += queue.size() >= min_size;
+  }
+  return parts;
+}
+
+}  // namespace
 
 PreferenceMeter::PreferenceMeter(const StructuredPreference& p, const Grid& gt)
     : bounds_(BoundsOf(gt)) {
@@ -11,11 +49,19 @@ PreferenceMeter::PreferenceMeter(const StructuredPreference& p, const Grid& gt)
   for (int r = 0; r < gt.height(); ++r) {
     for (int c = 0; c < gt.width(); ++c) {
       if (gt.at(c, r) != kFree) continue;
-      free_cells_.push_back(static_cast<uint32_t>(r * gt.width() + c));
+      const uint32_t i = static_cast<uint32_t>(r * gt.width() + c);
+      free_cells_.push_back(i);
       if (AnyRegionContains(stage1_, bounds_, gt.WorldOf(c, r))) {
-        stage1_cells_.push_back(static_cast<uint32_t>(r * gt.width() + c));
+        stage1_cells_.push_back(i);
+      } else if (AnyRegionContains(stage2_, bounds_, gt.WorldOf(c, r))) {
+        stage2_cells_.push_back(i);
       }
     }
+  }
+  if (!stage2_.empty()) {
+    constexpr double kMinPartShare = 0.02;
+    f_.stage1_parts = Parts(stage1_cells_, gt.width(), gt.height(), kMinPartShare);
+    f_.stage2_parts = Parts(stage2_cells_, gt.width(), gt.height(), kMinPartShare);
   }
 }
 

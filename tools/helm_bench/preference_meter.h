@@ -19,6 +19,12 @@ struct PreferenceFigures {
   std::optional<double> d95;              // metres; none if stage 1 never reached 95 %
   std::optional<double> stage1_at_entry;  // staged preferences, once the robot entered stage 2
   int reentries = 0;  // entries into stage-1 regions after that, until the coverage test held
+  // Staged preferences: the parts stage 1's and stage 2's free space falls into (4-connected
+  // ground-truth free cells inside the stage's regions; parts of at least 2 % of them count). A
+  // robot gets from one part of a stage to another only through other space, so where stage 1
+  // or stage 2 has several parts, re-entries into stage 1 are forced by the map.
+  int stage1_parts = 0;
+  int stage2_parts = 0;
   std::vector<std::pair<double, double>> curve;  // (distance, stage-1 coverage) per step
   // With KeepSnapshot: the belief when stage 1 first reached 95 % (or at the last step if it
   // never did), and that step.
@@ -38,6 +44,7 @@ class PreferenceMeter {
  private:
   std::vector<uint32_t> stage1_cells_;  // ground-truth free cells inside stage 1's regions
   std::vector<uint32_t> free_cells_;    // all ground-truth free cells
+  std::vector<uint32_t> stage2_cells_;  // ground-truth free cells inside stage 2's regions only
   bool done_ = false;                   // the coverage test held at an earlier step
   std::vector<PreferenceRegion> stage1_, stage2_;
   MapBounds bounds_;

@@ -1,14 +1,16 @@
 // `compiled`: the structured preference drives a fast planner every step. The base is `greedy`
 // (utility per metre of path). Stages take precedence in order:
-// - heading for a stage that no goal sees into yet: the path plus three times the remaining
-//   distance to its regions;
+// - heading for a stage that no goal sees into yet: the square root of the unknown cells a scan
+//   from the goal could see (an opening onto unknown space, not a crumb of it next to the robot)
+//   per metre of the path plus three times the remaining distance to the stage's regions;
 // - in a stage: the unknown cells of its regions a scan from the goal could see (rays through
 //   unknown space, stopped by known obstacles; region weights multiply), plus a tenth of all
 //   unknown cells in view, per metre^0.7 of path (a sub-linear distance term: a large unseen part
 //   of the region further away beats a sliver next door);
 // - a stage ends when the robot has stood in it and no goal sees at least max(16, 3 % of its
-//   known cells) of its unknown cells, or its known cells stopped growing for 12 decisions; a
-//   finished stage is never returned to on purpose;
+//   known cells) of its unknown cells, or its known cells stopped growing for 40 decisions (long
+//   enough for the transit to a far part of it); a finished stage is never returned to on
+//   purpose;
 // - with several stages, moves into the other stages' regions cost three times their length, a
 //   goal in another stage's regions is taken only when nothing else is left, and stepping into a
 //   later stage's regions after standing in the current one commits to that later stage.
@@ -126,8 +128,9 @@ class CompiledPlanner final : public PlannerInterface {
       if (seeing) {
         score = (gain[k] + kAllUnknownShare * in_view[k]) / std::pow(d, kDistanceExponent);
       } else if (staged) {
-        score = -(d + 3.0 * DistanceToRegions(stages[stage_].regions, bounds, n.position)) +
-                1e-3 * n.utility;
+        const double to_region = DistanceToRegions(stages[stage_].regions, bounds, n.position);
+        // (The 1e-3: with nothing in view anywhere, the nearest way towards the regions.)
+        score = (std::sqrt(in_view[k]) + 1e-3) / (d + kHeadingDistanceWeight * to_region);
       } else if (p_ && p_->prioritize_unknown) {
         score = VisibleUnknown(ctx.belief, n.position, nullptr).all / d;
       } else {
@@ -165,8 +168,12 @@ class CompiledPlanner final : public PlannerInterface {
   static constexpr double kMinStageGain = 16;
   static constexpr double kMinStageGainShare = 0.03;
   // Decisions without a new known cell in the stage before it is given up (a guard: rays through
-  // unknown space may promise cells that turn out to be walls).
-  static constexpr int kStall = 12;
+  // unknown space may promise cells that turn out to be walls). 12 gave up during transits of
+  // 12 edges and more to the stage's far side, which then waited for the end of the episode.
+  static constexpr int kStall = 40;
+  // Heading for a stage: weight of the straight-line distance still left from the goal to the
+  // stage's regions against the path to the goal.
+  static constexpr double kHeadingDistanceWeight = 3.0;
   static constexpr double kAllUnknownShare = 0.1;
   static constexpr double kDistanceExponent = 0.7;
   // Cost factor of moves into other stages' regions and into avoid regions.

@@ -1,6 +1,6 @@
 add_library(llm_core answer.cc llm_core.cc openai_client.cc preference_answer.cc)
 target_include_directories(llm_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(llm_core PUBLIC prompt_core preference_core PRIVATE CURL::libcurl nlohmann_json::nlohmann_json
+target_link_libraries(llm_core PUBLIC prompt_core preference_core helm_common PRIVATE CURL::libcurl nlohmann_json::nlohmann_json
   spdlog::spdlog helm_warnings)
 
 add_library(llm_service llm_service.cc)

@@ -1,5 +1,6 @@
 // LlmGateway::CompilePreference: the rule compiler (local), and the model asked for JSON through
 // a scripted OpenAI-compatible server on loopback (openai), with its fallbacks.
+#include <chrono>
 #include <string>
 
 #include "gtest/gtest.h"
@@ -291,6 +292,21 @@ TEST(PreferenceAnswerTest, TheSchemaDescribesEveryKeyTheReaderNeeds) {
   EXPECT_EQ(region[0]["properties"]["frame"]["enum"], Json::array({"extent", "world"}));
   EXPECT_EQ(region[1]["required"], Json::array({"name", "shape", "cx", "cy", "radius"}));
   EXPECT_EQ(PreferenceResponseFormat("none"), "");
+}
+
+TEST(CompilePreferenceTest, AModelSlowerThanTheCallersDeadlineLeavesItToTheRules) {
+  FakeReply slow = Completion(kBottomRight);
+  slow.delay_ms = 3000;
+  FakeOpenAiServer server({slow});
+  absl::StatusOr<PreferenceCompileOutput> c =
+      OpenAi(server, "json_schema")
+          .CompilePreference("the bottom-right corner first",
+                             std::chrono::steady_clock::now() + std::chrono::milliseconds(800));
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->source, "rules");
+  EXPECT_TRUE(c->fallback);
+  EXPECT_NE(c->fallback_reason.find("deadline"), std::string::npos) << c->fallback_reason;
+  EXPECT_EQ(c->structured.Summary(), "stages: [bottom-right corner]");
 }
 
 }  // namespace

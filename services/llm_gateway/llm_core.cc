@@ -259,9 +259,16 @@ std::string CandidateList(const std::vector<PromptCandidate>& candidates) {
   return out;
 }
 
+// The deadline for the model's attempts: the caller's, less what answering without the model
+// takes.
+Deadline Reserve(Deadline deadline) {
+  if (deadline == kNoDeadline) return deadline;
+  return deadline - std::chrono::milliseconds(LlmGateway::kDeadlineReserveMs);
+}
+
 }  // namespace
 
-absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input) const {
+absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input, Deadline deadline) const {
   if (input.candidates.empty()) {
     return absl::InvalidArgumentError("candidates: at least one candidate node is needed");
   }
@@ -290,7 +297,7 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input) const 
   std::string failure;
   for (int ask = 0; ask < 2; ++ask) {
     int retries = 0;
-    absl::StatusOr<ChatReply> reply = openai_->Chat(messages, &retries);
+    absl::StatusOr<ChatReply> reply = openai_->Chat(messages, &retries, "", Reserve(deadline));
     ++out.llm_calls;
     out.retries += retries;
     if (!reply.ok()) {
@@ -299,8 +306,8 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input) const 
     }
     out.prompt_tokens += reply->prompt_tokens;
     out.completion_tokens += reply->completion_tokens;
-    out.raw_answer = reply->raw;
-    out.reasoning = reply->reasoning.empty() ? reply->content : reply->reasoning;
+    out.raw_answer = openai_->Redact(reply->raw);
+    out.reasoning = openai_->Redact(reply->reasoning.empty() ? reply->content : reply->reasoning);
     const std::optional<Point2> p = ExtractCoordinate(reply->content);
     const int k = p ? MatchCandidate(*p, input.candidates) : -1;
     if (k >= 0) {
@@ -312,7 +319,8 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input) const 
     failure =
         p ? absl::StrFormat("the answer named (%.2f, %.2f), which is not a candidate", p->x, p->y)
           : "the answer named no coordinate";
-    messages.push_back({"assistant", reply->raw});
+    // The answer without its reasoning (DeepSeek refuses reasoning sent back to it).
+    messages.push_back({"assistant", reply->content});
     messages.push_back(
         {"user", absl::StrCat("Your answer did not name one of the candidate nodes (", failure,
                               "). Reply with exactly one of these coordinates, as {\"next\": [x, "
@@ -336,8 +344,8 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input) const 
   return local;
 }
 
-absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(
-    const std::string& text) const {
+absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(const std::string& text,
+                                                                      Deadline deadline) const {
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed_ms = [&] {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -350,7 +358,8 @@ absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(
     const std::string& mode = openai_->options().response_format;
     int retries = 0;
     absl::StatusOr<ChatReply> reply =
-        openai_->Chat(PreferenceMessages(text, mode), &retries, PreferenceResponseFormat(mode));
+        openai_->Chat(PreferenceMessages(text, mode), &retries, PreferenceResponseFormat(mode),
+                      Reserve(deadline));
     out.llm_calls = 1;
     out.retries = retries;
     if (!reply.ok()) {
@@ -388,18 +397,19 @@ absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(
   return out;
 }
 
-absl::StatusOr<CompleteOutput> LlmGateway::Complete(const std::vector<ChatTurn>& messages) const {
+absl::StatusOr<CompleteOutput> LlmGateway::Complete(const std::vector<ChatTurn>& messages,
+                                                    Deadline deadline) const {
   if (messages.empty()) return absl::InvalidArgumentError("messages: must not be empty");
   if (!openai_) {
     return absl::FailedPreconditionError(
         "the local backend only decides among candidates (use Decide); Complete needs an "
         "OpenAI-compatible backend");
   }
-  absl::StatusOr<ChatReply> reply = openai_->Chat(messages);
+  absl::StatusOr<ChatReply> reply = openai_->Chat(messages, nullptr, "", deadline);
   if (!reply.ok()) return reply.status();
   CompleteOutput out;
-  out.text = reply->content;
-  out.reasoning = reply->reasoning;
+  out.text = openai_->Redact(reply->content);
+  out.reasoning = openai_->Redact(reply->reasoning);
   out.prompt_tokens = reply->prompt_tokens;
   out.completion_tokens = reply->completion_tokens;
   out.latency_ms = reply->latency_ms;

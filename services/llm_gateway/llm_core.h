@@ -94,17 +94,26 @@ class LlmGateway {
   // (its last coordinate pair, or {"next": [x, y]}, within 0.05 m); otherwise it is asked once
   // more with a correction, and if that fails too — or the endpoint fails — the local reasoner
   // decides and the output says so (fallback, fallback_reason). Never fails for the model's sake.
-  absl::StatusOr<DecideOutput> Decide(const DecideInput& input) const;
+  // With a `deadline` (the caller's), the model's attempts stop in time for the fallback to
+  // answer before it (kDeadlineReserveMs).
+  absl::StatusOr<DecideOutput> Decide(const DecideInput& input,
+                                      Deadline deadline = kNoDeadline) const;
   // The person's preference as structure. local: the rule compiler. openai: the model is asked
   // for the structured form as JSON (OpenAiOptions::response_format says how), and its answer is
   // read strictly (ReadPreferenceAnswer); an endpoint failure or an unusable answer falls back to
   // the rule compiler (fallback, fallback_reason; logged at warn). INVALID_ARGUMENT with the rule
   // compiler's explanation for empty text, or when the rule compiler rejects the text and the
-  // model gave nothing usable either. Never contains the API key.
-  absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string& text) const;
+  // model gave nothing usable either. Never contains the API key. `deadline` as for Decide.
+  absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string& text,
+                                                            Deadline deadline = kNoDeadline) const;
   // FAILED_PRECONDITION with the local backend, which only decides among candidates; the
-  // endpoint's error (see OpenAiClient::Chat) with openai.
-  absl::StatusOr<CompleteOutput> Complete(const std::vector<ChatTurn>& messages) const;
+  // endpoint's error (see OpenAiClient::Chat) with openai, DEADLINE_EXCEEDED when the `deadline`
+  // left no time for (another) attempt.
+  absl::StatusOr<CompleteOutput> Complete(const std::vector<ChatTurn>& messages,
+                                          Deadline deadline = kNoDeadline) const;
+  // What Decide and CompilePreference keep of the caller's deadline for answering without the
+  // model.
+  static constexpr int kDeadlineReserveMs = 250;
   const std::string& backend() const { return backend_; }
 
  private:

@@ -1,5 +1,6 @@
 #include "services/llm_gateway/llm_service.h"
 
+#include <chrono>
 #include <fstream>
 #include <sstream>
 #include <tuple>
@@ -12,6 +13,15 @@
 
 namespace helm {
 namespace {
+
+// The call's deadline on the steady clock (kNoDeadline when the caller set none).
+Deadline CallerDeadline(const grpc::CallbackServerContext& ctx) {
+  const std::chrono::system_clock::duration left =
+      ctx.deadline() - std::chrono::system_clock::now();
+  if (left > std::chrono::hours(24 * 365)) return kNoDeadline;
+  return std::chrono::steady_clock::now() +
+         std::chrono::duration_cast<std::chrono::steady_clock::duration>(left);
+}
 
 std::vector<ChatTurn> Messages(const google::protobuf::RepeatedPtrField<v1::ChatMessage>& ms) {
   std::vector<ChatTurn> out;
@@ -221,7 +231,8 @@ grpc::ServerUnaryReactor* LlmGatewayService::Complete(grpc::CallbackServerContex
                                                       const v1::CompleteRequest* req,
                                                       v1::CompleteReply* resp) {
   return rpc::Unary(ctx, "Complete", [&]() -> absl::Status {
-    absl::StatusOr<CompleteOutput> out = gateway_->Complete(Messages(req->messages()));
+    absl::StatusOr<CompleteOutput> out =
+        gateway_->Complete(Messages(req->messages()), CallerDeadline(*ctx));
     if (!out.ok()) return out.status();
     if (metrics_) {
       metrics_->Record("Complete", out->backend, 1, out->retries, false, out->prompt_tokens,
@@ -244,7 +255,7 @@ grpc::ServerUnaryReactor* LlmGatewayService::Decide(grpc::CallbackServerContext*
   return rpc::Unary(ctx, "Decide", [&]() -> absl::Status {
     absl::StatusOr<DecideInput> in = FromProto(*req);
     if (!in.ok()) return in.status();
-    absl::StatusOr<DecideOutput> out = gateway_->Decide(*in);
+    absl::StatusOr<DecideOutput> out = gateway_->Decide(*in, CallerDeadline(*ctx));
     if (!out.ok()) return out.status();
     if (metrics_) {
       metrics_->Record("Decide", out->backend, out->llm_calls, out->retries, out->fallback,
@@ -259,7 +270,8 @@ grpc::ServerUnaryReactor* LlmGatewayService::CompilePreference(
     grpc::CallbackServerContext* ctx, const v1::CompilePreferenceRequest* req,
     v1::CompilePreferenceReply* resp) {
   return rpc::Unary(ctx, "CompilePreference", [&]() -> absl::Status {
-    absl::StatusOr<PreferenceCompileOutput> out = gateway_->CompilePreference(req->text());
+    absl::StatusOr<PreferenceCompileOutput> out =
+        gateway_->CompilePreference(req->text(), CallerDeadline(*ctx));
     if (!out.ok()) return out.status();
     if (metrics_) {
       metrics_->Record("CompilePreference", out->backend, out->llm_calls, out->retries,

@@ -7,6 +7,7 @@
 
 #include "common/rpc/server.h"
 #include "gtest/gtest.h"
+#include "services/llm_gateway/testing/fake_openai_server.h"
 #include "services/prompt/prompt_service.h"
 
 namespace helm {
@@ -205,6 +206,39 @@ TEST(LlmGatewayServiceTest, TheLocalReasonerFollowsTheRegionsSentOverGrpc) {
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
   EXPECT_EQ(stub->Decide(&ctx, req, &reply).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+TEST(LlmGatewayServiceTest, AModelSlowerThanTheCallsDeadlineGivesTheFallbackNotATimeout) {
+  // The endpoint takes 5 s per reply and the gateway would wait 4 × 3 s; the caller gives the
+  // call 1.5 s and gets the local reasoner's answer, marked as a fallback.
+  test_support::FakeReply slow = test_support::Completion("[4, 8]");
+  slow.delay_ms = 5000;
+  test_support::FakeOpenAiServer endpoint({slow});
+  OpenAiOptions o;
+  o.base_url = endpoint.base_url();
+  o.model = "fake-model";
+  o.timeout_ms = 3000;
+  o.retries = 3;
+  o.backoff_ms = 10;
+  absl::StatusOr<LlmGateway> gateway = LlmGateway::Create({.backend = "openai", .openai = o});
+  ASSERT_TRUE(gateway.ok()) << gateway.status();
+  LlmGatewayService service(&*gateway);
+  absl::StatusOr<std::unique_ptr<rpc::RpcServer>> server = rpc::RpcServer::Start(
+      {.name = "llm_gateway", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {&service},
+      std::make_shared<rpc::Metrics>("llm_gateway"));
+  ASSERT_TRUE(server.ok()) << server.status();
+  auto stub = v1::LlmGatewayService::NewStub(
+      grpc::CreateChannel((*server)->address(), grpc::InsecureChannelCredentials()));
+  DecideInput in = Decision();
+  v1::DecideRequest req;
+  ToProto(in, &req);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(1500));
+  v1::DecideReply reply;
+  const grpc::Status st = stub->Decide(&ctx, req, &reply);
+  ASSERT_TRUE(st.ok()) << st.error_code() << ": " << st.error_message();
+  EXPECT_TRUE(reply.fallback());
+  EXPECT_NE(reply.fallback_reason().find("deadline"), std::string::npos) << reply.fallback_reason();
 }
 
 }  // namespace

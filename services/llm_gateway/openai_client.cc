@@ -14,6 +14,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
+#include "common/utf8.h"
 #include "nlohmann/json.hpp"
 #include "services/llm_gateway/answer.h"
 
@@ -21,6 +22,10 @@ namespace helm {
 namespace {
 
 using Json = nlohmann::json;
+
+// The least time left before the caller's deadline that an attempt (or a retry after a wait) is
+// started with.
+constexpr int64_t kMinAttemptMs = 50;
 
 // One HTTP exchange.
 struct Exchange {
@@ -109,11 +114,11 @@ std::string ErrorMessage(const std::string& body) {
   if (j.is_object() && j.contains("error")) {
     const Json& e = j["error"];
     if (e.is_object() && e.contains("message") && e["message"].is_string()) {
-      return e["message"].get<std::string>().substr(0, 300);
+      return Utf8Prefix(e["message"].get<std::string>(), 300);
     }
-    if (e.is_string()) return e.get<std::string>().substr(0, 300);
+    if (e.is_string()) return Utf8Prefix(e.get<std::string>(), 300);
   }
-  return body.substr(0, 200);
+  return Utf8Prefix(body, 200);
 }
 
 int IntOr(const Json& j, const char* key) {
@@ -124,7 +129,7 @@ absl::StatusOr<ChatReply> ParseCompletion(const std::string& body) {
   Json j = Json::parse(body, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) {
     return absl::DataLossError(
-        absl::StrCat("the endpoint's reply is not JSON: ", body.substr(0, 120)));
+        absl::StrCat("the endpoint's reply is not JSON: ", Utf8Prefix(body, 120)));
   }
   if (!j.contains("choices") || !j["choices"].is_array() || j["choices"].empty() ||
       !j["choices"][0].is_object() || !j["choices"][0].contains("message") ||
@@ -191,8 +196,8 @@ std::string OpenAiClient::Redact(std::string text) const {
 }
 
 absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messages,
-                                             int* retries_out,
-                                             const std::string& response_format) const {
+                                             int* retries_out, const std::string& response_format,
+                                             Deadline deadline) const {
   if (messages.empty()) return absl::InvalidArgumentError("messages: must not be empty");
   Json request = {{"model", options_.model},
                   {"temperature", options_.temperature},
@@ -214,8 +219,26 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
   int retries = 0;
   std::string last_cause;
   double backoff = options_.backoff_ms;
+  // Milliseconds left before the caller's deadline (a day when there is none).
+  auto left_ms = [&]() -> int64_t {
+    if (deadline == kNoDeadline) return int64_t{86400000};
+    return std::chrono::duration_cast<std::chrono::milliseconds>(deadline -
+                                                                 std::chrono::steady_clock::now())
+        .count();
+  };
+  auto out_of_time = [&](int attempts) {
+    if (retries_out) *retries_out = retries;
+    return absl::DeadlineExceededError(absl::StrCat(
+        "the caller's deadline leaves no time for another request to ", url(), " (", attempts,
+        " attempt(s) made", last_cause.empty() ? "" : "; last: ", last_cause, ")"));
+  };
   for (int attempt = 0;; ++attempt) {
-    const Exchange ex = Post(url(), options_.api_key, payload, options_);
+    const int64_t left = left_ms();
+    if (left < kMinAttemptMs) return out_of_time(attempt);
+    OpenAiOptions o = options_;
+    const bool cut = left < o.timeout_ms;
+    if (cut) o.timeout_ms = static_cast<int>(left);
+    const Exchange ex = Post(url(), options_.api_key, payload, o);
     int wait_ms = -1;  // -1: not retryable
     if (ex.too_large) {
       if (retries_out) *retries_out = retries;
@@ -224,9 +247,10 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
                        options_.max_response_bytes, " bytes)"));
     }
     if (ex.curl != CURLE_OK) {
-      last_cause = ex.curl == CURLE_OPERATION_TIMEDOUT
-                       ? absl::StrCat("no reply within timeout_ms (", options_.timeout_ms, " ms)")
-                       : Redact(ex.curl_error);
+      last_cause = ex.curl != CURLE_OPERATION_TIMEDOUT ? Redact(ex.curl_error)
+                   : cut ? absl::StrCat("no reply within the ", o.timeout_ms,
+                                        " ms the caller's deadline left")
+                         : absl::StrCat("no reply within timeout_ms (", o.timeout_ms, " ms)");
       wait_ms = 0;
     } else if (ex.http == 200) {
       absl::StatusOr<ChatReply> r = ParseCompletion(ex.body);
@@ -255,8 +279,9 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
     // Exponential backoff with ±25% jitter; a Retry-After wait replaces it (both capped).
     std::uniform_real_distribution<double> jitter(0.75, 1.25);
     const double ms = wait_ms > 0 ? wait_ms : backoff * jitter(rng);
-    std::this_thread::sleep_for(std::chrono::milliseconds(
-        static_cast<int64_t>(std::min<double>(ms, options_.max_backoff_ms))));
+    const auto sleep_ms = static_cast<int64_t>(std::min<double>(ms, options_.max_backoff_ms));
+    if (sleep_ms + kMinAttemptMs > left_ms()) return out_of_time(attempt + 1);
+    std::this_thread::sleep_for(std::chrono::milliseconds(sleep_ms));
     backoff *= 2;
     ++retries;
   }

@@ -7,6 +7,7 @@
 #ifndef HELM_SERVICES_LLM_GATEWAY_OPENAI_CLIENT_H_
 #define HELM_SERVICES_LLM_GATEWAY_OPENAI_CLIENT_H_
 
+#include <chrono>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -15,6 +16,10 @@
 #include "services/prompt/prompt_core.h"
 
 namespace helm {
+
+// When the caller stops waiting for an answer (a gRPC call's deadline); kNoDeadline: never.
+using Deadline = std::chrono::steady_clock::time_point;
+inline constexpr Deadline kNoDeadline = Deadline::max();
 
 struct OpenAiOptions {
   std::string base_url;  // e.g. "https://api.deepseek.com" or "http://127.0.0.1:8080/v1"
@@ -56,9 +61,12 @@ class OpenAiClient {
   // endpoint's error message; RESOURCE_EXHAUSTED for a reply over max_response_bytes;
   // DATA_LOSS for a 200 reply that is not a chat completion. `retries` (if given) receives the
   // number of retries made, also on failure. `response_format` (if not empty) is a JSON object
-  // sent as the request's response_format; INVALID_ARGUMENT if it is not one.
+  // sent as the request's response_format; INVALID_ARGUMENT if it is not one. Attempts and waits
+  // end by `deadline`: an attempt's timeout is cut to the time left, no retry starts that could
+  // not get an answer before it, and DEADLINE_EXCEEDED (with the last failure) says so.
   absl::StatusOr<ChatReply> Chat(const std::vector<ChatTurn>& messages, int* retries = nullptr,
-                                 const std::string& response_format = "") const;
+                                 const std::string& response_format = "",
+                                 Deadline deadline = kNoDeadline) const;
 
   const OpenAiOptions& options() const { return options_; }
   // The endpoint URL requests go to.

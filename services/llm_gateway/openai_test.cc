@@ -1,6 +1,7 @@
 // The openai backend against a scripted OpenAI-compatible server on loopback.
 #include <chrono>
 
+#include "common/utf8.h"
 #include "gtest/gtest.h"
 #include "services/llm_gateway/llm_core.h"
 #include "services/llm_gateway/testing/fake_openai_server.h"
@@ -152,6 +153,83 @@ TEST(OpenAiTest, AReplySlowerThanTheTimeoutIsRetried) {
   absl::StatusOr<CompleteOutput> c = Gateway(never.base_url(), o).Complete(Input().messages);
   EXPECT_EQ(c.status().code(), absl::StatusCode::kUnavailable);
   EXPECT_NE(c.status().message().find("timeout_ms"), std::string::npos) << c.status();
+}
+
+TEST(OpenAiTest, TheCallersDeadlineEndsTheAttemptsInTimeForTheFallback) {
+  // Every reply takes 3 s; 2 s per attempt and 2 retries would take over 6 s. With 1 s left the
+  // attempt is cut short and the local reasoner answers, before the first reply would come.
+  FakeReply slow = Completion("[4, 8]");
+  slow.delay_ms = 3000;
+  FakeOpenAiServer server({slow});
+  LlmGateway g = Gateway(server.base_url(), Options(""));
+  const auto t0 = std::chrono::steady_clock::now();
+  absl::StatusOr<DecideOutput> d = g.Decide(Input(), t0 + std::chrono::milliseconds(1000));
+  const double waited_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_TRUE(d->fallback);
+  EXPECT_NE(d->fallback_reason.find("deadline"), std::string::npos) << d->fallback_reason;
+  EXPECT_LT(waited_ms, 2900) << "the answer must not wait for the endpoint";
+
+  // Complete has no fallback: DEADLINE_EXCEEDED, and no request at all when no time is left.
+  FakeOpenAiServer idle({Completion("hello")});
+  absl::StatusOr<CompleteOutput> c =
+      Gateway(idle.base_url(), Options(""))
+          .Complete(Input().messages, std::chrono::steady_clock::now());
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kDeadlineExceeded) << c.status();
+  EXPECT_TRUE(idle.requests().empty());
+
+  // A Retry-After longer than the time left: no wait, DEADLINE_EXCEEDED naming the 429.
+  FakeReply busy;
+  busy.status = 429;
+  busy.body = R"({"error":{"message":"slow down"}})";
+  busy.headers = {{"Retry-After", "5"}};
+  FakeOpenAiServer limited({busy});
+  OpenAiOptions o = Options("");
+  o.max_backoff_ms = 10000;
+  c = Gateway(limited.base_url(), o)
+          .Complete(Input().messages, std::chrono::steady_clock::now() + std::chrono::seconds(1));
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kDeadlineExceeded) << c.status();
+  EXPECT_NE(c.status().message().find("HTTP 429"), std::string::npos) << c.status();
+  EXPECT_EQ(limited.requests().size(), 1u);
+}
+
+TEST(OpenAiTest, TheReAskSendsTheAnswerBackWithoutItsReasoning) {
+  // DeepSeek refuses reasoning sent back in the messages; the key echoed by a model is redacted.
+  FakeOpenAiServer server(
+      {Completion("<think>the corner [1, 1] looks open</think>I pick [100, 100]"),
+       Completion(std::string("[8, 4] ") + kKey)});
+  absl::StatusOr<DecideOutput> d = Gateway(server.base_url(), Options("")).Decide(Input());
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->choice, (Point2{8, 4}));
+  ASSERT_EQ(server.requests().size(), 2u);
+  const std::string& again = server.requests()[1].body;
+  EXPECT_NE(again.find("I pick [100, 100]"), std::string::npos) << again;
+  EXPECT_EQ(again.find("looks open"), std::string::npos) << again;
+  ExpectNoKey(d->raw_answer);
+  ExpectNoKey(d->reasoning);
+}
+
+TEST(OpenAiTest, TheEndpointsTextIsCutAtACharacterAndMadeValidUtf8) {
+  // The error message is cut at 300 bytes, which falls inside the 2-byte "é"; a non-JSON body
+  // with a stray byte: both end up in a status message that must be valid UTF-8 (proto strings).
+  FakeReply bad;
+  bad.status = 400;
+  bad.body = R"({"error":{"message":")" + std::string(299, 'a') + "\u00e9" + R"("}})";
+  FakeReply garbage;
+  garbage.body = "not json \xff\xfe at all";
+  FakeOpenAiServer server({bad, garbage});
+  LlmGateway g = Gateway(server.base_url(), Options(""));
+  absl::StatusOr<CompleteOutput> c = g.Complete(Input().messages);
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kInvalidArgument) << c.status();
+  const std::string first(c.status().message());
+  EXPECT_EQ(Utf8Prefix(first), first);
+  EXPECT_NE(first.find(std::string(299, 'a')), std::string::npos);
+  c = g.Complete(Input().messages);
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kDataLoss) << c.status();
+  const std::string second(c.status().message());
+  EXPECT_EQ(Utf8Prefix(second), second) << second;
+  EXPECT_NE(second.find("not json ?? at all"), std::string::npos) << second;
 }
 
 TEST(OpenAiTest, AHugeBodyIsRefusedWithoutRetrying) {

@@ -7,6 +7,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "common/utf8.h"
 #include "nlohmann/json.hpp"
 
 namespace helm {
@@ -217,8 +218,9 @@ absl::StatusOr<StructuredPreference> ReadPreferenceAnswer(const std::string& con
   try {
     j = Json::parse(answer);
   } catch (const Json::parse_error& e) {
-    return absl::InvalidArgumentError(absl::StrCat("the answer is not JSON: ", e.what(),
-                                                   " (it begins \"", answer.substr(0, 60), "\")"));
+    return absl::InvalidArgumentError(absl::StrCat("the answer is not JSON: ", Utf8Prefix(e.what()),
+                                                   " (it begins \"", Utf8Prefix(answer, 60),
+                                                   "\")"));
   }
   if (absl::Status s =
           Keys(j, "answer", {"stages", "avoid", "avoid_revisit", "prioritize_unknown", "unused"});

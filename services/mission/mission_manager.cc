@@ -503,9 +503,15 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     // rebuilt without one: then plan anew.
     absl::StatusOr<PlanResult> plan = absl::UnknownError("no plan");
     int version;
+    // The preference this decision uses, read with its version: a SetPreference from here on
+    // applies from the next decision, as its reply says.
+    std::string preference_text;
+    std::shared_ptr<const StructuredPreference> preference_structured;
     {
       std::lock_guard<std::mutex> l(m.mu);
       version = m.preference_version;
+      preference_text = m.snap.preference;
+      preference_structured = m.preference ? m.preference->structured : nullptr;
       m.deciding = true;  // this decision uses `version`; a newer preference waits for the next
     }
     std::shared_ptr<const LlmExchange> exchange;
@@ -516,7 +522,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       LlmPolicy::Context ctx{*view, pose};
       {
         std::lock_guard<std::mutex> l(m.mu);
-        ctx.preference = m.snap.preference;
+        ctx.preference = preference_text;
         ctx.explored_ratio = m.snap.explored_ratio;
         ctx.step = m.snap.step;
       }
@@ -550,9 +556,9 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       plan = *update->plan;
     } else {
       if (spec.planner == "compiled" && version != plan_preference_version) {
-        const auto [text, structured] = CurrentPreference();
-        absl::StatusOr<std::string> understood =
-            call("graph", [&] { return ports_.graph->SetPreference(id, text, structured.get()); });
+        absl::StatusOr<std::string> understood = call("graph", [&] {
+          return ports_.graph->SetPreference(id, preference_text, preference_structured.get());
+        });
         if (!understood.ok()) return understood.status();
       }
       plan = call("graph", [&] { return ports_.graph->Plan(id); });

@@ -1,0 +1,19 @@
+// Text from bytes of unknown origin (an endpoint's reply, a model's answer) for a proto `string`
+// field, which must hold valid UTF-8: a receiver refuses the whole message otherwise.
+#ifndef HELM_COMMON_UTF8_H_
+#define HELM_COMMON_UTF8_H_
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+namespace helm {
+
+// At most `max_bytes` bytes of `s`, cut before a character rather than inside it; every byte that
+// is not part of a well-formed UTF-8 sequence (RFC 3629: no overlong forms, surrogates or code
+// points above U+10FFFF) becomes '?'.
+std::string Utf8Prefix(std::string_view s, size_t max_bytes = std::string_view::npos);
+
+}  // namespace helm
+
+#endif  // HELM_COMMON_UTF8_H_

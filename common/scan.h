@@ -10,6 +10,11 @@
 
 namespace helm {
 
+// The protocol's LiDAR range (§4): what the simulation's sensor reaches, and what planners that
+// estimate what a scan would see assume.
+inline constexpr double kSensorRangeMetres = 20.0;
+inline constexpr int kSensorRangeCells = 50;  // rint(20 / 0.4)
+
 struct Scan {
   Cell origin;                  // the cell the scan was taken from
   std::vector<Cell> cells;      // each cell appears once

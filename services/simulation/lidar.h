@@ -12,9 +12,6 @@
 
 namespace helm {
 
-inline constexpr double kSensorRangeMetres = 20.0;
-inline constexpr int kSensorRangeCells = 50;  // rint(20 / 0.4)
-
 // Casts the 720 rays of §4 from `origin` (a cell of `ground_truth`) against the ground truth.
 // Thread-compatible (no shared state); cost O(rays × range).
 Scan CastScan(const Grid& ground_truth, Cell origin, int range_cells = kSensorRangeCells);

@@ -24,6 +24,7 @@
 #include <string>
 
 #include "absl/strings/str_format.h"
+#include "common/scan.h"
 #include "services/graph/geometry.h"
 #include "services/graph/planner/internal.h"
 
@@ -179,7 +180,6 @@ class CompiledPlanner final : public PlannerInterface {
   // Cost factor of moves into other stages' regions and into avoid regions.
   static constexpr double kDetour = 3.0;
   static constexpr int kRays = 360;
-  static constexpr double kSensorRange = 20.0;  // metres, the protocol's LiDAR range
 
   void Advance(size_t stage) {
     stage_ = stage;
@@ -238,7 +238,7 @@ class CompiledPlanner final : public PlannerInterface {
       tag_ = 1;
     }
     const Cell o = belief.CellOf(p);
-    const int steps = static_cast<int>(kSensorRange / kCellSize);
+    const int steps = kSensorRangeCells;
     static const std::vector<Point2> kDirections = [] {
       std::vector<Point2> d(kRays);
       for (int a = 0; a < kRays; ++a) {

@@ -173,16 +173,29 @@ TEST(LlmServiceConvertTest, ComposeRequestCarriesTheRegions) {
   EXPECT_EQ(FromProto(req).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+// `gateway` served over gRPC on loopback, and a stub for it.
+struct Served {
+  explicit Served(const LlmGateway& gateway) : service(&gateway) {
+    absl::StatusOr<std::unique_ptr<rpc::RpcServer>> started = rpc::RpcServer::Start(
+        {.name = "llm_gateway", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {&service},
+        std::make_shared<rpc::Metrics>("llm_gateway"));
+    EXPECT_TRUE(started.ok()) << started.status();
+    if (!started.ok()) return;
+    server = std::move(*started);
+    stub = v1::LlmGatewayService::NewStub(
+        grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials()));
+  }
+  LlmGatewayService service;
+  std::unique_ptr<rpc::RpcServer> server;
+  std::unique_ptr<v1::LlmGatewayService::Stub> stub;
+};
+
 TEST(LlmGatewayServiceTest, TheLocalReasonerFollowsTheRegionsSentOverGrpc) {
   absl::StatusOr<LlmGateway> gateway = LlmGateway::Create("local");
   ASSERT_TRUE(gateway.ok());
-  LlmGatewayService service(&*gateway);
-  absl::StatusOr<std::unique_ptr<rpc::RpcServer>> server = rpc::RpcServer::Start(
-      {.name = "llm_gateway", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {&service},
-      std::make_shared<rpc::Metrics>("llm_gateway"));
-  ASSERT_TRUE(server.ok()) << server.status();
-  auto stub = v1::LlmGatewayService::NewStub(
-      grpc::CreateChannel((*server)->address(), grpc::InsecureChannelCredentials()));
+  Served served(*gateway);
+  ASSERT_TRUE(served.stub);
+  auto& stub = served.stub;
   auto decide = [&](const DecideInput& in, v1::DecideReply* reply) {
     v1::DecideRequest req;
     ToProto(in, &req);
@@ -222,20 +235,15 @@ TEST(LlmGatewayServiceTest, AModelSlowerThanTheCallsDeadlineGivesTheFallbackNotA
   o.backoff_ms = 10;
   absl::StatusOr<LlmGateway> gateway = LlmGateway::Create({.backend = "openai", .openai = o});
   ASSERT_TRUE(gateway.ok()) << gateway.status();
-  LlmGatewayService service(&*gateway);
-  absl::StatusOr<std::unique_ptr<rpc::RpcServer>> server = rpc::RpcServer::Start(
-      {.name = "llm_gateway", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {&service},
-      std::make_shared<rpc::Metrics>("llm_gateway"));
-  ASSERT_TRUE(server.ok()) << server.status();
-  auto stub = v1::LlmGatewayService::NewStub(
-      grpc::CreateChannel((*server)->address(), grpc::InsecureChannelCredentials()));
+  Served served(*gateway);
+  ASSERT_TRUE(served.stub);
   DecideInput in = Decision();
   v1::DecideRequest req;
   ToProto(in, &req);
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(1500));
   v1::DecideReply reply;
-  const grpc::Status st = stub->Decide(&ctx, req, &reply);
+  const grpc::Status st = served.stub->Decide(&ctx, req, &reply);
   ASSERT_TRUE(st.ok()) << st.error_code() << ": " << st.error_message();
   EXPECT_TRUE(reply.fallback());
   EXPECT_NE(reply.fallback_reason().find("deadline"), std::string::npos) << reply.fallback_reason();

@@ -4,7 +4,7 @@ target_link_libraries(llm_core PUBLIC prompt_core preference_core helm_common PR
   spdlog::spdlog helm_warnings)
 
 add_library(llm_service llm_service.cc)
-target_link_libraries(llm_service PUBLIC llm_core helm_rpc preference_proto
+target_link_libraries(llm_service PUBLIC llm_core helm_rpc preference_proto prompt_proto
                       PRIVATE helm_warnings)
 add_executable(helm-llm-gateway main.cc)
 target_link_libraries(helm-llm-gateway PRIVATE llm_service helm_warnings)

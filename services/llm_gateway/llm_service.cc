@@ -10,6 +10,7 @@
 #include "common/rpc/convert.h"
 #include "common/rpc/unary.h"
 #include "services/preference/preference_proto.h"
+#include "services/prompt/prompt_proto.h"
 
 namespace helm {
 namespace {
@@ -25,7 +26,7 @@ Deadline CallerDeadline(const grpc::CallbackServerContext& ctx) {
 
 std::vector<ChatTurn> Messages(const google::protobuf::RepeatedPtrField<v1::ChatMessage>& ms) {
   std::vector<ChatTurn> out;
-  for (const v1::ChatMessage& m : ms) out.push_back({m.role(), m.content()});
+  for (const v1::ChatMessage& m : ms) out.push_back(FromProto(m));
   return out;
 }
 
@@ -119,37 +120,18 @@ absl::StatusOr<LlmGatewayOptions> GatewayOptionsFromConfig(const Config& config,
 }
 
 void ToProto(const DecideInput& in, v1::DecideRequest* out) {
-  for (const ChatTurn& m : in.messages) {
-    v1::ChatMessage* msg = out->add_messages();
-    msg->set_role(m.role);
-    msg->set_content(m.content);
-  }
-  for (const PromptCandidate& c : in.candidates) {
-    v1::Candidate* cand = out->add_candidates();
-    *cand->mutable_position() = rpc::ToProto(c.position);
-    cand->set_utility(c.utility);
-    cand->set_distance_m(c.distance_m);
-    cand->set_visited(c.visited);
-  }
+  for (const ChatTurn& m : in.messages) ToProto(m, out->add_messages());
+  for (const PromptCandidate& c : in.candidates) ToProto(c, out->add_candidates());
   *out->mutable_robot() = rpc::ToProto(in.robot);
   out->set_preference(in.preference);
   if (in.preference_regions) ToProto(*in.preference_regions, out->mutable_preference_regions());
-  for (const PromptNode& n : in.nodes) {
-    v1::GraphNode* p = out->add_nodes();
-    p->set_id(n.id);
-    *p->mutable_position() = rpc::ToProto(n.position);
-    p->set_utility(n.utility);
-    p->set_visited(n.visited);
-  }
+  for (const PromptNode& n : in.nodes) ToProto(n, out->add_nodes());
 }
 
 absl::StatusOr<DecideInput> FromProto(const v1::DecideRequest& req) {
   DecideInput in;
   in.messages = Messages(req.messages());
-  for (const v1::Candidate& c : req.candidates()) {
-    in.candidates.push_back(
-        {rpc::FromProto(c.position()), c.utility(), c.distance_m(), c.visited()});
-  }
+  for (const v1::Candidate& c : req.candidates()) in.candidates.push_back(FromProto(c));
   in.robot = rpc::FromProto(req.robot());
   in.preference = req.preference();
   if (absl::Status s = ReadPreferenceRegions(req.has_preference_regions(), req.preference_regions(),
@@ -157,9 +139,7 @@ absl::StatusOr<DecideInput> FromProto(const v1::DecideRequest& req) {
       !s.ok()) {
     return s;
   }
-  for (const v1::GraphNode& n : req.nodes()) {
-    in.nodes.push_back({n.id(), rpc::FromProto(n.position()), n.utility(), n.visited()});
-  }
+  for (const v1::GraphNode& n : req.nodes()) in.nodes.push_back(FromProto(n));
   return in;
 }
 

@@ -7,6 +7,7 @@
 #include "common/rpc/status.h"
 #include "common/rpc/unary.h"
 #include "services/preference/preference_proto.h"
+#include "services/prompt/prompt_proto.h"
 
 namespace helm {
 
@@ -35,11 +36,7 @@ v1::MissionState ToProto(MissionState s) {
 }
 
 void ToProto(const LlmExchange& x, v1::LlmExchange* out) {
-  for (const ChatTurn& m : x.prompt.messages) {
-    v1::ChatMessage* msg = out->add_prompt();
-    msg->set_role(m.role);
-    msg->set_content(m.content);
-  }
+  for (const ChatTurn& m : x.prompt.messages) ToProto(m, out->add_prompt());
   out->set_token_estimate(x.prompt.token_estimate);
   out->set_trimmed(x.prompt.trimmed);
   const DecideOutput& d = x.decision;

@@ -3,18 +3,13 @@
 #include "common/rpc/convert.h"
 #include "common/rpc/unary.h"
 #include "services/preference/preference_proto.h"
+#include "services/prompt/prompt_proto.h"
 
 namespace helm {
 
 void ToProto(const PromptInput& in, v1::ComposeRequest* out) {
   *out->mutable_robot() = rpc::ToProto(in.robot);
-  for (const PromptNode& n : in.nodes) {
-    v1::GraphNode* p = out->add_nodes();
-    p->set_id(n.id);
-    *p->mutable_position() = rpc::ToProto(n.position);
-    p->set_utility(n.utility);
-    p->set_visited(n.visited);
-  }
+  for (const PromptNode& n : in.nodes) ToProto(n, out->add_nodes());
   for (const PromptEdge& e : in.edges) {
     v1::GraphEdge* p = out->add_edges();
     p->set_a(e.a);
@@ -32,9 +27,7 @@ void ToProto(const PromptInput& in, v1::ComposeRequest* out) {
 absl::StatusOr<PromptInput> FromProto(const v1::ComposeRequest& req) {
   PromptInput in;
   in.robot = rpc::FromProto(req.robot());
-  for (const v1::GraphNode& n : req.nodes()) {
-    in.nodes.push_back({n.id(), rpc::FromProto(n.position()), n.utility(), n.visited()});
-  }
+  for (const v1::GraphNode& n : req.nodes()) in.nodes.push_back(FromProto(n));
   for (const v1::GraphEdge& e : req.edges()) in.edges.push_back({e.a(), e.b(), e.length_m()});
   in.preference = req.preference();
   if (absl::Status s = ReadPreferenceRegions(req.has_preference_regions(), req.preference_regions(),
@@ -50,29 +43,16 @@ absl::StatusOr<PromptInput> FromProto(const v1::ComposeRequest& req) {
 }
 
 void ToProto(const ComposedPrompt& p, v1::ComposeReply* out) {
-  for (const ChatTurn& m : p.messages) {
-    v1::ChatMessage* msg = out->add_messages();
-    msg->set_role(m.role);
-    msg->set_content(m.content);
-  }
-  for (const PromptCandidate& c : p.candidates) {
-    v1::Candidate* cand = out->add_candidates();
-    *cand->mutable_position() = rpc::ToProto(c.position);
-    cand->set_utility(c.utility);
-    cand->set_distance_m(c.distance_m);
-    cand->set_visited(c.visited);
-  }
+  for (const ChatTurn& m : p.messages) ToProto(m, out->add_messages());
+  for (const PromptCandidate& c : p.candidates) ToProto(c, out->add_candidates());
   out->set_token_estimate(p.token_estimate);
   out->set_trimmed(p.trimmed);
 }
 
 ComposedPrompt FromProto(const v1::ComposeReply& reply) {
   ComposedPrompt p;
-  for (const v1::ChatMessage& m : reply.messages()) p.messages.push_back({m.role(), m.content()});
-  for (const v1::Candidate& c : reply.candidates()) {
-    p.candidates.push_back(
-        {rpc::FromProto(c.position()), c.utility(), c.distance_m(), c.visited()});
-  }
+  for (const v1::ChatMessage& m : reply.messages()) p.messages.push_back(FromProto(m));
+  for (const v1::Candidate& c : reply.candidates()) p.candidates.push_back(FromProto(c));
   p.token_estimate = reply.token_estimate();
   p.trimmed = reply.trimmed();
   return p;

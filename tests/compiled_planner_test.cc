@@ -160,6 +160,31 @@ TEST(PreferenceMeterTest, EntriesAreMovesIntoARegionNotStartsInside) {
   EXPECT_EQ(f.curve.size(), 6u);
 }
 
+TEST(PreferenceMeterTest, AReentryThatUncoversStageOneIsAReturnToExploreIt) {
+  // As above: 61 x 11 free, left half cols 0-30 (341 cells), 0.5 % of it is 1.7 cells.
+  Grid gt(61, 11, kFree);
+  absl::StatusOr<StructuredPreference> p = CompilePreference("the left half, then the right half");
+  ASSERT_TRUE(p.ok());
+  bench::PreferenceMeter meter(*p, gt);
+  Grid belief(61, 11, kUnknown);
+  auto see = [&](int c0, int c1) {
+    for (int r = 0; r < 11; ++r) {
+      for (int c = c0; c <= c1; ++c) belief.set(c, r, kFree);
+    }
+  };
+  see(0, 25);
+  meter.OnStep(belief, {4, 2}, 0);
+  meter.OnStep(belief, {18, 2}, 5);   // first entry into the right half
+  meter.OnStep(belief, {8, 2}, 10);   // back in, nothing new: passing through
+  meter.OnStep(belief, {20, 2}, 15);  // out again
+  see(26, 30);                        // 55 more cells of the left half
+  meter.OnStep(belief, {6, 2}, 20);   // back in and seeing them: exploring
+  meter.OnStep(belief, {4, 2}, 22);   // still inside: the same re-entry
+  const bench::PreferenceFigures& f = meter.figures();
+  EXPECT_EQ(f.reentries, 2);
+  EXPECT_EQ(f.exploring_reentries, 1);
+}
+
 TEST(PreferenceMeterTest, MovesAfterTheCoverageTestAreNotCounted) {
   // 21 x 11 free cells = 231 ≤ 250 unknown: the coverage test holds from the first step, so the
   // episode is over before any move and nothing after it counts.

@@ -387,7 +387,7 @@ void SummarisePreference(const std::vector<EpisodeRow>& rows, std::vector<Planne
       if (r.planner == twin && r.result) none[{r.map, r.seed}] = &r;
     }
     if (none.empty()) continue;
-    std::vector<double> ratios, overheads, at_entry, reentries, reentries_connected;
+    std::vector<double> ratios, overheads, at_entry, reentries, reentries_connected, exploring;
     for (const EpisodeRow& r : rows) {
       if (r.planner != s.name || !r.result || !r.preference) continue;
       auto it = none.find({r.map, r.seed});
@@ -404,6 +404,7 @@ void SummarisePreference(const std::vector<EpisodeRow>& rows, std::vector<Planne
       if (with.stage1_at_entry) {
         at_entry.push_back(*with.stage1_at_entry);
         reentries.push_back(with.reentries);
+        exploring.push_back(with.exploring_reentries);
         if (with.stage1_parts == 1 && with.stage2_parts == 1) {
           reentries_connected.push_back(with.reentries);
         }
@@ -416,6 +417,7 @@ void SummarisePreference(const std::vector<EpisodeRow>& rows, std::vector<Planne
     s.reentries_median = median(reentries);
     s.reentries_connected_median = median(reentries_connected);
     s.connected_maps = static_cast<int>(reentries_connected.size());
+    s.exploring_reentries_median = median(exploring);
   }
 }
 
@@ -519,6 +521,8 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int ma
                  ? absl::StrFormat("%.0f (%d)", *s.reentries_connected_median, s.connected_maps)
                  : std::string("-");
     });
+    row("  that explored stage 1",
+        [&](const PlannerSummary& s) { return pref(s.exploring_reentries_median, "%.0f"); });
   }
   if (std::any_of(ss.begin(), ss.end(), [](const PlannerSummary& s) { return s.has_llm; })) {
     const std::string backend = o.gateway ? o.gateway->backend() : "-";
@@ -595,6 +599,7 @@ void WriteJson(std::ostream& out, const std::vector<PlannerSummary>& ss,
           << ",\"reentries_median\":" << opt(s.reentries_median)
           << ",\"reentries_connected_median\":" << opt(s.reentries_connected_median)
           << ",\"connected_maps\":" << s.connected_maps
+          << ",\"exploring_reentries_median\":" << opt(s.exploring_reentries_median)
           << ",\"preference_maps\":" << s.preference_maps;
     }
     if (s.has_llm) {
@@ -621,18 +626,20 @@ void WriteCsv(std::ostream& out, const std::vector<EpisodeRow>& rows, int max_mo
       << max_moves << ",success_utility_cap" << max_moves
       << ",success_coverage_cap128,success_utility_cap128,dist_after_128_moves_m,"
          "remaining_free_after_128_moves,decision_ms_p50,error,pref_initial_coverage,pref_d95_m,"
-         "pref_stage1_at_entry,pref_reentries,pref_stage1_parts,pref_stage2_parts\n";
+         "pref_stage1_at_entry,pref_reentries,pref_stage1_parts,pref_stage2_parts,"
+         "pref_exploring_reentries\n";
   for (const EpisodeRow& row : rows) {
     out << row.map_index << "," << row.map << "," << row.planner << "," << row.seed << ",";
     // The preference's figures, empty without one.
-    std::string pref = ",,,,,";
+    std::string pref = ",,,,,,";
     if (row.preference) {
       const PreferenceFigures& f = *row.preference;
-      pref = absl::StrFormat("%.5f,%s,%s,%d,%s,%s", f.initial_coverage,
+      pref = absl::StrFormat("%.5f,%s,%s,%d,%s,%s,%d", f.initial_coverage,
                              f.d95 ? absl::StrFormat("%.3f", *f.d95) : "",
                              f.stage1_at_entry ? absl::StrFormat("%.5f", *f.stage1_at_entry) : "",
                              f.reentries, f.stage1_parts ? absl::StrCat(f.stage1_parts) : "",
-                             f.stage2_parts ? absl::StrCat(f.stage2_parts) : "");
+                             f.stage2_parts ? absl::StrCat(f.stage2_parts) : "",
+                             f.exploring_reentries);
     }
     if (!row.result) {
       out << std::string(14, ',') << CsvQuote(row.error) << "," << pref << "\n";

@@ -117,6 +117,8 @@ struct PlannerSummary {
   // none; PreferenceFigures::stage1_parts).
   std::optional<double> reentries_connected_median;
   int connected_maps = 0;
+  // Re-entries that explored stage 1 (PreferenceFigures::exploring_reentries), all maps.
+  std::optional<double> exploring_reentries_median;
 };
 
 // Fills the preference figures of the planners that have a "/none" twin in `rows`.

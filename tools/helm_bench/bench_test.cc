@@ -654,7 +654,8 @@ TEST(BenchTest, WriteCsvCarriesThePreferenceFiguresPerMap) {
                                          .stage1_at_entry = 0.9125,
                                          .reentries = 2,
                                          .stage1_parts = 1,
-                                         .stage2_parts = 3};
+                                         .stage2_parts = 3,
+                                         .exploring_reentries = 1};
   rows[1].map = "b.png";
   rows[1].planner = "nearest";
   rows[1].error = "no";
@@ -673,6 +674,7 @@ TEST(BenchTest, WriteCsvCarriesThePreferenceFiguresPerMap) {
   EXPECT_EQ(with[ColumnOf(header, "pref_reentries")], "2");
   EXPECT_EQ(with[ColumnOf(header, "pref_stage1_parts")], "1");
   EXPECT_EQ(with[ColumnOf(header, "pref_stage2_parts")], "3");
+  EXPECT_EQ(with[ColumnOf(header, "pref_exploring_reentries")], "1");
   EXPECT_EQ(without[ColumnOf(header, "pref_d95_m")], "") << "no preference, no figures";
   EXPECT_EQ(without[ColumnOf(header, "pref_stage2_parts")], "");
 }
@@ -700,7 +702,8 @@ TEST(BenchTest, SummarisePreferenceCountsReentriesAlsoWhereEachStageIsOnePart) {
         {.stage1_at_entry = 0.95,
          .reentries = m.reentries,
          .stage1_parts = 1,
-         .stage2_parts = m.parts2});
+         .stage2_parts = m.parts2,
+         .exploring_reentries = m.reentries > 1 ? 1 : 0});
     add(m.map, "compiled/none", {.stage1_at_entry = 0.5, .reentries = 3});
   }
   std::vector<PlannerSummary> out(2);
@@ -712,6 +715,8 @@ TEST(BenchTest, SummarisePreferenceCountsReentriesAlsoWhereEachStageIsOnePart) {
   ASSERT_TRUE(out[0].reentries_connected_median.has_value());
   EXPECT_DOUBLE_EQ(*out[0].reentries_connected_median, 0.5);
   EXPECT_EQ(out[0].connected_maps, 2);
+  ASSERT_TRUE(out[0].exploring_reentries_median.has_value());
+  EXPECT_DOUBLE_EQ(*out[0].exploring_reentries_median, 0);
   EXPECT_FALSE(out[1].reentries_connected_median.has_value()) << "the twin has no twin";
 }
 

@@ -88,8 +88,15 @@ void PreferenceMeter::OnStep(const Grid& belief, const Point2& robot, double dis
       f_.stage1_at_entry = coverage;
     } else if (entered_stage2_ && in1 && !inside_stage1_) {
       ++f_.reentries;
+      // Stage 1's coverage before the move in, to tell a return to explore it from a transit.
+      reentry_coverage_ = f_.curve[f_.curve.size() - 2].second;
+    }
+    if (in1 && reentry_coverage_ && coverage - *reentry_coverage_ > kExploringGain) {
+      ++f_.exploring_reentries;
+      reentry_coverage_.reset();
     }
   }
+  if (!in1) reentry_coverage_.reset();
   inside_stage2_ = in2;
   inside_stage1_ = in1;
   if (!done_) {

@@ -25,6 +25,10 @@ struct PreferenceFigures {
   // or stage 2 has several parts, re-entries into stage 1 are forced by the map.
   int stage1_parts = 0;
   int stage2_parts = 0;
+  // The re-entries during which stage 1's coverage grew by more than kExploringGain (0.5
+  // percentage points, from the step before the move in): returns to explore it, where the
+  // others pass through.
+  int exploring_reentries = 0;
   std::vector<std::pair<double, double>> curve;  // (distance, stage-1 coverage) per step
   // With KeepSnapshot: the belief when stage 1 first reached 95 % (or at the last step if it
   // never did), and that step.
@@ -53,6 +57,8 @@ class PreferenceMeter {
   bool inside_stage2_ = false;
   PreferenceFigures f_;
   bool keep_snapshot_ = false;
+  static constexpr double kExploringGain = 0.005;
+  std::optional<double> reentry_coverage_;  // inside stage 1 after a re-entry not yet exploring
 };
 
 }  // namespace helm::bench

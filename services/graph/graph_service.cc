@@ -22,10 +22,10 @@ grpc::ServerUnaryReactor* GraphService::CreateGraph(grpc::CallbackServerContext*
     }
     const std::string planner = req->planner().empty() ? "tare_local" : req->planner();
     std::optional<StructuredPreference> structured;
-    if (req->has_structured()) {
-      absl::StatusOr<StructuredPreference> p = FromProto(req->structured(), "structured");
-      if (!p.ok()) return p.status();
-      structured = std::move(*p);
+    if (absl::Status s = ReadOptionalPreference(req->has_structured(), req->structured(),
+                                                "structured", &structured);
+        !s.ok()) {
+      return s;
     }
     if (absl::Status s = core_->CreateGraph(req->session_id(), planner, req->seed(), std::move(gt),
                                             req->preference(), structured ? &*structured : nullptr);
@@ -156,10 +156,10 @@ grpc::ServerUnaryReactor* GraphService::SetPreference(grpc::CallbackServerContex
                                                       v1::GraphPreferenceReply* resp) {
   return Unary(ctx, "SetPreference", [&]() -> absl::Status {
     std::optional<StructuredPreference> structured;
-    if (req->has_structured()) {
-      absl::StatusOr<StructuredPreference> given = FromProto(req->structured(), "structured");
-      if (!given.ok()) return given.status();
-      structured = std::move(*given);
+    if (absl::Status s = ReadOptionalPreference(req->has_structured(), req->structured(),
+                                                "structured", &structured);
+        !s.ok()) {
+      return s;
     }
     absl::StatusOr<StructuredPreference> p =
         core_->SetPreference(req->session_id(), req->text(), structured ? &*structured : nullptr);

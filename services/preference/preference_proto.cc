@@ -104,14 +104,23 @@ absl::StatusOr<StructuredPreference> FromProto(const v1::StructuredPreference& p
   return out;
 }
 
+absl::Status ReadOptionalPreference(bool present, const v1::StructuredPreference& p,
+                                    const char* field, std::optional<StructuredPreference>* out) {
+  out->reset();
+  if (!present) return absl::OkStatus();
+  absl::StatusOr<StructuredPreference> r = FromProto(p, field);
+  if (!r.ok()) return r.status();
+  *out = std::move(*r);
+  return absl::OkStatus();
+}
+
 absl::Status ReadPreferenceRegions(bool present, const v1::StructuredPreference& p,
                                    const std::string& text,
                                    std::optional<StructuredPreference>* out) {
-  out->reset();
-  if (!present) return absl::OkStatus();
   constexpr char kField[] = "preference_regions";
-  absl::StatusOr<StructuredPreference> r = FromProto(p, kField);
-  if (!r.ok()) return r.status();
+  out->reset();
+  std::optional<StructuredPreference> r;
+  if (absl::Status s = ReadOptionalPreference(present, p, kField, &r); !s.ok() || !r) return s;
   if (absl::Status valid = ValidatePreference(*r); !valid.ok()) {
     return absl::InvalidArgumentError(absl::StrCat(kField, ".", valid.message()));
   }

@@ -19,6 +19,11 @@ void ToProto(const StructuredPreference& p, v1::StructuredPreference* out);
 absl::StatusOr<StructuredPreference> FromProto(const v1::StructuredPreference& p,
                                                const char* field);
 
+// A request's optional structured preference: `out` gets FromProto(p, field) when `present`,
+// nothing otherwise.
+absl::Status ReadOptionalPreference(bool present, const v1::StructuredPreference& p,
+                                    const char* field, std::optional<StructuredPreference>* out);
+
 // A request's optional `preference_regions` (a preference resolved to world metres, see
 // InWorldFrame): `out` gets it, with the request's words `text`, when `present`, nothing
 // otherwise. INVALID_ARGUMENT naming the field ("preference_regions.stages[0].regions[1]: …") when

@@ -44,6 +44,7 @@ int Parts(const std::vector<uint32_t>& cells, int width, int height, double min_
 
 PreferenceMeter::PreferenceMeter(const StructuredPreference& p, const Grid& gt)
     : bounds_(BoundsOf(gt)) {
+  std::vector<uint32_t> stage2_cells;  // ground-truth free cells in stage 2's regions only
   if (!p.stages.empty()) stage1_ = p.stages[0].regions;
   if (p.stages.size() > 1) stage2_ = p.stages[1].regions;
   for (int r = 0; r < gt.height(); ++r) {
@@ -54,14 +55,14 @@ PreferenceMeter::PreferenceMeter(const StructuredPreference& p, const Grid& gt)
       if (AnyRegionContains(stage1_, bounds_, gt.WorldOf(c, r))) {
         stage1_cells_.push_back(i);
       } else if (AnyRegionContains(stage2_, bounds_, gt.WorldOf(c, r))) {
-        stage2_cells_.push_back(i);
+        stage2_cells.push_back(i);
       }
     }
   }
   if (!stage2_.empty()) {
     constexpr double kMinPartShare = 0.02;
     f_.stage1_parts = Parts(stage1_cells_, gt.width(), gt.height(), kMinPartShare);
-    f_.stage2_parts = Parts(stage2_cells_, gt.width(), gt.height(), kMinPartShare);
+    f_.stage2_parts = Parts(stage2_cells, gt.width(), gt.height(), kMinPartShare);
   }
 }
 

@@ -48,7 +48,6 @@ class PreferenceMeter {
  private:
   std::vector<uint32_t> stage1_cells_;  // ground-truth free cells inside stage 1's regions
   std::vector<uint32_t> free_cells_;    // all ground-truth free cells
-  std::vector<uint32_t> stage2_cells_;  // ground-truth free cells inside stage 2's regions only
   bool done_ = false;                   // the coverage test held at an earlier step
   std::vector<PreferenceRegion> stage1_, stage2_;
   MapBounds bounds_;

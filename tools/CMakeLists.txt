@@ -1,4 +1,5 @@
-add_library(helm_bench_lib helm_bench/bench.cc helm_bench/preference_meter.cc)
+add_library(helm_bench_lib helm_bench/bench.cc helm_bench/preference_meter.cc
+  helm_bench/reentry_bound.cc)
 target_include_directories(helm_bench_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(helm_bench_lib PUBLIC mission_core Threads::Threads PRIVATE helm_warnings)
 
@@ -22,3 +23,7 @@ target_link_libraries(helm-all PRIVATE mission_service simulation_service mappin
 add_executable(helm-mission-bench mission_bench/main.cc)
 target_link_libraries(helm-mission-bench PRIVATE mission_service simulation_service mapping_service
                       graph_service helm_warnings)
+
+helm_add_test(reentry_bound_test
+  SOURCES helm_bench/reentry_bound_test.cc
+  LIBS helm_bench_lib)

@@ -18,6 +18,7 @@
 #include "absl/strings/str_replace.h"
 #include "absl/strings/str_split.h"
 #include "services/mission/episode_render.h"
+#include "tools/helm_bench/reentry_bound.h"
 
 namespace helm::bench {
 namespace fs = std::filesystem;
@@ -186,14 +187,24 @@ std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptio
         EpisodeOptions eo = options.episode;
         eo.keep_final_snapshot = !options.render_dir.empty();
         std::optional<PreferenceMeter> meter;
+        std::optional<int> reentries_bound;
         if (options.compiled && !options.compiled->stages.empty()) {
           meter.emplace(*options.compiled, world.ground_truth);
           if (!options.render_dir.empty()) meter->KeepSnapshot();
+          if (options.compiled->stages.size() > 1) {
+            if (std::optional<ReentryBound> b =
+                    ReentryLowerBound(*options.compiled, world.ground_truth, world.start())) {
+              reentries_bound = b->bound;
+            }
+          }
           eo.on_step = [&](const Grid& b, const Point2& p, double d) { meter->OnStep(b, p, d); };
         }
         absl::StatusOr<EpisodeResult> r = RunEpisode(world, **planner, eo, row.seed);
         if (auto* llm = dynamic_cast<LlmPlanner*>(planner->get())) row.llm = llm->stats();
-        if (meter) row.preference = meter->figures();
+        if (meter) {
+          row.preference = meter->figures();
+          row.preference->reentries_bound = reentries_bound;
+        }
         if (r.ok()) {
           row.result = std::move(*r);
         } else {
@@ -388,6 +399,8 @@ void SummarisePreference(const std::vector<EpisodeRow>& rows, std::vector<Planne
     }
     if (none.empty()) continue;
     std::vector<double> ratios, overheads, at_entry, reentries, reentries_connected, exploring;
+    std::vector<double> bounds;
+    int at_bound = 0;
     for (const EpisodeRow& r : rows) {
       if (r.planner != s.name || !r.result || !r.preference) continue;
       auto it = none.find({r.map, r.seed});
@@ -408,6 +421,10 @@ void SummarisePreference(const std::vector<EpisodeRow>& rows, std::vector<Planne
         if (with.stage1_parts == 1 && with.stage2_parts == 1) {
           reentries_connected.push_back(with.reentries);
         }
+        if (with.reentries_bound) {
+          bounds.push_back(*with.reentries_bound);
+          at_bound += with.reentries <= *with.reentries_bound;
+        }
       }
     }
     s.preference_maps = static_cast<int>(ratios.size());
@@ -418,6 +435,9 @@ void SummarisePreference(const std::vector<EpisodeRow>& rows, std::vector<Planne
     s.reentries_connected_median = median(reentries_connected);
     s.connected_maps = static_cast<int>(reentries_connected.size());
     s.exploring_reentries_median = median(exploring);
+    s.reentries_bound_median = median(bounds);
+    s.bound_maps = static_cast<int>(bounds.size());
+    s.maps_at_bound = at_bound;
   }
 }
 
@@ -523,6 +543,15 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int ma
     });
     row("  that explored stage 1",
         [&](const PlannerSummary& s) { return pref(s.exploring_reentries_median, "%.0f"); });
+    row("  fewest possible (bound)", [&](const PlannerSummary& s) {
+      return s.reentries_bound_median
+                 ? absl::StrFormat("%.0f (%d)", *s.reentries_bound_median, s.bound_maps)
+                 : std::string("-");
+    });
+    row("  maps at the bound", [&](const PlannerSummary& s) {
+      return s.reentries_bound_median ? absl::StrFormat("%d of %d", s.maps_at_bound, s.bound_maps)
+                                      : std::string("-");
+    });
   }
   if (std::any_of(ss.begin(), ss.end(), [](const PlannerSummary& s) { return s.has_llm; })) {
     const std::string backend = o.gateway ? o.gateway->backend() : "-";
@@ -600,6 +629,9 @@ void WriteJson(std::ostream& out, const std::vector<PlannerSummary>& ss,
           << ",\"reentries_connected_median\":" << opt(s.reentries_connected_median)
           << ",\"connected_maps\":" << s.connected_maps
           << ",\"exploring_reentries_median\":" << opt(s.exploring_reentries_median)
+          << ",\"reentries_bound_median\":" << opt(s.reentries_bound_median)
+          << ",\"bound_maps\":" << s.bound_maps
+          << ",\"maps_at_reentries_bound\":" << s.maps_at_bound
           << ",\"preference_maps\":" << s.preference_maps;
     }
     if (s.has_llm) {
@@ -627,19 +659,20 @@ void WriteCsv(std::ostream& out, const std::vector<EpisodeRow>& rows, int max_mo
       << ",success_coverage_cap128,success_utility_cap128,dist_after_128_moves_m,"
          "remaining_free_after_128_moves,decision_ms_p50,error,pref_initial_coverage,pref_d95_m,"
          "pref_stage1_at_entry,pref_reentries,pref_stage1_parts,pref_stage2_parts,"
-         "pref_exploring_reentries\n";
+         "pref_exploring_reentries,pref_reentries_bound\n";
   for (const EpisodeRow& row : rows) {
     out << row.map_index << "," << row.map << "," << row.planner << "," << row.seed << ",";
     // The preference's figures, empty without one.
-    std::string pref = ",,,,,,";
+    std::string pref = ",,,,,,,";
     if (row.preference) {
       const PreferenceFigures& f = *row.preference;
-      pref = absl::StrFormat("%.5f,%s,%s,%d,%s,%s,%d", f.initial_coverage,
-                             f.d95 ? absl::StrFormat("%.3f", *f.d95) : "",
-                             f.stage1_at_entry ? absl::StrFormat("%.5f", *f.stage1_at_entry) : "",
-                             f.reentries, f.stage1_parts ? absl::StrCat(f.stage1_parts) : "",
-                             f.stage2_parts ? absl::StrCat(f.stage2_parts) : "",
-                             f.exploring_reentries);
+      pref =
+          absl::StrFormat("%.5f,%s,%s,%d,%s,%s,%d,%s", f.initial_coverage,
+                          f.d95 ? absl::StrFormat("%.3f", *f.d95) : "",
+                          f.stage1_at_entry ? absl::StrFormat("%.5f", *f.stage1_at_entry) : "",
+                          f.reentries, f.stage1_parts ? absl::StrCat(f.stage1_parts) : "",
+                          f.stage2_parts ? absl::StrCat(f.stage2_parts) : "", f.exploring_reentries,
+                          f.reentries_bound ? absl::StrCat(*f.reentries_bound) : "");
     }
     if (!row.result) {
       out << std::string(14, ',') << CsvQuote(row.error) << "," << pref << "\n";

@@ -119,6 +119,10 @@ struct PlannerSummary {
   int connected_maps = 0;
   // Re-entries that explored stage 1 (PreferenceFigures::exploring_reentries), all maps.
   std::optional<double> exploring_reentries_median;
+  // The fewest re-entries any planner could make (PreferenceFigures::reentries_bound), median
+  // over the maps where it applies, and on how many of them the planner made no more.
+  std::optional<double> reentries_bound_median;
+  int bound_maps = 0, maps_at_bound = 0;
 };
 
 // Fills the preference figures of the planners that have a "/none" twin in `rows`.

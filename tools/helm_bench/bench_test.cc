@@ -655,7 +655,8 @@ TEST(BenchTest, WriteCsvCarriesThePreferenceFiguresPerMap) {
                                          .reentries = 2,
                                          .stage1_parts = 1,
                                          .stage2_parts = 3,
-                                         .exploring_reentries = 1};
+                                         .exploring_reentries = 1,
+                                         .reentries_bound = 1};
   rows[1].map = "b.png";
   rows[1].planner = "nearest";
   rows[1].error = "no";
@@ -675,13 +676,16 @@ TEST(BenchTest, WriteCsvCarriesThePreferenceFiguresPerMap) {
   EXPECT_EQ(with[ColumnOf(header, "pref_stage1_parts")], "1");
   EXPECT_EQ(with[ColumnOf(header, "pref_stage2_parts")], "3");
   EXPECT_EQ(with[ColumnOf(header, "pref_exploring_reentries")], "1");
+  EXPECT_EQ(with[ColumnOf(header, "pref_reentries_bound")], "1");
   EXPECT_EQ(without[ColumnOf(header, "pref_d95_m")], "") << "no preference, no figures";
   EXPECT_EQ(without[ColumnOf(header, "pref_stage2_parts")], "");
+  EXPECT_EQ(without[ColumnOf(header, "pref_reentries_bound")], "");
 }
 
 TEST(BenchTest, SummarisePreferenceCountsReentriesAlsoWhereEachStageIsOnePart) {
   // Three maps, left-then-right: re-entries 0 (both halves one part), 2 (the right half in two
-  // parts) and 1 (both one part); the twins without the preference only need to exist.
+  // parts) and 1 (both one part), with the fewest possible 0, 1 and 0; the twins without the
+  // preference only need to exist.
   std::vector<EpisodeRow> rows;
   auto add = [&](const std::string& map, const std::string& planner, PreferenceFigures f) {
     EpisodeRow r;
@@ -695,15 +699,16 @@ TEST(BenchTest, SummarisePreferenceCountsReentriesAlsoWhereEachStageIsOnePart) {
   };
   const struct {
     const char* map;
-    int reentries, parts2;
-  } maps[] = {{"a.png", 0, 1}, {"b.png", 2, 2}, {"c.png", 1, 1}};
+    int reentries, parts2, bound;
+  } maps[] = {{"a.png", 0, 1, 0}, {"b.png", 2, 2, 1}, {"c.png", 1, 1, 0}};
   for (const auto& m : maps) {
     add(m.map, "compiled",
         {.stage1_at_entry = 0.95,
          .reentries = m.reentries,
          .stage1_parts = 1,
          .stage2_parts = m.parts2,
-         .exploring_reentries = m.reentries > 1 ? 1 : 0});
+         .exploring_reentries = m.reentries > 1 ? 1 : 0,
+         .reentries_bound = m.bound});
     add(m.map, "compiled/none", {.stage1_at_entry = 0.5, .reentries = 3});
   }
   std::vector<PlannerSummary> out(2);
@@ -717,7 +722,12 @@ TEST(BenchTest, SummarisePreferenceCountsReentriesAlsoWhereEachStageIsOnePart) {
   EXPECT_EQ(out[0].connected_maps, 2);
   ASSERT_TRUE(out[0].exploring_reentries_median.has_value());
   EXPECT_DOUBLE_EQ(*out[0].exploring_reentries_median, 0);
+  ASSERT_TRUE(out[0].reentries_bound_median.has_value());
+  EXPECT_DOUBLE_EQ(*out[0].reentries_bound_median, 0);
+  EXPECT_EQ(out[0].bound_maps, 3);
+  EXPECT_EQ(out[0].maps_at_bound, 1) << "only a.png made no more than the fewest possible";
   EXPECT_FALSE(out[1].reentries_connected_median.has_value()) << "the twin has no twin";
+  EXPECT_FALSE(out[1].reentries_bound_median.has_value());
 }
 
 TEST(BenchTest, WriteCurvesListsEachStepOfEachEpisodeWithAPreference) {

@@ -50,7 +50,8 @@ The llm planner (the paper's: the sparse graph described to a model, which picks
   --compare-none       also run compiled / llm without the preference, per map, and report the
                        D95 ratio, the distance overhead and (staged) stage-1 coverage at the
                        first entry into stage 2 and re-entries (all; where each stage is one
-                       connected part; those that explored stage 1 again)
+                       connected part; those that explored stage 1 again; the fewest any
+                       planner could make on the map, and on how many maps it made no more)
   --template-dir DIR   the prompt templates (default services/prompt/templates)
 
 Exit status: 0 when at least one episode ran; 2 for bad arguments; 1 when nothing could run.

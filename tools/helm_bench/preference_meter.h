@@ -29,6 +29,9 @@ struct PreferenceFigures {
   // percentage points, from the step before the move in): returns to explore it, where the
   // others pass through.
   int exploring_reentries = 0;
+  // The fewest re-entries any planner could make on this map (ReentryLowerBound; set by the
+  // bench, none where the bound does not apply).
+  std::optional<int> reentries_bound;
   std::vector<std::pair<double, double>> curve;  // (distance, stage-1 coverage) per step
   // With KeepSnapshot: the belief when stage 1 first reached 95 % (or at the last step if it
   // never did), and that step.

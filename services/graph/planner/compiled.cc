@@ -5,8 +5,10 @@
 //   per metre of the path plus three times the remaining distance to the stage's regions;
 // - in a stage: the unknown cells of its regions a scan from the goal could see (rays through
 //   unknown space, stopped by known obstacles; region weights multiply), plus a tenth of all
-//   unknown cells in view, per metre^0.7 of path (a sub-linear distance term: a large unseen part
-//   of the region further away beats a sliver next door);
+//   unknown cells in view, per metre^0.7 of path in the first stage (a sub-linear distance term:
+//   a large unseen part of the region further away beats a sliver next door, so the region is
+//   covered sooner) and per metre² in later ones (nearest first: the robot comes from the earlier
+//   stages and crosses the stage once instead of back and forth);
 // - a stage ends when the robot has stood in it and no goal sees at least max(16, 3 % of its
 //   known cells) of its unknown cells, or its known cells stopped growing for 40 decisions (long
 //   enough for the transit to a far part of it); a finished stage is never returned to on
@@ -127,7 +129,8 @@ class CompiledPlanner final : public PlannerInterface {
       const double d = route.dist_cm[i] / 100.0;
       double score;
       if (seeing) {
-        score = (gain[k] + kAllUnknownShare * in_view[k]) / std::pow(d, kDistanceExponent);
+        const double exponent = stage_ == 0 ? kDistanceExponent : kLaterStageDistanceExponent;
+        score = (gain[k] + kAllUnknownShare * in_view[k]) / std::pow(d, exponent);
       } else if (staged) {
         const double to_region = DistanceToRegions(stages[stage_].regions, bounds, n.position);
         // (The 1e-3: with nothing in view anywhere, the nearest way towards the regions.)
@@ -177,6 +180,9 @@ class CompiledPlanner final : public PlannerInterface {
   static constexpr double kHeadingDistanceWeight = 3.0;
   static constexpr double kAllUnknownShare = 0.1;
   static constexpr double kDistanceExponent = 0.7;
+  // Stages after the first: left-then-right on the 200 maps, 36.7 % distance overhead at 0.7,
+  // 28.7 % at 1.5, 25.3 % at 2 and 26.5 % at 2.5, the left half's D95 unchanged (0.77).
+  static constexpr double kLaterStageDistanceExponent = 2.0;
   // Cost factor of moves into other stages' regions and into avoid regions.
   static constexpr double kDetour = 3.0;
   static constexpr int kRays = 360;

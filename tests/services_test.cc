@@ -239,7 +239,7 @@ TEST_F(ServicesTest, TheGraphFollowsAStructuredPreferenceAndChecksIt) {
   ASSERT_TRUE(graph_->SetPreference(Ctx().get(), sp, &spr).ok());
   EXPECT_EQ(spr.understood(),
             "stay out of the within 5 m of (2, 3); do not revisit explored places");
-  EXPECT_EQ(spr.structured(), "avoid: [within 5 m of (2, 3)]; avoid_revisit");
+  EXPECT_EQ(spr.summary(), "avoid: [within 5 m of (2, 3)]; avoid_revisit");
   d->set_frame(v1::PreferenceRegion::FRAME_EXTENT);
   s = graph_->SetPreference(Ctx().get(), sp, &spr);
   EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);

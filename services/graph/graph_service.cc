@@ -165,7 +165,7 @@ grpc::ServerUnaryReactor* GraphService::SetPreference(grpc::CallbackServerContex
         core_->SetPreference(req->session_id(), req->text(), structured ? &*structured : nullptr);
     if (!p.ok()) return p.status();
     resp->set_understood(p->Understood());
-    resp->set_structured(p->Summary());
+    resp->set_summary(p->Summary());
     for (const std::string& w : p->unused) resp->add_unused(w);
     return absl::OkStatus();
   });

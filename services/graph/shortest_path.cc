@@ -15,7 +15,11 @@ std::vector<int> ShortestPathTree::PathTo(int v) const {
   return path;
 }
 
-ShortestPathTree Dijkstra(const Adjacency& graph, int source) {
+namespace {
+
+// Dijkstra with the cost of each edge given by `cost(edge)` (integer centimetres, ≥ 0).
+template <typename Cost>
+ShortestPathTree DijkstraWith(const Adjacency& graph, int source, Cost cost) {
   const int n = static_cast<int>(graph.size());
   ShortestPathTree t;
   t.source = source;
@@ -33,7 +37,7 @@ ShortestPathTree Dijkstra(const Adjacency& graph, int source) {
     if (done[u]) continue;
     done[u] = 1;
     for (const Edge& e : graph[u]) {
-      const int64_t nd = d + e.cost_cm;
+      const int64_t nd = d + cost(e);
       if (nd < t.dist_cm[e.to]) {
         t.dist_cm[e.to] = nd;
         t.parent[e.to] = u;
@@ -42,6 +46,20 @@ ShortestPathTree Dijkstra(const Adjacency& graph, int source) {
     }
   }
   return t;
+}
+
+}  // namespace
+
+ShortestPathTree Dijkstra(const Adjacency& graph, int source) {
+  return DijkstraWith(graph, source, [](const Edge& e) { return e.cost_cm; });
+}
+
+ShortestPathTree Dijkstra(const Adjacency& graph, int source,
+                          const std::vector<double>& entry_factor) {
+  return DijkstraWith(graph, source, [&](const Edge& e) {
+    const double f = e.to < static_cast<int>(entry_factor.size()) ? entry_factor[e.to] : 1.0;
+    return f == 1.0 ? e.cost_cm : static_cast<int64_t>(std::llround(e.cost_cm * f));
+  });
 }
 
 std::optional<Path> AStar(const Adjacency& graph, const std::vector<Point2>& positions, int source,

@@ -33,6 +33,12 @@ struct ShortestPathTree {
 // Single-source Dijkstra over all nodes.
 ShortestPathTree Dijkstra(const Adjacency& graph, int source);
 
+// The same with every edge into node v costing llround(cost × entry_factor[v]) (factors ≥ 0;
+// nodes past the end of `entry_factor` count 1): detours around regions without copying the
+// graph.
+ShortestPathTree Dijkstra(const Adjacency& graph, int source,
+                          const std::vector<double>& entry_factor);
+
 struct Path {
   std::vector<int> nodes;  // source … target
   int64_t cost_cm = 0;

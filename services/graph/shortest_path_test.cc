@@ -275,5 +275,24 @@ TEST(ShortestPathTest, PositionsOfStore) {
   EXPECT_EQ(p->nodes, (std::vector<int>{1, 0, 2}));
 }
 
+TEST(ShortestPathTest, EntryFactorsMakeARouteAroundCostlyNodes) {
+  // A square 0-1-2 / 0-3-2 of 4 m edges; entering node 1 costs three times its edges.
+  TestGraph g;
+  g.positions = {{0, 0}, {4, 0}, {4, 4}, {0, 4}};
+  g.adj.resize(4);
+  AddEdge(&g, 0, 1);
+  AddEdge(&g, 1, 2);
+  AddEdge(&g, 2, 3);
+  AddEdge(&g, 3, 0);
+  const ShortestPathTree plain = Dijkstra(g.adj, 0);
+  EXPECT_EQ(plain.PathTo(2), (std::vector<int>{0, 1, 2})) << "ties go through the first settled";
+  const ShortestPathTree around = Dijkstra(g.adj, 0, {1.0, 3.0, 1.0, 1.0});
+  EXPECT_EQ(around.PathTo(2), (std::vector<int>{0, 3, 2}));
+  EXPECT_EQ(around.dist_cm[2], 800);
+  EXPECT_EQ(around.dist_cm[1], 1200) << "the move into node 1 costs three times 400 cm";
+  // A short factor list: the nodes past its end count 1.
+  EXPECT_EQ(Dijkstra(g.adj, 0, {1.0}).dist_cm, plain.dist_cm);
+}
+
 }  // namespace
 }  // namespace helm

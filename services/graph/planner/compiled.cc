@@ -107,17 +107,15 @@ class CompiledPlanner final : public PlannerInterface {
     const bool detour_stages = multi;
     const bool detour_avoid = p_ && !p_->avoid.empty();
     if (detour_stages || detour_avoid) {
-      Adjacency adj = store.adjacency();
-      for (std::vector<Edge>& edges : adj) {
-        for (Edge& e : edges) {
-          const Point2& q = store.node(e.to).position;
-          if ((detour_stages && InOtherStage(stages, bounds, q)) ||
-              (detour_avoid && AnyRegionContains(p_->avoid, bounds, q))) {
-            e.cost_cm = static_cast<int64_t>(std::llround(e.cost_cm * kDetour));
-          }
+      std::vector<double> factor(store.size(), 1.0);
+      for (size_t i = 0; i < factor.size(); ++i) {
+        const Point2& q = store.node(static_cast<int>(i)).position;
+        if ((detour_stages && InOtherStage(stages, bounds, q)) ||
+            (detour_avoid && AnyRegionContains(p_->avoid, bounds, q))) {
+          factor[i] = kDetour;
         }
       }
-      weighted = Dijkstra(adj, robot);
+      weighted = Dijkstra(store.adjacency(), robot, factor);
     }
     const ShortestPathTree& route = weighted.source >= 0 ? weighted : tree;
     int best = -1;

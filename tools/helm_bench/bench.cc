@@ -169,6 +169,14 @@ std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptio
   }
   std::map<std::string, const MapEntry*> by_name;
   for (const MapEntry& m : maps) by_name[m.name] = &m;
+  // The fewest re-entries possible is a property of the map and the preference: once per map,
+  // by whichever worker needs it first.
+  struct MapBound {
+    std::once_flag once;
+    std::optional<int> bound;
+  };
+  std::map<std::string, MapBound> bounds;
+  for (const MapEntry& m : maps) bounds[m.name];
 
   std::atomic<size_t> next{0};
   std::atomic<size_t> finished{0};
@@ -187,23 +195,23 @@ std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptio
         EpisodeOptions eo = options.episode;
         eo.keep_final_snapshot = !options.render_dir.empty();
         std::optional<PreferenceMeter> meter;
-        std::optional<int> reentries_bound;
         if (options.compiled && !options.compiled->stages.empty()) {
           meter.emplace(*options.compiled, world.ground_truth);
           if (!options.render_dir.empty()) meter->KeepSnapshot();
-          if (options.compiled->stages.size() > 1) {
+          MapBound& mb = bounds.at(row.map);
+          std::call_once(mb.once, [&] {
             if (std::optional<ReentryBound> b =
                     ReentryLowerBound(*options.compiled, world.ground_truth, world.start())) {
-              reentries_bound = b->bound;
+              mb.bound = b->bound;
             }
-          }
+          });
           eo.on_step = [&](const Grid& b, const Point2& p, double d) { meter->OnStep(b, p, d); };
         }
         absl::StatusOr<EpisodeResult> r = RunEpisode(world, **planner, eo, row.seed);
         if (auto* llm = dynamic_cast<LlmPlanner*>(planner->get())) row.llm = llm->stats();
         if (meter) {
           row.preference = meter->figures();
-          row.preference->reentries_bound = reentries_bound;
+          row.preference->reentries_bound = bounds.at(row.map).bound;
         }
         if (r.ok()) {
           row.result = std::move(*r);

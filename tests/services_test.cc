@@ -180,6 +180,14 @@ TEST_F(ServicesTest, MappingAndGraphValidateTheirInput) {
   s = graph_->SetPreference(Ctx().get(), sp, &spr);
   EXPECT_EQ(s.error_code(), StatusCode::FAILED_PRECONDITION);  // a nearest session
   EXPECT_NE(s.error_message().find("compiled"), std::string::npos) << s.error_message();
+  v1::CreateGraphRequest none = cg;
+  none.set_session_id("g-none");
+  none.set_planner("none");  // the client decides (the mission's llm planner)
+  ASSERT_TRUE(graph_->CreateGraph(Ctx().get(), none, &gi).ok());
+  sp.set_session_id("g-none");
+  s = graph_->SetPreference(Ctx().get(), sp, &spr);
+  EXPECT_EQ(s.error_code(), StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(s.error_message().find("planner is none"), std::string::npos) << s.error_message();
   sp.set_session_id("nope");
   EXPECT_EQ(graph_->SetPreference(Ctx().get(), sp, &spr).error_code(), StatusCode::NOT_FOUND);
   v1::PlanRequest pr;

@@ -51,7 +51,6 @@ absl::Status GraphCore::CreateGraph(const std::string& session, const std::strin
   }
   Session s;
   s.planner = std::move(*p);
-  s.planner_name = s.planner->name();
   s.ground_truth = std::move(ground_truth);
   return sessions_.Insert(session, std::move(s));
 }
@@ -62,9 +61,9 @@ absl::StatusOr<StructuredPreference> GraphCore::SetPreference(
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
   Session& s = (*entry)->value;
-  if (s.planner_name != "compiled") {
+  if (!s.planner || s.planner->name() != "compiled") {
     return absl::FailedPreconditionError(absl::StrCat(
-        "preference: this session's planner is ", s.planner_name.empty() ? "none" : s.planner_name,
+        "preference: this session's planner is ", s.planner ? s.planner->name() : "none",
         "; only the compiled planner takes a structured preference"));
   }
   absl::StatusOr<std::shared_ptr<const StructuredPreference>> pref = Compiled(text, structured);

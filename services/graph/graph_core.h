@@ -100,8 +100,7 @@ class GraphCore {
  private:
   struct Session {
     ExplorationGraph graph;
-    std::unique_ptr<PlannerInterface> planner;
-    std::string planner_name;
+    std::unique_ptr<PlannerInterface> planner;  // null: the client decides ("none")
     std::optional<Grid> ground_truth;
     Grid belief;
     Point2 robot;

@@ -16,10 +16,10 @@
 // - with several stages, moves into the other stages' regions cost three times their length, a
 //   goal in another stage's regions is taken only when nothing else is left, and stepping into a
 //   later stage's regions after standing in the current one commits to that later stage.
-// After the last stage the whole map is explored (utility per metre; with prioritize_unknown, all
-// unknown cells in view per metre). Goals inside an avoid region are taken only when no other goal
-// is left, and moves into them cost three times their length; with avoid_revisit a goal already
-// visited counts half.
+// After the last stage the whole map is explored, no stage favoured (utility per metre; with
+// prioritize_unknown, all unknown cells in view per metre). Goals inside an avoid region are taken
+// only when no other goal is left, and moves into them cost three times their length; with
+// avoid_revisit a goal already visited counts half.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -195,12 +195,13 @@ class CompiledPlanner final : public PlannerInterface {
   // Whether p lies in the regions of a stage other than the current one, and not in its own.
   bool InOtherStage(const std::vector<PreferenceStage>& stages, const MapBounds& b,
                     const Point2& p) const {
-    // After the stages, the last one counts as current: its leftovers come before the earlier
-    // stages' (going back into a finished stage once, at the end, rather than back and forth).
-    const size_t current = std::min(stage_, stages.size() - 1);
-    if (AnyRegionContains(stages[current].regions, b, p)) return false;
+    // After the stages no region is another's: the leftovers are fetched nearest first. (Keeping
+    // the last stage current, its leftovers before the earlier stages', cost left-then-right 1
+    // point of overhead and 3 maps at the re-entry bound.)
+    if (stage_ >= stages.size()) return false;
+    if (AnyRegionContains(stages[stage_].regions, b, p)) return false;
     for (size_t j = 0; j < stages.size(); ++j) {
-      if (j != current && AnyRegionContains(stages[j].regions, b, p)) return true;
+      if (j != stage_ && AnyRegionContains(stages[j].regions, b, p)) return true;
     }
     return false;
   }

@@ -10,9 +10,9 @@
 //   covered sooner) and per metre² in later ones (nearest first: the robot comes from the earlier
 //   stages and crosses the stage once instead of back and forth);
 // - a stage ends when the robot has stood in it and no goal sees at least max(16, 3 % of its
-//   known cells) of its unknown cells, or its known cells stopped growing for 40 decisions (long
-//   enough for the transit to a far part of it); a finished stage is never returned to on
-//   purpose;
+//   known cells; 12 % for the last of several stages) of its unknown cells, or its known cells
+//   stopped growing for 40 decisions (long enough for the transit to a far part of it); a finished
+//   stage is never returned to on purpose;
 // - with several stages, moves into the other stages' regions cost three times their length, a
 //   goal in another stage's regions is taken only when nothing else is left, and stepping into a
 //   later stage's regions after standing in the current one commits to that later stage.
@@ -96,7 +96,9 @@ class CompiledPlanner final : public PlannerInterface {
         in_view[k] = v.all;
         best_gain = std::max(best_gain, gain[k]);
       }
-      min_gain = std::max(kMinStageGain, kMinStageGainShare * known);
+      const bool last_of_several = multi && stage_ + 1 == stages.size();
+      min_gain = std::max(kMinStageGain,
+                          (last_of_several ? kLastStageGainShare : kMinStageGainShare) * known);
       const bool teaching = best_gain >= min_gain && stall_ < kStall;
       if (!goals.empty() && (!reached_ || teaching)) break;
       Advance(stage_ + 1);
@@ -169,6 +171,12 @@ class CompiledPlanner final : public PlannerInterface {
   // about 2.6 m²) and this share of its known cells.
   static constexpr double kMinStageGain = 16;
   static constexpr double kMinStageGainShare = 0.03;
+  // The last of several stages ends sooner: only the rest of the map comes after it, which the
+  // free exploration then takes nearest first. Left-then-right: 3 % → 24.3 % distance overhead
+  // and 139 maps at the re-entry bound, 8 % → 22.0 % / 142, 12 % → 21.1 % / 144, 25 % → 21.2 % /
+  // 139 (right-then-left and top-then-bottom alike); a single stage keeps 3 % (5 % took the
+  // top-right corner's D95 ratio over 0.6).
+  static constexpr double kLastStageGainShare = 0.12;
   // Decisions without a new known cell in the stage before it is given up (a guard: rays through
   // unknown space may promise cells that turn out to be walls). 12 gave up during transits of
   // 12 edges and more to the stage's far side, which then waited for the end of the episode.

@@ -21,11 +21,10 @@ LatticeKey KeyOf(const Point2& p) {
   return {std::llround(p.x / kNodeResolution), std::llround(p.y / kNodeResolution)};
 }
 
-// How many of `costs` (any order), cheapest first, fit in `budget`.
-int HowManyFit(std::vector<int64_t> costs, int64_t budget) {
-  std::sort(costs.begin(), costs.end());
+// How many of `sorted_costs` (ascending), cheapest first, fit in `budget`.
+int HowManyFit(const std::vector<int64_t>& sorted_costs, int64_t budget) {
   int n = 0;
-  for (int64_t c : costs) {
+  for (int64_t c : sorted_costs) {
     if (c > budget) break;
     budget -= c;
     ++n;
@@ -148,6 +147,7 @@ std::optional<ReentryBound> ReentryLowerBound(const StructuredPreference& p, con
     (part_stage[id] == 0 ? skippable1 : skippable2).push_back(alone[id]);
   }
   std::sort(skippable1.begin(), skippable1.end());
+  std::sort(skippable2.begin(), skippable2.end());
   ReentryBound out;
   out.stage1_parts = static_cast<int>(skippable1.size()) + (part_stage[start_part] == 0);
   out.stage2_parts = static_cast<int>(skippable2.size()) + (part_stage[start_part] == 1);

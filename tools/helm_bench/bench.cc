@@ -405,22 +405,24 @@ void SummarisePreference(const std::vector<EpisodeRow>& rows, std::vector<Planne
     for (const EpisodeRow& r : rows) {
       if (r.planner == twin && r.result) none[{r.map, r.seed}] = &r;
     }
-    if (none.empty()) continue;
     std::vector<double> ratios, overheads, at_entry, reentries, reentries_connected, exploring;
     std::vector<double> bounds;
     int at_bound = 0;
     for (const EpisodeRow& r : rows) {
       if (r.planner != s.name || !r.result || !r.preference) continue;
-      auto it = none.find({r.map, r.seed});
-      if (it == none.end() || !it->second->preference) continue;
       const PreferenceFigures& with = *r.preference;
-      const PreferenceFigures& without = *it->second->preference;
-      if (with.initial_coverage < kNotSeenCoverage && with.d95 && without.d95 && *without.d95 > 0) {
-        ratios.push_back(*with.d95 / *without.d95);
-      }
-      if (r.result->coverage_done && it->second->result->coverage_done) {
-        overheads.push_back(
-            r.result->coverage_done->distance / it->second->result->coverage_done->distance - 1.0);
+      auto it = none.find({r.map, r.seed});
+      if (it != none.end() && it->second->preference) {
+        const PreferenceFigures& without = *it->second->preference;
+        if (with.initial_coverage < kNotSeenCoverage && with.d95 && without.d95 &&
+            *without.d95 > 0) {
+          ratios.push_back(*with.d95 / *without.d95);
+        }
+        if (r.result->coverage_done && it->second->result->coverage_done) {
+          overheads.push_back(r.result->coverage_done->distance /
+                                  it->second->result->coverage_done->distance -
+                              1.0);
+        }
       }
       if (with.stage1_at_entry) {
         at_entry.push_back(*with.stage1_at_entry);
@@ -523,10 +525,17 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int ma
       [](const PlannerSummary& s) { return absl::StrFormat("%.3f", s.episode_wall_s_median); });
   row("total episode s", [](const PlannerSummary& s) { return absl::StrFormat("%.1f", s.wall_s); });
   if (o.compiled && std::any_of(ss.begin(), ss.end(), [](const PlannerSummary& s) {
-        return s.d95_ratio_median || s.distance_overhead_median;
+        return s.d95_ratio_median || s.distance_overhead_median ||
+               s.stage1_coverage_at_entry_median;
       })) {
+    const bool twins = std::any_of(ss.begin(), ss.end(), [](const PlannerSummary& s) {
+      return s.d95_ratio_median || s.distance_overhead_median;
+    });
     out << "\nPreference \"" << o.compiled->text << "\" understood as: " << o.compiled->Understood()
-        << "\n(against the same planner without it; medians over maps)\n";
+        << (twins
+                ? "\n(ratio and overhead against the same planner without it; medians over maps)\n"
+                : "\n(medians over maps; --compare-none adds the D95 ratio and distance "
+                  "overhead)\n");
     auto pref = [](const std::optional<double>& v, const char* fmt) {
       return v ? absl::StrFormat(fmt, *v) : std::string("-");
     };

@@ -106,12 +106,14 @@ struct PlannerSummary {
   bool has_llm = false;
   int llm_calls = 0, llm_retries = 0, llm_fallbacks = 0;
   double prompt_tokens_p50 = 0, prompt_tokens_max = 0, llm_ms_p50 = 0;
-  // With a preference and --compare-none, against the same planner without it (per map, then the
-  // median): D95 ratio over maps whose stage 1 was less than 5 % seen at the start, total
-  // distance overhead, and for staged preferences stage-1 coverage at the first entry into
-  // stage 2 and re-entries into stage 1.
+  // With a preference, against the same planner without it (its "/none" twin, --compare-none;
+  // per map, then the median): D95 ratio over maps whose stage 1 was less than 5 % seen at the
+  // start (their number), total distance overhead.
   int preference_maps = 0;
   std::optional<double> d95_ratio_median, distance_overhead_median;
+  // With a staged preference, every planner's rows (a twin's too: the same regions measured
+  // without the preference): stage-1 coverage at the first entry into stage 2 and re-entries into
+  // stage 1, medians over the maps where the robot entered stage 2.
   std::optional<double> stage1_coverage_at_entry_median, reentries_median;
   // Re-entries over the maps where stage 1 and stage 2 are one part each (where the map forces
   // none; PreferenceFigures::stage1_parts).
@@ -125,7 +127,8 @@ struct PlannerSummary {
   int bound_maps = 0, maps_at_bound = 0;
 };
 
-// Fills the preference figures of the planners that have a "/none" twin in `rows`.
+// Fills the preference figures: the staged ones for every planner with measured rows, the D95
+// ratio and distance overhead for those with a "/none" twin in `rows`.
 void SummarisePreference(const std::vector<EpisodeRow>& rows, std::vector<PlannerSummary>* out);
 
 std::vector<PlannerSummary> SummariseAll(const std::vector<EpisodeRow>& rows,

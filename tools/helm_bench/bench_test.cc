@@ -726,8 +726,46 @@ TEST(BenchTest, SummarisePreferenceCountsReentriesAlsoWhereEachStageIsOnePart) {
   EXPECT_DOUBLE_EQ(*out[0].reentries_bound_median, 0);
   EXPECT_EQ(out[0].bound_maps, 3);
   EXPECT_EQ(out[0].maps_at_bound, 1) << "only a.png made no more than the fewest possible";
-  EXPECT_FALSE(out[1].reentries_connected_median.has_value()) << "the twin has no twin";
+  ASSERT_TRUE(out[0].distance_overhead_median.has_value());
+  EXPECT_DOUBLE_EQ(*out[0].distance_overhead_median, 0);
+  // The twin is measured on the same regions: its own staged figures, no ratio of its own.
+  ASSERT_TRUE(out[1].stage1_coverage_at_entry_median.has_value());
+  EXPECT_DOUBLE_EQ(*out[1].stage1_coverage_at_entry_median, 0.5);
+  ASSERT_TRUE(out[1].reentries_median.has_value());
+  EXPECT_DOUBLE_EQ(*out[1].reentries_median, 3);
+  EXPECT_FALSE(out[1].distance_overhead_median.has_value()) << "the twin has no twin";
+  EXPECT_FALSE(out[1].reentries_connected_median.has_value()) << "its stages have no parts";
   EXPECT_FALSE(out[1].reentries_bound_median.has_value());
+}
+
+TEST(BenchTest, SummarisePreferenceGivesTheStagedFiguresWithoutATwin) {
+  // --preference without --compare-none: coverage at entry and re-entries need no twin; the D95
+  // ratio and the distance overhead do.
+  std::vector<EpisodeRow> rows;
+  for (const char* map : {"a.png", "b.png", "c.png"}) {
+    EpisodeRow r;
+    r.map = map;
+    r.planner = "compiled";
+    r.seed = 1;
+    r.result = EpisodeResult{};
+    r.result->coverage_done = DoneMark{.moves = 10, .distance = 100};
+    r.preference = PreferenceFigures{.d95 = 50.0,
+                                     .stage1_at_entry = map[0] == 'b' ? 0.8 : 0.97,
+                                     .reentries = map[0] == 'c' ? 2 : 0,
+                                     .reentries_bound = 0};
+    rows.push_back(std::move(r));
+  }
+  std::vector<PlannerSummary> out(1);
+  out[0].name = "compiled";
+  SummarisePreference(rows, &out);
+  ASSERT_TRUE(out[0].stage1_coverage_at_entry_median.has_value());
+  EXPECT_DOUBLE_EQ(*out[0].stage1_coverage_at_entry_median, 0.97);
+  ASSERT_TRUE(out[0].reentries_median.has_value());
+  EXPECT_DOUBLE_EQ(*out[0].reentries_median, 0);
+  EXPECT_EQ(out[0].maps_at_bound, 2);
+  EXPECT_FALSE(out[0].d95_ratio_median.has_value());
+  EXPECT_FALSE(out[0].distance_overhead_median.has_value());
+  EXPECT_EQ(out[0].preference_maps, 0);
 }
 
 TEST(BenchTest, WriteCurvesListsEachStepOfEachEpisodeWithAPreference) {

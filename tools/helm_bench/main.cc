@@ -45,13 +45,15 @@ The llm planner (the paper's: the sparse graph described to a model, which picks
   --llm-model NAME     the model (required with --llm-base-url); key from HELM_LLM_API_KEY
   --llm-timeout-ms MS  per request (default 60000)
   --preference TEXT    the person's preference: given to the llm planner's model, compiled for
-                       the compiled planner (an unusable text is an error), and measured
-                       (coverage of its stage-1 regions, D95)
-  --compare-none       also run compiled / llm without the preference, per map, and report the
-                       D95 ratio, the distance overhead and (staged) stage-1 coverage at the
-                       first entry into stage 2 and re-entries (all; where each stage is one
-                       connected part; those that explored stage 1 again; the fewest any
-                       planner could make on the map, and on how many maps it made no more)
+                       the compiled planner (an unusable text is an error), and measured for
+                       every planner: coverage of its stage-1 regions, D95, and (staged)
+                       stage-1 coverage at the first entry into stage 2 and re-entries (all;
+                       where each stage is one connected part; those that explored stage 1
+                       again; the fewest any planner could make on the map, and on how many
+                       maps it made no more)
+  --compare-none       also run compiled / llm without the preference (rows "compiled/none",
+                       measured the same way: the baseline), per map, and report the D95 ratio
+                       and the distance overhead against them
   --template-dir DIR   the prompt templates (default services/prompt/templates)
 
 Exit status: 0 when at least one episode ran; 2 for bad arguments; 1 when nothing could run.

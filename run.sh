@@ -63,35 +63,59 @@ SERVICES=(simulation:helm-simulation:50052 mapping:helm-mapping:50053 graph:helm
   prompt:helm-prompt:50055 llm_gateway:helm-llm-gateway:50056 mission:helm-mission:50051)
 PY=/usr/bin/python3
 
+# Whether the service's process from our pid file is alive. One that is alive but does not answer
+# is starting or shutting down: wait (up to 10 s) until it serves or exits. 0 = it serves,
+# 1 = no such process (start it), 2 = alive and still not serving.
+running_state() {
+  local name=$1 port=$2 f="$RUN_DIR/$1.pid"
+  [ -f "$f" ] || return 1
+  local pid
+  pid=$(cat "$f")
+  for _ in $(seq 1 20); do
+    kill -0 "$pid" 2>/dev/null || { rm -f "$f"; return 1; }
+    "$PY" tools/healthcheck.py "127.0.0.1:$port" && return 0
+    sleep 0.5
+  done
+  return 2
+}
+
 up() {
   mkdir -p "$RUN_DIR"
-  local addresses=()
+  local addresses=() started=()
   for entry in "${SERVICES[@]}"; do
     IFS=: read -r name bin port <<<"$entry"
-    if [ -f "$RUN_DIR/$name.pid" ] && kill -0 "$(cat "$RUN_DIR/$name.pid")" 2>/dev/null; then
+    local state=0
+    running_state "$name" "$port" || state=$?
+    if [ "$state" -eq 0 ]; then
       log "$name already running (pid $(cat "$RUN_DIR/$name.pid"))"
+    elif [ "$state" -eq 2 ]; then
+      log "$name (pid $(cat "$RUN_DIR/$name.pid")) is alive but not serving on port $port after 10 s; see $RUN_DIR/$name.log, or ./run.sh down and up again"
+      [ ${#started[@]} -gt 0 ] && stop_services "${started[@]}"
+      return 1
     else
       local extra=()
       [ "$name" = simulation ] && [ -d ../shared/maps/dare_train ] && extra=(--maps_dir ../shared/maps/dare_train)
       [ "$name" = mission ] && extra=(--state_dir "$RUN_DIR/state")
       "$BUILD_DIR/bin/$bin" --port "$port" "${extra[@]}" >"$RUN_DIR/$name.log" 2>&1 &
       echo $! >"$RUN_DIR/$name.pid"
+      started+=("$name")
       log "$name started (pid $!, port $port, log $RUN_DIR/$name.log)"
     fi
     addresses+=("127.0.0.1:$port")
   done
   if ! "$PY" tools/healthcheck.py --wait 20 "${addresses[@]}"; then
-    log "services did not become healthy; see $RUN_DIR/*.log"
-    down
+    # Only what this call started: services already running (and their missions) stay.
+    log "services did not become healthy; see $RUN_DIR/*.log; stopping what this call started: ${started[*]:-none}"
+    [ ${#started[@]} -gt 0 ] && stop_services "${started[@]}"
     return 1
   fi
   log "all services healthy: ${addresses[*]}"
 }
 
-down() {
+# SIGTERM to the given services, then wait for them to exit (SIGKILL after 10 s).
+stop_services() {
   local pids=()
-  for entry in "${SERVICES[@]}"; do
-    IFS=: read -r name bin port <<<"$entry"
+  for name in "$@"; do
     local f="$RUN_DIR/$name.pid"
     [ -f "$f" ] || continue
     local pid
@@ -104,11 +128,19 @@ down() {
   for _ in $(seq 1 100); do
     local alive=()
     for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && alive+=("$pid"); done
-    [ ${#alive[@]} -eq 0 ] && { log "services stopped"; return 0; }
+    [ ${#alive[@]} -eq 0 ] && return 0
     sleep 0.1
   done
   log "forcing: ${pids[*]}"
   kill -KILL "${pids[@]}" 2>/dev/null || true
+}
+
+# The mission service first: it stops its missions and keeps their records while the services
+# they use still answer; then the others.
+down() {
+  stop_services mission
+  stop_services simulation mapping graph prompt llm_gateway
+  log "services stopped"
 }
 
 episode_demo() {

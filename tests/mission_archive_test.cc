@@ -1,12 +1,16 @@
-// A restarted mission service loses nothing it reported: finished missions are archived on disk
-// and served again (GetMission, ListMissions, GetReport); state-changing calls refuse them with
-// FAILED_PRECONDITION; new missions continue the numbering.
+// A restarted mission service loses nothing it reported: missions are archived on disk (progress
+// records while they run, the report when they end) and served again (GetMission, ListMissions,
+// GetReport); one the service did not see to its end is marked interrupted; state-changing calls
+// refuse them with FAILED_PRECONDITION; new missions continue the numbering.
+#include "services/mission/mission_archive.h"
+
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "common/rpc/server.h"
 #include "gtest/gtest.h"
-#include "services/mission/mission_archive.h"
 #include "services/mission/mission_service.h"
 #include "services/mission/testing/local_stack.h"
 
@@ -19,7 +23,8 @@ struct Stack {
     EXPECT_TRUE(a.ok()) << a.status();
     archived = a->LoadAll();
     int first = 1;
-    for (const auto& r : archived) first = std::max(first, MissionNumber(r.status().mission_id()) + 1);
+    for (const auto& r : archived)
+      first = std::max(first, MissionNumber(r.status().mission_id()) + 1);
     recorder = std::make_unique<ReportRecorder>(std::make_unique<MissionArchive>(std::move(*a)));
     local = std::make_unique<test_support::LocalStack>(MissionManagerOptions{
         .on_event = [this](const std::string& id,
@@ -105,6 +110,80 @@ TEST(MissionArchiveTest, FinishedMissionsSurviveARestart) {
   EXPECT_EQ(MissionNumber(reply.mission_id()), MissionNumber(id) + 1);
   b.manager->WaitUntilEnded(reply.mission_id(), 60000);
   std::filesystem::remove_all(dir);
+}
+
+TEST(MissionArchiveTest, AMissionTheServiceDidNotSeeToItsEndIsKeptAndItsIdNotReused) {
+  const std::string dir = ::testing::TempDir() + "/helm_archive_run_" + std::to_string(getpid());
+  const std::string crashed = dir + "_crashed";
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(crashed);
+  std::filesystem::create_directories(crashed);
+  std::string id;
+  {
+    Stack a(dir);
+    v1::StartMissionRequest req;
+    req.mutable_world()->set_generator_seed(4);
+    req.set_planner("greedy");
+    req.mutable_limits()->set_step_interval_ms(20);
+    v1::StartMissionReply reply;
+    ASSERT_TRUE(a.stub->StartMission(Ctx().get(), req, &reply).ok());
+    id = reply.mission_id();
+    const std::string record = dir + "/" + id + ".report.pb";
+    // Progress records while it runs: at the start and every ReportRecorder::kProgressSteps.
+    v1::MissionReport progress;
+    for (int i = 0; i < 500; ++i) {
+      std::ifstream in(record, std::ios::binary);
+      if (in && progress.ParseFromIstream(&in) &&
+          progress.status().step() >= ReportRecorder::kProgressSteps) {
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ASSERT_EQ(progress.status().state(), v1::MISSION_STATE_RUNNING);
+    EXPECT_EQ(progress.status().step() % ReportRecorder::kProgressSteps, 0);
+    EXPECT_TRUE(progress.png().empty()) << "progress records carry the figures only";
+    // What a crash (SIGKILL) would leave behind: the last progress record.
+    std::filesystem::copy_file(record, crashed + "/" + id + ".report.pb");
+    // A stop (SIGTERM): the service stops the mission and keeps its whole report.
+  }
+  {
+    Stack b(dir);
+    ASSERT_EQ(b.archived.size(), 1u);
+    EXPECT_EQ(b.archived[0].status().state(), v1::MISSION_STATE_STOPPED);
+    EXPECT_FALSE(b.archived[0].png().empty());
+  }
+  absl::StatusOr<MissionArchive> c = MissionArchive::Open(crashed);
+  ASSERT_TRUE(c.ok());
+  std::vector<v1::MissionReport> records = c->LoadAll();
+  ASSERT_EQ(records.size(), 1u);
+  EXPECT_EQ(MarkInterrupted(*c, &records), 1);
+  EXPECT_EQ(records[0].status().state(), v1::MISSION_STATE_FAILED);
+  EXPECT_NE(records[0].status().message().find("interrupted"), std::string::npos);
+  EXPECT_NE(
+      records[0].status().message().find(absl::StrCat("step ", ReportRecorder::kProgressSteps)),
+      std::string::npos)
+      << records[0].status().message();
+  // Saved back: a second restart finds it marked, and nothing more to mark.
+  records = c->LoadAll();
+  ASSERT_EQ(records.size(), 1u);
+  EXPECT_EQ(records[0].status().state(), v1::MISSION_STATE_FAILED);
+  EXPECT_EQ(MarkInterrupted(*c, &records), 0);
+  // The restarted service serves it and numbers the next mission after it.
+  Stack d(crashed);
+  v1::MissionRef ref;
+  ref.set_mission_id(id);
+  v1::MissionStatus st;
+  ASSERT_TRUE(d.stub->GetMission(Ctx().get(), ref, &st).ok());
+  EXPECT_EQ(st.state(), v1::MISSION_STATE_FAILED);
+  v1::StartMissionRequest req;
+  req.mutable_world()->set_generator_seed(5);
+  req.set_planner("nearest");
+  v1::StartMissionReply reply;
+  ASSERT_TRUE(d.stub->StartMission(Ctx().get(), req, &reply).ok());
+  EXPECT_EQ(MissionNumber(reply.mission_id()), MissionNumber(id) + 1);
+  d.manager->WaitUntilEnded(reply.mission_id(), 60000);
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(crashed);
 }
 
 TEST(MissionArchiveTest, UnreadableRecordsAreSkippedAndNamed) {

@@ -281,7 +281,9 @@ def _control(verb):
 def cmd_report(client, args):
     report = client.report(args.mission_id)
     if not report.png:
-        print(f"{PROG}: error: the report of '{args.mission_id}' has no picture", file=sys.stderr)
+        why = f" ({report.status.message})" if report.status.message else ""
+        print(f"{PROG}: error: the report of '{args.mission_id}' has no picture{why}",
+              file=sys.stderr)
         return EXIT_RPC_ERROR
     out = Path(args.out)
     try:

@@ -1,6 +1,6 @@
 // helm-mission: the orchestrator over gRPC (default port 50051); it reaches the other services at
-// the configured addresses. With state_dir set, finished missions are kept on disk and served
-// again after a restart.
+// the configured addresses. With state_dir set, missions are kept on disk (their progress while
+// they run, the report when they end) and served again after a restart.
 #include "common/rpc/service_main.h"
 #include "services/mission/grpc_ports.h"
 #include "services/mission/mission_archive.h"
@@ -41,7 +41,9 @@ int main(int argc, char** argv) {
       for (const auto& r : archived) {
         first = std::max(first, helm::MissionNumber(r.status().mission_id()) + 1);
       }
-      spdlog::info("{} finished missions restored from {}", archived.size(), a->dir());
+      const int interrupted = helm::MarkInterrupted(*a, &archived);
+      spdlog::info("{} missions restored from {} ({} interrupted while running)", archived.size(),
+                   a->dir(), interrupted);
       archive = std::make_unique<helm::MissionArchive>(std::move(*a));
     }
     auto sink = std::make_shared<helm::ReportRecorder>(std::move(archive));

@@ -67,15 +67,42 @@ std::vector<v1::MissionReport> MissionArchive::LoadAll(std::vector<std::string>*
 }
 
 void ReportRecorder::OnEvent(const std::string& id, const MissionEvent& e) const {
-  if (e.kind != MissionEvent::Kind::kFinished || !archive_ || manager_ == nullptr) return;
-  absl::StatusOr<MissionReport> r = manager_->Report(id);
+  if (!archive_ || manager_ == nullptr) return;
+  using Kind = MissionEvent::Kind;
+  const bool final = e.kind == Kind::kFinished;
+  const bool progress = e.kind == Kind::kStarted || e.kind == Kind::kStateChanged ||
+                        e.kind == Kind::kPreferenceChanged ||
+                        (e.kind == Kind::kStep && e.step % kProgressSteps == 0);
+  if (!final && !progress) return;
+  absl::StatusOr<MissionReport> r = manager_->Report(id, /*picture=*/final);
   if (!r.ok()) {
     spdlog::warn("report of {} not archived: {}", id, r.status().ToString());
     return;
   }
+  // A progress event delivered after the end: the final record (with its picture) is the one.
+  if (!final && IsFinal(r->status.state)) return;
   v1::MissionReport proto;
   ToProto(*r, &proto);
   if (absl::Status s = archive_->Save(proto); !s.ok()) spdlog::warn("{}", s.ToString());
+}
+
+int MarkInterrupted(const MissionArchive& archive, std::vector<v1::MissionReport>* records) {
+  int n = 0;
+  for (v1::MissionReport& r : *records) {
+    const v1::MissionState s = r.status().state();
+    if (s == v1::MISSION_STATE_SUCCEEDED || s == v1::MISSION_STATE_FAILED ||
+        s == v1::MISSION_STATE_STOPPED) {
+      continue;
+    }
+    ++n;
+    r.mutable_status()->set_state(v1::MISSION_STATE_FAILED);
+    r.mutable_status()->set_message(absl::StrCat(
+        "interrupted: the mission service stopped while the mission ran; this record was kept at "
+        "step ",
+        r.status().step(), " (start a new mission to explore the world again)"));
+    if (absl::Status saved = archive.Save(r); !saved.ok()) spdlog::warn("{}", saved.ToString());
+  }
+  return n;
 }
 
 int MissionNumber(const std::string& id) {

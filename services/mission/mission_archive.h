@@ -32,11 +32,20 @@ class MissionArchive {
 // The number in an id "m-0042" (42), or 0 if it has another form.
 int MissionNumber(const std::string& mission_id);
 
-// Saves each mission's report into an archive when the mission ends: hook OnEvent into
-// MissionManagerOptions::on_event, then set_manager once the manager exists. The manager must not
-// outlive the recorder's use (release the recorder after the manager). Thread-safe.
+// Records loaded from the archive whose mission had not ended (the service stopped or died while
+// it ran: its last progress record): marked FAILED, saying so and at which step the record was
+// kept, and saved back. Returns how many there were.
+int MarkInterrupted(const MissionArchive& archive, std::vector<v1::MissionReport>* records);
+
+// Keeps each mission's record in an archive: the figures when it starts, when its state or
+// preference changes and every kProgressSteps steps (a mission the service did not see to its
+// end is still known after a restart, and its id is never handed out again), and the whole
+// report with its picture when it ends. Hook OnEvent into MissionManagerOptions::on_event, then
+// set_manager once the manager exists. The manager must not outlive the recorder's use (release
+// the recorder after the manager). Thread-safe.
 class ReportRecorder {
  public:
+  static constexpr int kProgressSteps = 10;
   explicit ReportRecorder(std::unique_ptr<MissionArchive> archive) : archive_(std::move(archive)) {}
   void set_manager(MissionManager* manager) { manager_ = manager; }
   void OnEvent(const std::string& id, const MissionEvent& event) const;

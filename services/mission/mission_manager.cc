@@ -103,6 +103,9 @@ struct MissionManager::Mission {
   bool deciding = false;       // a decision is in flight (it read preference_version already)
   bool finished = false;       // the thread is done: final state, belief and nodes are kept
   std::optional<Grid> final_belief;
+  // The mission's own copy of mapping's belief when its loop ended: the final belief where
+  // mapping cannot be asked any more (it stopped first).
+  std::optional<Grid> mirror_belief;
   std::vector<RenderNode> final_nodes;
   std::string png;
 
@@ -293,7 +296,12 @@ void MissionManager::Run(std::shared_ptr<Mission> m) {
   absl::StatusOr<GraphView> graph = ports_.graph->Graph(m->id, false);
   {
     std::lock_guard<std::mutex> l(m->mu);
-    if (belief.ok()) m->final_belief = std::move(*belief);
+    if (belief.ok()) {
+      m->final_belief = std::move(*belief);
+    } else if (m->mirror_belief) {
+      m->final_belief = std::move(m->mirror_belief);
+    }
+    m->mirror_belief.reset();
     if (graph.ok()) {
       for (const NodeView& n : graph->nodes)
         m->final_nodes.push_back({n.position, n.utility, n.visited});
@@ -345,6 +353,16 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   const std::string& id = m.id;
   const MissionSpec& spec = m.spec;
   History h;
+  // However the loop ends, keep its copy of the belief (Run falls back on it).
+  struct KeepMirror {
+    Mission& m;
+    const History& h;
+    ~KeepMirror() {
+      if (h.belief.width() == 0) return;
+      std::lock_guard<std::mutex> l(m.mu);
+      m.mirror_belief = h.belief;
+    }
+  } keep_mirror{m, h};
   absl::StatusOr<BeliefBackendTraits> backend = TraitsOfBeliefBackend(spec.mapping_backend);
   if (!backend.ok()) return backend.status();
   // With the llm planner the mission decides (prompt → gateway); the graph only keeps up.
@@ -809,7 +827,7 @@ std::vector<MissionSnapshot> MissionManager::List() const {
   return out;
 }
 
-absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id) {
+absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id, bool picture) {
   absl::StatusOr<std::shared_ptr<Mission>> found = Find(id);
   if (!found.ok()) return found.status();
   Mission& m = **found;
@@ -828,11 +846,14 @@ absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id) {
     r.llm_calls = m.llm_calls;
     r.llm_fallbacks = m.llm_fallbacks;
     if (!m.png.empty()) {
-      r.png = m.png;
+      if (picture) r.png = m.png;
       return r;
     }
+    if (!picture) return r;
     belief = m.final_belief;
     nodes = m.final_nodes;
+    // Ended without a belief (it failed before the first scan): the figures, no picture.
+    if (m.finished && !belief) return r;
   }
   const bool ended = IsFinal(r.status.state) && belief.has_value();
   if (!belief) {

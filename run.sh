@@ -73,7 +73,7 @@ running_state() {
   pid=$(cat "$f")
   for _ in $(seq 1 20); do
     kill -0 "$pid" 2>/dev/null || { rm -f "$f"; return 1; }
-    "$PY" tools/healthcheck.py "127.0.0.1:$port" && return 0
+    "$PY" tools/healthcheck.py "127.0.0.1:$port" >/dev/null 2>&1 && return 0
     sleep 0.5
   done
   return 2

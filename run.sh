@@ -168,17 +168,9 @@ demo_mission() {
   log "mission $id started on dungeon seed 7 (planner compiled) with the preference 'explore the bottom-left corner first'"
   $client watch "$id" --every 5 &
   local watcher=$!
-  # At step 15 (the paper's experiment), turn it to the other corner.
-  while :; do
-    local step
-    step=$($client status "$id" --json | "$PY" -c 'import json,sys; print(json.load(sys.stdin).get("step", 0))')
-    [ "$step" -ge 15 ] && break
-    kill -0 "$watcher" 2>/dev/null || break
-    sleep 0.2
-  done
-  if kill -0 "$watcher" 2>/dev/null; then
-    $PY clients/python/set_preference.py "$id" "now explore the bottom-right corner first" || true
-  fi
+  # After step 15 (the paper's experiment), turn it to the other corner.
+  $PY clients/python/set_preference.py "$id" "now explore the bottom-right corner first" \
+    --after-step 15 || true
   wait "$watcher" || true
   $client report "$id" --out out/demo/mission.png
 }

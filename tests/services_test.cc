@@ -246,7 +246,7 @@ TEST_F(ServicesTest, TheGraphFollowsAStructuredPreferenceAndChecksIt) {
   v1::GraphPreferenceReply spr;
   ASSERT_TRUE(graph_->SetPreference(Ctx().get(), sp, &spr).ok());
   EXPECT_EQ(spr.understood(),
-            "stay out of the within 5 m of (2, 3); do not revisit explored places");
+            "stay out of the area within 5 m of (2, 3); do not revisit explored places");
   EXPECT_EQ(spr.summary(), "avoid: [within 5 m of (2, 3)]; avoid_revisit");
   d->set_frame(v1::PreferenceRegion::FRAME_EXTENT);
   s = graph_->SetPreference(Ctx().get(), sp, &spr);

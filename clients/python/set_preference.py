@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """set_preference: replace a running mission's preference and say what was understood.
 
-Example:
+Examples:
   set_preference.py m-0001 "explore the left half first"
+  set_preference.py m-0001 "now the bottom-right corner" --after-step 15   # waits for step 15
 """
 
 import argparse
@@ -11,7 +12,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from helm_client import EXIT_OK  # noqa: E402
+from helm_client import EXIT_OK, EXIT_RPC_ERROR, is_terminal  # noqa: E402
 from helm_mission import EXIT_CODES_HELP, add_connection_args, run_command  # noqa: E402
 
 PROG = "set_preference"
@@ -27,6 +28,10 @@ def build_parser():
                                        "(report: the file could not be written)\n", ""))
     parser.add_argument("mission_id", metavar="MISSION_ID")
     parser.add_argument("text", metavar="TEXT", help='the new preference; "" clears it')
+    parser.add_argument("--after-step", type=int, default=0, metavar="N",
+                        help="wait (following the mission's events) until it has made N "
+                             "decisions, then change it — the paper's switch at step 15 is "
+                             "--after-step 15; exit 3 if the mission ends first")
     add_connection_args(parser)
     return parser
 
@@ -42,7 +47,30 @@ def source_line(reply):
     return line
 
 
+def wait_for_step(client, mission_id, step):
+    """Follows the mission's events until it has made `step` decisions. Returns None, or the
+    message to print (exit 3) when it ended before."""
+    status = client.get(mission_id)
+    if status.step >= step:
+        return None
+    if is_terminal(status.state):
+        return f"mission '{mission_id}' has ended at step {status.step}, before step {step}"
+    with client.watch(mission_id) as events:
+        for event in events:
+            if event.step >= step:
+                return None
+    status = client.get(mission_id)
+    return f"mission '{mission_id}' ended at step {status.step}, before step {step}"
+
+
 def run(client, args):
+    if args.after_step < 0:
+        raise ValueError("--after-step: must not be negative")
+    if args.after_step > 0:
+        why = wait_for_step(client, args.mission_id, args.after_step)
+        if why:
+            print(f"{PROG}: error: {why}", file=sys.stderr)
+            return EXIT_RPC_ERROR
     reply = client.set_preference_reply(args.mission_id, args.text)
     print(f"understood: {reply.understood}")
     line = source_line(reply)

@@ -350,6 +350,8 @@ absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(const std:
   auto elapsed_ms = [&] {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   };
+  // Words that cannot be a preference at all (too long, not UTF-8, blank) go to no model.
+  if (absl::Status s = CheckPreferenceText(text); !s.ok()) return s;
   PreferenceCompileOutput out;
   out.backend = backend_;
   std::string failure;

@@ -251,6 +251,10 @@ TEST(LlmMissionTest, APreferenceChangeReachesTheNextPrompt) {
       stack.manager.SetPreference(*id, "avoid the corridors; finish the big hall first");
   ASSERT_TRUE(ack.ok()) << ack.status();
   EXPECT_NE(ack->understood.find("language model"), std::string::npos) << ack->understood;
+  // The rule compiler names no region in these words: the reply says the model reads them alone.
+  EXPECT_NE(ack->understood.find("could not use the words"), std::string::npos) << ack->understood;
+  EXPECT_EQ(stack.manager.SetPreference(*id, "  ").status().code(),
+            absl::StatusCode::kInvalidArgument);
   ASSERT_TRUE(stack.manager.WaitUntilEnded(*id, 120000));
   absl::StatusOr<MissionReport> r = stack.manager.Report(*id);
   ASSERT_TRUE(r.ok());

@@ -35,12 +35,16 @@ std::string UncompiledUnderstood(const std::string& planner, const std::string& 
   if (planner == "llm") {
     // The llm planner sends the regions the rule compiler understood along with the words.
     absl::StatusOr<StructuredPreference> regions = CompilePreference(text);
-    return absl::StrCat("given to the language model from step ", applies_from_step,
-                        " (it decides afresh then): \"", text, "\"",
-                        regions.ok() ? absl::StrCat("; with the regions the rule compiler "
-                                                    "understood: ",
-                                                    regions->Understood())
-                                     : std::string());
+    return absl::StrCat(
+        "given to the language model from step ", applies_from_step,
+        " (it decides afresh then): \"", text, "\"",
+        regions.ok()
+            ? absl::StrCat("; with the regions the rule compiler understood: ",
+                           regions->Understood())
+            : absl::StrCat("; the rule compiler could not use the words (",
+                           regions.status().message(),
+                           "), so the model reads them alone — the offline reasoner (the local "
+                           "backend) acts only on regions, so there it changes nothing"));
   }
   return absl::StrCat("kept as free text: \"", text, "\". The ", planner,
                       " planner does not read preferences; the llm and compiled planners act on "
@@ -216,6 +220,7 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
     return absl::InvalidArgumentError(absl::StrCat(
         "mapping_backend: unknown backend '", spec.mapping_backend, "'; known: grid, octomap"));
   }
+  if (absl::Status s = CheckPreferenceText(spec.preference); !s.ok()) return s;
   // Last, as it may ask a model: what the mission will act on.
   std::shared_ptr<const PreferenceAck> preference;
   if (!spec.preference.empty()) {
@@ -731,6 +736,8 @@ absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& i
     return absl::FailedPreconditionError(
         absl::StrCat("mission '", id, "' has ended (", MissionStateName(m.snap.state), ")"));
   };
+  // Words that cannot be a preference at all are refused for every planner (empty clears it).
+  if (absl::Status s = CheckPreferenceText(text); !s.ok()) return s;
   std::lock_guard<std::mutex> serial(m.set_preference_mu);
   {
     std::lock_guard<std::mutex> l(m.mu);

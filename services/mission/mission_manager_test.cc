@@ -163,6 +163,30 @@ TEST_F(MissionManagerTest, ValidatesInputAndState) {
   EXPECT_TRUE(saw_preference);
 }
 
+TEST_F(MissionManagerTest, WordsThatCannotBeAPreferenceAreRefusedForEveryPlanner) {
+  const std::string too_long(5000, 'a');
+  for (const char* planner : {"compiled", "nearest"}) {
+    MissionSpec spec = Spec(3, planner);
+    spec.preference = too_long;
+    absl::StatusOr<std::string> id = manager_.Start(spec);
+    ASSERT_EQ(id.status().code(), absl::StatusCode::kInvalidArgument) << planner;
+    EXPECT_NE(id.status().message().find("at most 4000"), std::string::npos) << id.status();
+    EXPECT_LT(id.status().message().size(), 200u);
+    spec.preference = "left \xff half";
+    EXPECT_EQ(manager_.Start(spec).status().code(), absl::StatusCode::kInvalidArgument) << planner;
+  }
+  MissionSpec paced = Spec(3, "nearest");
+  paced.step_interval_ms = 10;
+  absl::StatusOr<std::string> id = manager_.Start(paced);
+  ASSERT_TRUE(id.ok()) << id.status();
+  EXPECT_EQ(manager_.SetPreference(*id, "   ").status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(manager_.SetPreference(*id, too_long).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(manager_.SetPreference(*id, "").ok()) << "an empty text clears the preference";
+  ASSERT_TRUE(manager_.Stop(*id).ok());
+  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 10000));
+}
+
 TEST_F(MissionManagerTest, UnreachableServiceDegradesThenContinues) {
   map_.down_calls = 5;  // the first Integrate calls fail as if the service were down
   absl::StatusOr<std::string> id = manager_.Start(Spec(4, "nearest"));

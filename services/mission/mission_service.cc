@@ -292,9 +292,6 @@ grpc::ServerUnaryReactor* MissionService::SetPreference(grpc::CallbackServerCont
                                                         const v1::SetPreferenceRequest* req,
                                                         v1::SetPreferenceReply* resp) {
   return Unary(ctx, "SetPreference", [&]() -> absl::Status {
-    if (req->text().size() > 4000) {
-      return absl::InvalidArgumentError("text: longer than 4000 characters");
-    }
     absl::StatusOr<PreferenceAck> ack = manager_->SetPreference(req->mission_id(), req->text());
     if (!ack.ok() && ack.status().code() == absl::StatusCode::kNotFound &&
         Archived(req->mission_id())) {

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <initializer_list>
 #include <limits>
+#include <optional>
 #include <regex>
 #include <set>
 #include <utility>
@@ -14,13 +15,15 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
+#include "common/utf8.h"
 
 namespace helm {
 namespace {
 
 using Region = PreferenceRegion;
 
-const char kNumber[] = R"(([-+]?\d+(?:\.\d+)?))";
+// 12, -3.5, .5, 1e3, 2.5E-1.
+const char kNumber[] = R"(([-+]?(?:\d+(?:\.\d+)?|\.\d+)(?:[eE][-+]?\d+)?))";
 
 double Num(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
 
@@ -80,9 +83,10 @@ Dir DirectionOf(const std::string& w) {
 
 bool IsFiller(const std::string& w) {
   static const std::set<std::string> k = {
-      "corner", "corners", "quadrant", "quadrants", "half",    "halves",   "side", "sides",
-      "part",   "parts",   "portion",  "portions",  "wing",    "wings",    "end",  "ends",
-      "area",   "areas",   "region",   "regions",   "section", "sections", "zone", "zones"};
+      "corner", "corners", "quadrant",  "quadrants",  "half",    "halves",   "side", "sides",
+      "part",   "parts",   "portion",   "portions",   "wing",    "wings",    "end",  "ends",
+      "area",   "areas",   "region",    "regions",    "section", "sections", "zone", "zones",
+      "box",    "boxes",   "rectangle", "rectangles", "square",  "squares"};
   return k.count(w) > 0;
 }
 
@@ -241,7 +245,24 @@ std::vector<std::string> Tokenise(const std::string& s) {
   };
   for (size_t i = 0; i < s.size(); ++i) {
     const char c = s[i];
-    if (absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '@' || c == '\'') {
+    if (static_cast<unsigned char>(c) >= 0x80) {
+      // A UTF-8 sequence (the text was checked): letters and symbols are part of a word ("Hälfte",
+      // "🚀" — reported unused as a whole), punctuation (U+00A0–U+00BF, U+2000–U+206F,
+      // U+3000–U+303F: no-break space, « », dashes, quotes, ellipsis) separates.
+      size_t len = 1;
+      while (i + len < s.size() && (static_cast<unsigned char>(s[i + len]) & 0xC0) == 0x80) ++len;
+      const unsigned char b0 = static_cast<unsigned char>(s[i]);
+      const unsigned char b1 = len > 1 ? static_cast<unsigned char>(s[i + 1]) : 0;
+      const bool punctuation = (b0 == 0xC2 && b1 >= 0xA0 && b1 <= 0xBF) ||
+                               (b0 == 0xE2 && (b1 == 0x80 || b1 == 0x81)) ||
+                               (b0 == 0xE3 && b1 == 0x80);
+      if (punctuation) {
+        flush();
+      } else {
+        cur.append(s, i, len);
+      }
+      i += len - 1;
+    } else if (absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '@' || c == '\'') {
       cur += c;
     } else if (c == '.' && i + 1 < s.size() && absl::ascii_isdigit(s[i + 1]) && !cur.empty() &&
                absl::ascii_isdigit(cur.back())) {
@@ -271,14 +292,97 @@ std::vector<std::string> Tokenise(const std::string& s) {
   return split;
 }
 
+// The quadrants of the map's extent that no region of `stage` covers, as one stage (two that
+// form a half named as the half): what "the rest of the map" is next to halves and corners.
+// INVALID_ARGUMENT where a region is not made of quadrants (the centre, a disc, a box) or nothing
+// is left.
+absl::StatusOr<PreferenceStage> RestOfTheMap(const PreferenceStage& stage) {
+  auto on_grid = [](double v) { return v == 0.0 || v == 0.5 || v == 1.0; };
+  bool covered[2][2] = {{false, false}, {false, false}};  // [column: left, right][row: bottom, top]
+  for (const Region& r : stage.regions) {
+    if (r.frame != Region::Frame::kExtent || r.shape != Region::Shape::kBox || !on_grid(r.x0) ||
+        !on_grid(r.x1) || !on_grid(r.y0) || !on_grid(r.y1)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("the rest of the map beside the ", r.name, " is not a region I can name"));
+    }
+    for (int c = 0; c < 2; ++c) {
+      for (int row = 0; row < 2; ++row) {
+        if (r.x0 <= 0.5 * c && r.x1 >= 0.5 * (c + 1) && r.y0 <= 0.5 * row &&
+            r.y1 >= 0.5 * (row + 1)) {
+          covered[c][row] = true;
+        }
+      }
+    }
+  }
+  PreferenceStage rest;
+  bool taken[2][2] = {{false, false}, {false, false}};
+  auto half = [&](const char* name, int c0, int r0, int c1, int r1) {
+    if (covered[c0][r0] || covered[c1][r1] || taken[c0][r0] || taken[c1][r1]) return;
+    taken[c0][r0] = taken[c1][r1] = true;
+    rest.regions.push_back(ExtentBox(name, 0.5 * std::min(c0, c1), 0.5 * std::min(r0, r1),
+                                     0.5 * (std::max(c0, c1) + 1), 0.5 * (std::max(r0, r1) + 1)));
+  };
+  half("left half", 0, 0, 0, 1);
+  half("right half", 1, 0, 1, 1);
+  half("bottom half", 0, 0, 1, 0);
+  half("top half", 0, 1, 1, 1);
+  for (int c = 0; c < 2; ++c) {
+    for (int row = 0; row < 2; ++row) {
+      if (covered[c][row] || taken[c][row]) continue;
+      rest.regions.push_back(ExtentBox(
+          absl::StrCat(row == 0 ? "bottom" : "top", "-", c == 0 ? "left" : "right", " corner"),
+          0.5 * c, 0.5 * row, 0.5 * (c + 1), 0.5 * (row + 1)));
+    }
+  }
+  if (rest.regions.empty()) return absl::InvalidArgumentError("that is the whole map");
+  return rest;
+}
+
 }  // namespace
 
+absl::Status CheckPreferenceText(std::string_view text) {
+  if (text.size() > kMaxPreferenceTextBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("preference: ", text.size(), " bytes (", QuotedPreference(text), "); at most ",
+                     kMaxPreferenceTextBytes, " — say it in fewer words"));
+  }
+  const std::string valid = Utf8Prefix(text);
+  if (valid != text) {
+    size_t at = 0;
+    while (at < text.size() && valid[at] == text[at]) ++at;
+    return absl::InvalidArgumentError(absl::StrCat("preference: not valid UTF-8 (byte ", at, " of ",
+                                                   text.size(), "); send the words as UTF-8"));
+  }
+  if (!text.empty() &&
+      absl::StripAsciiWhitespace(absl::string_view(text.data(), text.size())).empty()) {
+    return absl::InvalidArgumentError(
+        "preference: only whitespace; say where to explore first, what to avoid or how to move, "
+        "e.g. \"explore the bottom-left corner first\", \"avoid the east side\" (an empty text, "
+        "where allowed, means no preference)");
+  }
+  return absl::OkStatus();
+}
+
+std::string QuotedPreference(std::string_view text) {
+  constexpr size_t kChars = 60;
+  size_t bytes = 0, chars = 0;
+  while (bytes < text.size() && chars < kChars) {
+    ++bytes;
+    while (bytes < text.size() && (static_cast<unsigned char>(text[bytes]) & 0xC0) == 0x80) ++bytes;
+    ++chars;
+  }
+  std::string out = absl::StrCat("\"", Utf8Prefix(text.substr(0, bytes)));
+  absl::StrAppend(&out, bytes < text.size() ? "…\"" : "\"");
+  return out;
+}
+
 absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) {
+  if (absl::Status s = CheckPreferenceText(text); !s.ok()) return s;
   StructuredPreference p;
   p.text = text;
   // Lower case; typographic apostrophes as ASCII ones ("don’t").
   std::string s = absl::StrReplaceAll(absl::AsciiStrToLower(text), {{"\xe2\x80\x99", "'"}});
-  if (absl::StripAsciiWhitespace(s).empty()) {
+  if (text.empty()) {
     return absl::InvalidArgumentError(
         "preference: empty; say where to explore first, what to avoid or how to move, e.g. "
         "\"explore the bottom-left corner first\", \"the left half first, then the right half\", "
@@ -307,6 +411,13 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
               [](const std::smatch& m) {
                 return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
               });
+  // "near (10, 5) within 8 metres": the radius after the point.
+  replace_all(
+      std::regex("(?:near|around|close\\s+to)\\s+\\(\\s*" + n + "\\s*,\\s*" + n +
+                 "\\s*\\)\\s*,?\\s*within\\s+" + n + "\\s*(?:m|metres|meters|metre|meter)?\\b"),
+      [](const std::smatch& m) {
+        return WorldDisc(Num(m[1].str()), Num(m[2].str()), Num(m[3].str()));
+      });
   replace_all(
       std::regex("(?:near|around|close\\s+to)\\s+\\(\\s*" + n + "\\s*,\\s*" + n + "\\s*\\)"),
       [](const std::smatch& m) {
@@ -349,6 +460,30 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       into.push_back(std::move(g));
     }
   };
+  // "the left half last" (nothing before it): the rest of the map first — set below.
+  std::string rest_first_word;
+  // "the right half after the left half": the regions from after_split on come first; "after the
+  // left half, the right half": the clause after "after" is the first stage (after_leads).
+  std::optional<size_t> after_split;
+  bool after_leads = false;
+  auto close_after = [&] {
+    std::vector<Region>& cur = stages.back().regions;
+    if (after_split && stages.size() == 1 && *after_split < cur.size()) {
+      PreferenceStage earlier, later;
+      earlier.regions.assign(cur.begin() + static_cast<long>(*after_split), cur.end());
+      later.regions.assign(cur.begin(), cur.begin() + static_cast<long>(*after_split));
+      stages = {std::move(earlier), std::move(later)};
+      clause_start = stages.back().regions.size();
+    } else if (after_split) {
+      unused.push_back("after");
+    }
+    after_split.reset();
+    if (after_leads && !stages.back().regions.empty()) {
+      stages.emplace_back();
+      clause_start = 0;
+    }
+    after_leads = false;
+  };
   for (size_t i = 0; i < t.size(); ++i) {
     const std::string& w = t[i];
     const std::string next = i + 1 < t.size() ? t[i + 1] : "";
@@ -361,12 +496,25 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         later.regions.assign(cur.begin() + static_cast<long>(clause_start), cur.end());
         cur.resize(clause_start);
         stages.push_back(std::move(later));
+      } else if (clause_start == 0 && stages.size() == 1 && !cur.empty() && !avoiding) {
+        rest_first_word = w;  // nothing came before: the rest of the map does
       }
       clause_start = stages.back().regions.size();
       continue;
     }
+    if (w == "after" && next != "that" && next != "this" && !avoiding) {
+      if (stages.back().regions.size() > clause_start) {
+        after_split = stages.back().regions.size();
+      } else if (stages.size() == 1 && stages.back().regions.empty()) {
+        after_leads = true;
+      } else {
+        unused.push_back("after");
+      }
+      continue;
+    }
     if (IsStageBreak(w) || (w == "after" && (next == "that" || next == "this")) ||
         (w == "followed" && next == "by") || (w == "and" && next == "then")) {
+      close_after();
       if (w == "after" || w == "followed") ++i;
       if (!stages.back().regions.empty()) stages.emplace_back();
       avoiding = false;
@@ -378,6 +526,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       continue;
     }
     if (IsClauseBreak(w) || w == ",") {
+      close_after();
       if (w != ",") avoiding = false;
       clause_start = stages.back().regions.size();
       continue;
@@ -436,22 +585,39 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     if (w == "," || IsStopword(w) || IsFiller(w)) continue;
     if (std::find(unused.begin(), unused.end(), w) == unused.end()) unused.push_back(w);
   }
+  close_after();
   for (PreferenceStage& st : stages) {
     if (!st.regions.empty()) p.stages.push_back(std::move(st));
+  }
+  if (!rest_first_word.empty() && p.stages.size() == 1) {
+    absl::StatusOr<PreferenceStage> rest = RestOfTheMap(p.stages[0]);
+    if (!rest.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("preference ", QuotedPreference(text), ": \"", rest_first_word,
+                       "\" with nothing before it means the rest of the map first, but ",
+                       rest.status().message(),
+                       "; say what comes first, e.g. \"the right half first, then the "
+                       "left half\""));
+    }
+    p.stages.insert(p.stages.begin(), std::move(*rest));
   }
   p.unused = std::move(unused);
   if (p.stages.empty() && p.avoid.empty() && !p.avoid_revisit && !p.prioritize_unknown) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "preference: nothing in \"", text,
-        "\" names a region (a half, a corner, the centre, \"within R m of (x, y)\"), an area to "
+        "preference: nothing in ", QuotedPreference(text),
+        " names a region (a half, a corner, the centre, \"within R m of (x, y)\"), an area to "
         "avoid or a behaviour; say e.g. \"explore the bottom-left corner first\", \"the left half "
         "first, then the right half\", \"avoid the east side\", \"don't revisit\"",
-        p.unused.empty() ? "" : absl::StrCat("; could not use: ", absl::StrJoin(p.unused, ", "))));
+        p.unused.empty()
+            ? ""
+            : absl::StrCat("; could not use: ", Utf8Prefix(absl::StrJoin(p.unused, ", "), 200),
+                           absl::StrJoin(p.unused, ", ").size() > 200 ? "…" : "")));
   }
   // What the words say must also make sense ("within 0 m of …", a box of no area): the same check
   // as for a structured form from a model or a client.
   if (absl::Status valid = ValidatePreference(p); !valid.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("preference \"", text, "\": ", valid.message()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("preference ", QuotedPreference(text), ": ", valid.message()));
   }
   return p;
 }
@@ -460,6 +626,37 @@ namespace {
 
 constexpr double kMaxMetres = 1e6;
 constexpr size_t kMaxRegions = 32;
+
+// "the left half", "the area within 8 m of (10, 5)".
+std::string TheRegion(const PreferenceRegion& r) {
+  return absl::StrCat(r.shape == PreferenceRegion::Shape::kDisc ? "the area " : "the ", r.name);
+}
+
+// Whether region `r` lies wholly inside `a`, where both are in the same frame (extent boxes; world
+// boxes and discs); regions of different frames are never said to be inside each other.
+bool Inside(const PreferenceRegion& r, const PreferenceRegion& a) {
+  using Shape = PreferenceRegion::Shape;
+  if (r.frame != a.frame) return false;
+  double x0 = r.x0, x1 = r.x1, y0 = r.y0, y1 = r.y1;
+  if (r.shape == Shape::kDisc) {
+    x0 = r.cx - r.radius;
+    x1 = r.cx + r.radius;
+    y0 = r.cy - r.radius;
+    y1 = r.cy + r.radius;
+  }
+  if (a.shape == Shape::kBox) return x0 >= a.x0 && x1 <= a.x1 && y0 >= a.y0 && y1 <= a.y1;
+  // Inside a disc: every corner of r's box (a disc: its bounding box is enough only when it is
+  // the same disc or smaller and inside).
+  if (r.shape == Shape::kDisc) {
+    return std::hypot(r.cx - a.cx, r.cy - a.cy) + r.radius <= a.radius;
+  }
+  for (double x : {x0, x1}) {
+    for (double y : {y0, y1}) {
+      if (std::hypot(x - a.cx, y - a.cy) > a.radius) return false;
+    }
+  }
+  return true;
+}
 
 absl::Status CheckRegion(const PreferenceRegion& r, const std::string& path) {
   auto bad = [&](const std::string& why) {
@@ -536,6 +733,17 @@ absl::Status ValidatePreference(const StructuredPreference& p) {
     return absl::InvalidArgumentError(
         "names no region to explore, region to avoid or behaviour (avoid_revisit, "
         "prioritize_unknown)");
+  }
+  for (size_t i = 0; i < p.stages.size(); ++i) {
+    for (const PreferenceRegion& r : p.stages[i].regions) {
+      for (const PreferenceRegion& a : p.avoid) {
+        if (Inside(r, a)) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              TheRegion(r), " is both to explore (stage ", i + 1, ") and inside ", TheRegion(a),
+              " to stay out of; drop one, or avoid a smaller part of it"));
+        }
+      }
+    }
   }
   return absl::OkStatus();
 }
@@ -659,15 +867,16 @@ std::string StructuredPreference::Summary() const {
 }
 
 std::string StructuredPreference::Understood() const {
+  auto named = [](const PreferenceRegion& r) { return TheRegion(r); };
   std::vector<std::string> parts;
   for (size_t i = 0; i < stages.size(); ++i) {
     std::vector<std::string> n;
-    for (const PreferenceRegion& r : stages[i].regions) n.push_back("the " + r.name);
+    for (const PreferenceRegion& r : stages[i].regions) n.push_back(named(r));
     parts.push_back(absl::StrCat(i == 0 ? "first " : "then ", absl::StrJoin(n, " and ")));
   }
   if (!avoid.empty()) {
     std::vector<std::string> n;
-    for (const PreferenceRegion& r : avoid) n.push_back("the " + r.name);
+    for (const PreferenceRegion& r : avoid) n.push_back(named(r));
     parts.push_back(absl::StrCat("stay out of ", absl::StrJoin(n, " and ")));
   }
   if (avoid_revisit) parts.push_back("do not revisit explored places");

@@ -7,6 +7,7 @@
 #define HELM_SERVICES_PREFERENCE_PREFERENCE_H_
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -79,13 +80,26 @@ std::string DescribeInWorld(const StructuredPreference& p, const MapBounds& boun
 // client): every region has a name; extent boxes lie within 0..1 with x0 < x1 and y0 < y1; world
 // boxes have x0 < x1 and y0 < y1; discs are in the world frame with a radius > 0; coordinates are
 // finite (|v| <= 1e6 m), weights > 0; every stage has a region; at most 32 stages, regions per
-// stage and avoid regions; and there is at least one stage, avoid region or behaviour.
+// stage and avoid regions; no stage region lies wholly inside an avoid region of the same frame
+// (explore it and stay out of it); and there is at least one stage, avoid region or behaviour.
 // INVALID_ARGUMENT naming the first offence by its path ("stages[0].regions[1]: x0 0.7 must be
 // < x1 0.5 ...").
 absl::Status ValidatePreference(const StructuredPreference& preference);
 
+// The longest preference text taken, in bytes (about a paragraph; longer is refused, not cut).
+inline constexpr size_t kMaxPreferenceTextBytes = 4000;
+
+// Whether `text` can be a preference's words at all: INVALID_ARGUMENT when it is longer than
+// kMaxPreferenceTextBytes, not valid UTF-8 (naming the byte) or only whitespace. Empty is OK here
+// (it means "no preference" where a caller allows that).
+absl::Status CheckPreferenceText(std::string_view text);
+
+// `text` for an error message: at most 60 characters, "…" where it was cut, valid UTF-8.
+std::string QuotedPreference(std::string_view text);
+
 // The offline, rule-based compiler. INVALID_ARGUMENT explaining what is accepted when the text is
-// empty or names no region, area to avoid or behaviour.
+// empty or names no region, area to avoid or behaviour, fails CheckPreferenceText, or asks for
+// something contradictory (a region both to explore and to avoid).
 absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text);
 
 }  // namespace helm

@@ -73,6 +73,16 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"the south first, followed by the north", "stages: [bottom half] then [top half]", ""},
         Case{"start with the centre, then the left half, finally the right half",
              "stages: [centre] then [left half] then [right half]", ""},
+        // Order words with nothing before them: the rest of the map comes first.
+        Case{"explore the left half last", "stages: [right half] then [left half]", ""},
+        Case{"the bottom-left corner second",
+             "stages: [right half + top-left corner] then [bottom-left corner]", ""},
+        Case{"save the top half for later", "stages: [bottom half] then [top half]", "save"},
+        // "after" names what comes first.
+        Case{"explore the right half after the left half", "stages: [left half] then [right half]",
+             ""},
+        Case{"after the left half, explore the right half", "stages: [left half] then [right half]",
+             ""},
         // Several regions in one stage.
         Case{"upper-left and lower-left regions", "stages: [top-left corner + bottom-left corner]",
              ""},
@@ -83,7 +93,10 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"everything within 7.5 metres of (0, 4) first", "stages: [within 7.5 m of (0, 4)]",
              ""},
         Case{"near (12, 8)", "stages: [within 10 m of (12, 8)]", ""},
-        Case{"the box from (0, 0) to (20, 10)", "stages: [box (0, 0)–(20, 10)]", "box"},
+        Case{"explore near (10, 5) within 8 metres", "stages: [within 8 m of (10, 5)]", ""},
+        Case{"within .5 m of (1, 2)", "stages: [within 0.5 m of (1, 2)]", ""},
+        Case{"within 2e1 m of (1e1, -5)", "stages: [within 20 m of (10, -5)]", ""},
+        Case{"the box from (0, 0) to (20, 10)", "stages: [box (0, 0)–(20, 10)]", ""},
         // Avoid.
         Case{"avoid the east side", "avoid: [right half]", ""},
         Case{"stay away from the top-right corner", "avoid: [top-right corner]", ""},
@@ -102,7 +115,10 @@ INSTANTIATE_TEST_SUITE_P(
         // Partly understood: the rest is named, never silently dropped.
         Case{"the bottom-left corner near the kitchen", kBL, "near,kitchen"},
         Case{"go to the left half quickly and carefully, by the blue door", "stages: [left half]",
-             "blue,door"}));
+             "blue,door"},
+        // Words beyond ASCII are words (reported whole); Unicode punctuation separates.
+        Case{"die linke Hälfte — the left half 🚀", "stages: [left half]", "die,linke,hälfte,🚀"},
+        Case{"\u00abthe left half\u00bb first\u2026", "stages: [left half]", ""}));
 
 TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   for (const char* text : {"", "   ", "explore the kitchen first", "hurry up please!!", "42"}) {
@@ -113,6 +129,58 @@ TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   }
   absl::StatusOr<StructuredPreference> p = CompilePreference("explore the kitchen first");
   EXPECT_NE(p.status().message().find("could not use: kitchen"), std::string::npos) << p.status();
+}
+
+TEST(CompilerTest, TextThatCannotBeAPreferenceIsRefusedAndQuotedShort) {
+  const std::string tooLong = "explore the left half " + std::string(5000, 'x');
+  absl::StatusOr<StructuredPreference> p = CompilePreference(tooLong);
+  ASSERT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(p.status().message().find("at most 4000"), std::string::npos) << p.status();
+  EXPECT_LT(p.status().message().size(), 200u) << "the text is quoted short, not whole";
+  EXPECT_TRUE(CompilePreference(std::string(3990, ' ') + "left half").ok());
+  p = CompilePreference("left half \xff first");
+  ASSERT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(p.status().message().find("not valid UTF-8 (byte 10"), std::string::npos) << p.status();
+  // A long text nothing of which is usable: the explanation quotes its start only.
+  p = CompilePreference(std::string(3000, 'q'));
+  ASSERT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_LT(p.status().message().size(), 3000u);
+  EXPECT_EQ(QuotedPreference("left half"), "\"left half\"");
+  EXPECT_EQ(QuotedPreference(std::string(59, 'a') + "ää"), "\"" + std::string(59, 'a') + "ä…\"");
+  EXPECT_TRUE(CheckPreferenceText("").ok()) << "empty is no preference where a caller allows it";
+  EXPECT_FALSE(CheckPreferenceText(" \t ").ok());
+}
+
+TEST(CompilerTest, ContradictionsAreInvalidArgument) {
+  for (const char* text :
+       {"avoid the left half, explore the left half first",
+        "explore the bottom-left corner, "
+        "avoid the left half",
+        "within 3 m of (1, 1) but stay out of the box from (-10, -10) to (10, 10)"}) {
+    absl::StatusOr<StructuredPreference> p = CompilePreference(text);
+    ASSERT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument) << text;
+    EXPECT_NE(p.status().message().find("both to explore"), std::string::npos) << p.status();
+  }
+  // Avoiding a part of what is explored is fine.
+  EXPECT_TRUE(CompilePreference("explore the left half but skip the bottom-left corner").ok());
+}
+
+TEST(CompilerTest, OrderWordsWithNothingBeforeThemNeedANameableRest) {
+  for (const char* text : {"explore the centre last", "the left half and the right half last",
+                           "within 5 m of (0, 0) last"}) {
+    absl::StatusOr<StructuredPreference> p = CompilePreference(text);
+    ASSERT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument) << text;
+    EXPECT_NE(p.status().message().find("rest of the map"), std::string::npos) << p.status();
+  }
+}
+
+TEST(CompilerTest, ARadiusOutOfRangeIsNamedWhateverItsNotation) {
+  for (const char* text :
+       {"within 1e308 m of (0, 0)", "within 100000000000000000000 m of (0, 0)", "near (1e9, 2)"}) {
+    absl::StatusOr<StructuredPreference> p = CompilePreference(text);
+    ASSERT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument) << text;
+    EXPECT_NE(p.status().message().find("1e6"), std::string::npos) << text << ": " << p.status();
+  }
 }
 
 TEST(CompilerTest, ADiscWithoutAPositiveRadiusIsInvalidArgumentNotFlipped) {
@@ -188,6 +256,7 @@ TEST(ValidatePreferenceTest, AcceptsWellFormedRegionsAndBehaviours) {
   p.stages.push_back({{disc}});
   PreferenceRegion world = Box(-40, -3, 12, 9.5);  // metres may be negative and beyond 1
   world.frame = PreferenceRegion::Frame::kWorld;
+  world.x1 = -10;  // clear of the disc (one inside it would be a contradiction)
   p.avoid.push_back(world);
   EXPECT_TRUE(ValidatePreference(p).ok()) << ValidatePreference(p);
   StructuredPreference behaviour;

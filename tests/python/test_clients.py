@@ -218,6 +218,29 @@ def test_set_preference_on_a_compiled_mission_says_who_compiled_it(server):
         describe(watched)
 
 
+def test_set_preference_after_step_waits_for_that_decision(server):
+    with MissionClient(server, timeout_s=10) as client:
+        mission_id = client.start(generator_seed=3, planner="compiled",
+                                  preference="explore the bottom-left corner first",
+                                  max_moves=400, step_interval_ms=30)
+    proc = run_script(SET_PREFERENCE, mission_id, "now the bottom-right corner", "--after-step", 5,
+                      address=server)
+    assert proc.returncode == 0, describe(proc)
+    match = re.search(r"applies from step: (\d+)", proc.stdout)
+    assert match, describe(proc)
+    assert 6 <= int(match.group(1)) <= 12, describe(proc)  # the next decision, not the first
+    with MissionClient(server, timeout_s=10) as client:
+        client.stop(mission_id)
+    # A mission that ends first: exit 3, saying so; the preference is not changed.
+    proc = run_script(SET_PREFERENCE, mission_id, "the left half", "--after-step", 100000,
+                      address=server)
+    assert proc.returncode == 3, describe(proc)
+    assert "before step 100000" in proc.stderr, describe(proc)
+    proc = run_script(SET_PREFERENCE, mission_id, "the left half", "--after-step", -1,
+                      address=server)
+    assert proc.returncode == 2, describe(proc)
+
+
 def test_report_writes_png(finished_mission, tmp_path):
     address, mission_id, _ = finished_mission
     out = tmp_path / "report.png"

@@ -172,6 +172,11 @@ int main(int argc, char** argv) {
       with_twins.push_back(p);
       if (p == "compiled" || p == "llm") with_twins.push_back(p + "/none");
     }
+    if (with_twins.size() == options.planners.size()) {
+      return Fail(
+          "--compare-none runs compiled or llm without the preference beside the run with it; "
+          "add one of them to --planner (the other planners do not read preferences)");
+    }
     options.planners = with_twins;
   }
   if (std::find(options.planners.begin(), options.planners.end(), "llm") !=

@@ -488,7 +488,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     const std::string& w = t[i];
     const std::string next = i + 1 < t.size() ? t[i + 1] : "";
     const bool clause_ends = next.empty() || next == "," || IsClauseBreak(next);
-    if (IsTrailingStageMark(w) && clause_ends) {
+    if ((IsTrailingStageMark(w) || w == "after") && clause_ends) {
       // "the left half first, the right half next": this clause's regions form the next stage.
       std::vector<Region>& cur = stages.back().regions;
       if (clause_start > 0 && clause_start < cur.size()) {

@@ -83,6 +83,8 @@ INSTANTIATE_TEST_SUITE_P(
              ""},
         Case{"after the left half, explore the right half", "stages: [left half] then [right half]",
              ""},
+        Case{"the left half first and the right half after",
+             "stages: [left half] then [right half]", ""},
         // Several regions in one stage.
         Case{"upper-left and lower-left regions", "stages: [top-left corner + bottom-left corner]",
              ""},

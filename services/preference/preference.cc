@@ -460,6 +460,9 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       into.push_back(std::move(g));
     }
   };
+  auto note_unused = [&](const std::string& w) {
+    if (std::find(unused.begin(), unused.end(), w) == unused.end()) unused.push_back(w);
+  };
   // "the left half last" (nothing before it): the rest of the map first — set below.
   std::string rest_first_word;
   // "the right half after the left half": the regions from after_split on come first; "after the
@@ -475,7 +478,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       stages = {std::move(earlier), std::move(later)};
       clause_start = stages.back().regions.size();
     } else if (after_split) {
-      unused.push_back("after");
+      note_unused("after");
     }
     after_split.reset();
     if (after_leads && !stages.back().regions.empty()) {
@@ -508,7 +511,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       } else if (stages.size() == 1 && stages.back().regions.empty()) {
         after_leads = true;
       } else {
-        unused.push_back("after");
+        note_unused("after");
       }
       continue;
     }
@@ -583,7 +586,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       continue;
     }
     if (w == "," || IsStopword(w) || IsFiller(w)) continue;
-    if (std::find(unused.begin(), unused.end(), w) == unused.end()) unused.push_back(w);
+    note_unused(w);
   }
   close_after();
   for (PreferenceStage& st : stages) {

@@ -1,6 +1,7 @@
 #include "common/config.h"
 
 #include <cstdlib>
+#include <filesystem>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
@@ -75,9 +76,17 @@ absl::StatusOr<Config> Config::Load(const std::string& program,
 
   if (!file.empty()) {
     YAML::Node root;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec) && std::filesystem::exists(file, ec)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("cannot read config file '", file, "': not a regular file"));
+    }
     try {
       root = YAML::LoadFile(file);
     } catch (const YAML::Exception& e) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("cannot read config file '", file, "': ", e.what()));
+    } catch (const std::exception& e) {  // an I/O error under the parser (std::ios_base::failure)
       return absl::InvalidArgumentError(
           absl::StrCat("cannot read config file '", file, "': ", e.what()));
     }

@@ -41,6 +41,15 @@ TEST(ConfigTest, UnknownKeysAndBadNumbersAreErrorsNamingThem) {
   EXPECT_NE(c->GetInt("retries", 0, 10).status().message().find("retries"), std::string::npos);
 }
 
+TEST(ConfigTest, AConfigPathThatIsAFolderIsAnErrorNotAnAbort) {
+  const std::string dir = ::testing::TempDir();
+  const std::string flag = "--config=" + dir;
+  const char* argv[] = {"prog", flag.c_str()};
+  absl::StatusOr<Config> c = Config::Load("prog", {{"retries", "3"}}, 2, argv);
+  ASSERT_EQ(c.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(c.status().message().find("not a regular file"), std::string::npos) << c.status();
+}
+
 TEST(ConfigTest, SecretsAreRedactedInTheDumpByWholeWords) {
   for (const char* k : {"llm_api_key", "auth_token", "password", "client_secret", "apikey"}) {
     EXPECT_TRUE(Config::IsSecretKey(k)) << k;

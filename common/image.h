@@ -28,8 +28,10 @@ struct RgbImage {
 
 // Reads an 8-bit grayscale PNG (colour type 0, bit depth 8, "mode L") as stored, no scaling.
 // Errors (message names the file): NOT_FOUND if it cannot be opened, INVALID_ARGUMENT if it is not
-// a PNG, is truncated/corrupt, or has another colour type or bit depth (the message says which).
-absl::StatusOr<GrayImage> ReadGrayPng(const std::string& path);
+// a PNG, is truncated/corrupt, or has another colour type or bit depth (the message says which),
+// is not a regular file, is over 64 MiB, or (max_side > 0) is wider or taller than max_side
+// pixels — told from the header, before any pixel is decoded.
+absl::StatusOr<GrayImage> ReadGrayPng(const std::string& path, int max_side = 0);
 
 // Writes an 8-bit grayscale / RGB PNG. Errors: UNAVAILABLE naming the file when it cannot be
 // written, INVALID_ARGUMENT for an empty or inconsistent image.

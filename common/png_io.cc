@@ -124,12 +124,25 @@ std::string DescribeFormat(int color_type, int bit_depth) {
   return absl::StrCat(article, " ", bit_depth, "-bit ", kind);
 }
 
-// Reads a whole file into memory. Errors: NOT_FOUND (cannot open), INVALID_ARGUMENT (directory).
+// Reads a whole file into memory. Errors: NOT_FOUND (cannot open), INVALID_ARGUMENT (a directory,
+// not a regular file — a pipe or a device would block or never end —, or over kMaxFileBytes).
 absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
+  constexpr int64_t kMaxFileBytes = 64ll << 20;  // a 4096² map compresses far below this
   struct stat st;
-  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("cannot read map file '", path, "': it is a directory, not a PNG file"));
+  if (::stat(path.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("cannot read map file '", path, "': it is a directory, not a PNG file"));
+    }
+    if (!S_ISREG(st.st_mode)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "cannot read map file '", path, "': not a regular file (a pipe, socket or device)"));
+    }
+    if (st.st_size > kMaxFileBytes) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("cannot read map file '", path, "': ", st.st_size >> 20,
+                       " MiB; a map file is at most ", kMaxFileBytes >> 20, " MiB"));
+    }
   }
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) {
@@ -142,6 +155,11 @@ absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
     const size_t n = std::fread(buffer, 1, sizeof(buffer), file);
     bytes.append(buffer, n);
     if (n < sizeof(buffer)) break;
+    if (static_cast<int64_t>(bytes.size()) > kMaxFileBytes) {  // it grew while read
+      std::fclose(file);
+      return absl::InvalidArgumentError(absl::StrCat("cannot read map file '", path,
+                                                     "': more than ", kMaxFileBytes >> 20, " MiB"));
+    }
   }
   const bool failed = std::ferror(file) != 0;
   const int err = errno;
@@ -266,7 +284,7 @@ absl::Status WriteImage(const std::string& path, const uint8_t* pixels, size_t p
 
 }  // namespace
 
-absl::StatusOr<GrayImage> ReadGrayPng(const std::string& path) {
+absl::StatusOr<GrayImage> ReadGrayPng(const std::string& path, int max_side) {
   absl::StatusOr<std::string> bytes = ReadFileBytes(path);
   if (!bytes.ok()) return bytes.status();
 
@@ -301,6 +319,11 @@ absl::StatusOr<GrayImage> ReadGrayPng(const std::string& path) {
     return absl::InvalidArgumentError(absl::StrCat("'", path, "' is ",
                                                    DescribeFormat(ctx.color_type, ctx.bit_depth),
                                                    " PNG; expected 8-bit grayscale (mode L)"));
+  }
+  if (max_side > 0 && (ctx.width > static_cast<png_uint_32>(max_side) ||
+                       ctx.height > static_cast<png_uint_32>(max_side))) {
+    return absl::InvalidArgumentError(absl::StrCat("'", path, "' is ", ctx.width, "x", ctx.height,
+                                                   " px; at most ", max_side, " px per side"));
   }
   // Deflate cannot expand data by more than about 1032:1, so a header that claims far more pixels
   // than the file could hold is corrupt; refusing it early avoids a huge allocation.

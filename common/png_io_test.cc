@@ -1,4 +1,7 @@
+#include <sys/stat.h>
+
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -182,6 +185,30 @@ TEST(PngIoTest, CorruptDataIsInvalid) {
 TEST(PngIoTest, DirectoryIsAnError) {
   absl::StatusOr<GrayImage> read = ReadGrayPng(::testing::TempDir());
   EXPECT_FALSE(read.ok());
+}
+
+TEST(PngIoTest, PipesAndDevicesAreRefusedWithoutReadingThem) {
+  // A FIFO with no writer would block the reader forever; /dev/zero never ends.
+  const std::string fifo = TempPath("map.fifo");
+  std::remove(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& path : {fifo, std::string("/dev/zero")}) {
+    absl::StatusOr<GrayImage> read = ReadGrayPng(path);
+    ASSERT_EQ(read.status().code(), absl::StatusCode::kInvalidArgument) << path;
+    EXPECT_NE(read.status().message().find("not a regular file"), std::string::npos)
+        << read.status();
+  }
+  std::remove(fifo.c_str());
+}
+
+TEST(PngIoTest, AnImageWiderThanTheLimitIsRefusedFromItsHeader) {
+  const std::string path = TempPath("wide.png");
+  ASSERT_TRUE(WriteGrayPng(path, MakeGray(300, 2)).ok());
+  absl::StatusOr<GrayImage> read = ReadGrayPng(path, 256);
+  ASSERT_EQ(read.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(read.status().message().find("300x2 px; at most 256"), std::string::npos)
+      << read.status();
+  EXPECT_TRUE(ReadGrayPng(path, 300).ok());
 }
 
 TEST(PngIoTest, WriteIntoMissingDirectoryIsUnavailable) {

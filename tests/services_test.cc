@@ -391,5 +391,19 @@ TEST(ServerMetricsTest, MetricsEndpointCountsRequestsAndErrorsPerMethod) {
             std::string::npos);
 }
 
+TEST(ServerTest, APortInUseIsUnavailableNotShared) {
+  SimulationCore core;
+  SimulationService a(&core), b(&core);
+  absl::StatusOr<std::unique_ptr<rpc::RpcServer>> first = rpc::RpcServer::Start(
+      {.name = "simulation", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {&a}, nullptr);
+  ASSERT_TRUE(first.ok()) << first.status();
+  absl::StatusOr<std::unique_ptr<rpc::RpcServer>> second = rpc::RpcServer::Start(
+      {.name = "simulation", .host = "127.0.0.1", .port = (*first)->port(), .metrics_port = -1},
+      {&b}, nullptr);
+  ASSERT_FALSE(second.ok()) << "a second server on the same port would share its connections";
+  EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(second.status().message().find("in use"), std::string::npos) << second.status();
+}
+
 }  // namespace
 }  // namespace helm

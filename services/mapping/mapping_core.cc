@@ -1,15 +1,45 @@
 #include "services/mapping/mapping_core.h"
 
+#include <cmath>
+
 #include "absl/strings/str_cat.h"
 
 namespace helm {
 
+namespace {
+
+// Cells hold the protocol's values only (free 255, occupied 1, unknown 127).
+absl::Status CheckCellValues(const std::vector<uint8_t>& values, const std::string& what) {
+  for (size_t k = 0; k < values.size(); ++k) {
+    const uint8_t v = values[k];
+    if (v != kFree && v != kOccupied && v != kUnknown) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(what, "[", k, "]: ", static_cast<int>(v),
+                       " is not a cell value (255 free, 1 occupied, 127 unknown)"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
 absl::Status MappingCore::CreateMap(const std::string& session, const std::string& backend,
                                     int width, int height, double origin_x, double origin_y,
                                     const Grid* initial) {
-  if (width <= 0 || height <= 0 || width > 100000 || height > 100000) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("width, height: must be 1..100000 cells, got ", width, "x", height));
+  // 4096 a side, as the simulation's maps (16.8 M cells, 16 MiB a belief): a bigger grid is a
+  // mistake, and an unbounded one an allocation the process may not survive.
+  constexpr int kMaxSide = 4096;
+  if (width <= 0 || height <= 0 || width > kMaxSide || height > kMaxSide) {
+    return absl::InvalidArgumentError(absl::StrCat("width, height: must be 1..", kMaxSide,
+                                                   " cells each, got ", width, "x", height));
+  }
+  if (!std::isfinite(origin_x) || !std::isfinite(origin_y) || std::abs(origin_x) > 1e6 ||
+      std::abs(origin_y) > 1e6) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "origin: must be finite metres within 1e6, got (", origin_x, ", ", origin_y, ")"));
+  }
+  if (initial != nullptr) {
+    if (absl::Status s = CheckCellValues(initial->cells(), "initial"); !s.ok()) return s;
   }
   absl::StatusOr<std::unique_ptr<BeliefBackend>> b =
       CreateBeliefBackend(backend, Grid(width, height, kUnknown, origin_x, origin_y));
@@ -33,6 +63,10 @@ absl::StatusOr<MapCounts> MappingCore::Integrate(const std::string& session,
   std::lock_guard<std::mutex> lock((*entry)->mu);
   Session& s = (*entry)->value;
   for (size_t i = 0; i < scans.size(); ++i) {
+    if (absl::Status v = CheckCellValues(scans[i].values, absl::StrCat("scans[", i, "].values"));
+        !v.ok()) {
+      return v;
+    }
     for (const Cell& c : scans[i].cells) {
       if (c.c < 0 || c.r < 0 || c.c >= s.width || c.r >= s.height) {
         return absl::InvalidArgumentError(absl::StrCat("scans[", i, "]: cell (", c.c, ", ", c.r,

@@ -96,7 +96,7 @@ absl::StatusOr<World> WorldFromDareImage(const GrayImage& image, const std::stri
 }
 
 absl::StatusOr<World> LoadDareMap(const std::string& path) {
-  absl::StatusOr<GrayImage> image = ReadGrayPng(path);
+  absl::StatusOr<GrayImage> image = ReadGrayPng(path, kMaxMapPixels);
   if (!image.ok()) return image.status();
   return WorldFromDareImage(*image, std::filesystem::path(path).filename().string());
 }

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
 #include "common/pyfloat.h"
 
 namespace helm {
@@ -13,6 +15,10 @@ namespace helm {
 inline constexpr uint8_t kFree = 255;
 inline constexpr uint8_t kOccupied = 1;
 inline constexpr uint8_t kUnknown = 127;
+
+// INVALID_ARGUMENT naming `field` and the first offending index unless every value is one of the
+// three above.
+absl::Status CheckCellValues(const uint8_t* values, size_t n, absl::string_view field);
 
 inline constexpr double kCellSize = 0.4;  // metres per cell
 

@@ -6,6 +6,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <limits>
 #include <memory>
 
 #include "common/rpc/convert.h"
@@ -208,6 +209,75 @@ TEST_F(ServicesTest, MappingAndGraphValidateTheirInput) {
   up.mutable_delta()->set_values(std::string(1, '\xff'));
   s = graph_->Update(Ctx().get(), up, &ur);  // a delta before any full belief
   EXPECT_EQ(s.error_code(), StatusCode::FAILED_PRECONDITION) << s.error_message();
+}
+
+TEST_F(ServicesTest, NumbersAndCellsANavigatorCannotHaveAreInvalidArgument) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  v1::CreateMapRequest cm;
+  cm.set_session_id("big");
+  cm.set_backend("grid");
+  cm.set_width(100000);
+  cm.set_height(100000);
+  v1::MapInfo mi;
+  grpc::Status s = map_->CreateMap(Ctx().get(), cm, &mi);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("1..4096"), std::string::npos) << s.error_message();
+  cm.set_width(10);
+  cm.set_height(10);
+  cm.set_origin_x(nan);
+  s = map_->CreateMap(Ctx().get(), cm, &mi);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("origin"), std::string::npos) << s.error_message();
+  cm.set_origin_x(0);
+  ASSERT_TRUE(map_->CreateMap(Ctx().get(), cm, &mi).ok());
+  v1::IntegrateRequest in;
+  in.set_session_id("big");
+  v1::Scan* scan = in.add_scans();
+  scan->add_cell_index(3);
+  scan->set_values(std::string(1, '\x09'));
+  v1::IntegrateReply ir;
+  s = map_->Integrate(Ctx().get(), in, &ir);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("not a cell value"), std::string::npos) << s.error_message();
+
+  v1::CreateGraphRequest cg;
+  cg.set_session_id("g");
+  cg.set_planner("nearest");
+  v1::GraphInfo gi;
+  ASSERT_TRUE(graph_->CreateGraph(Ctx().get(), cg, &gi).ok());
+  v1::UpdateRequest up;
+  up.set_session_id("g");
+  up.mutable_robot()->set_x(nan);
+  v1::Grid* belief = up.mutable_belief();
+  belief->set_width(4);
+  belief->set_height(4);
+  belief->set_cells(std::string(16, '\x7f'));
+  v1::UpdateReply ur;
+  s = graph_->Update(Ctx().get(), up, &ur);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("robot"), std::string::npos) << s.error_message();
+  up.mutable_robot()->set_x(0);
+  belief->set_cells(std::string(15, '\x7f') + "\x05");
+  s = graph_->Update(Ctx().get(), up, &ur);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("belief.cells[15]"), std::string::npos) << s.error_message();
+  belief->set_cells(std::string(16, '\x7f'));
+  belief->set_cell_size_m(nan);
+  s = graph_->Update(Ctx().get(), up, &ur);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("cell_size_m"), std::string::npos) << s.error_message();
+  belief->set_cell_size_m(0);
+  belief->set_width(2147483647);
+  s = graph_->Update(Ctx().get(), up, &ur);
+  EXPECT_NE(s.error_message().find("1..4096"), std::string::npos) << s.error_message();
+  v1::ShortestPathRequest sp;
+  sp.set_session_id("g");
+  sp.mutable_from()->set_x(nan);
+  sp.mutable_to()->set_x(1);
+  v1::ShortestPathReply spr;
+  s = graph_->ShortestPath(Ctx().get(), sp, &spr);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("from"), std::string::npos) << s.error_message();
 }
 
 // The compiled planner takes an already compiled preference (e.g. a model's) in CreateGraph and

@@ -15,16 +15,35 @@ void ToProto(const Grid& grid, v1::Grid* out) {
   out->set_cells(reinterpret_cast<const char*>(grid.cells().data()), grid.cells().size());
 }
 
+absl::Status CheckPoint(const Point2& p, absl::string_view field) {
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || std::fabs(p.x) > 1e6 || std::fabs(p.y) > 1e6) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": (", p.x, ", ", p.y, ") must be finite metres within 1e6"));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<Grid> FromProto(const v1::Grid& g, const char* field) {
-  if (g.width() <= 0 || g.height() <= 0 || g.width() > 100000 || g.height() > 100000) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        field, ": width and height must be positive, got ", g.width(), "x", g.height()));
+  constexpr int kMaxSide = 4096;  // the simulation's largest map
+  if (g.width() <= 0 || g.height() <= 0 || g.width() > kMaxSide || g.height() > kMaxSide) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": width and height must be 1..",
+                                                   kMaxSide, " cells each, got ", g.width(), "x",
+                                                   g.height()));
+  }
+  if (absl::Status s = CheckPoint({g.origin_x(), g.origin_y()}, absl::StrCat(field, ".origin"));
+      !s.ok()) {
+    return s;
   }
   if (static_cast<int64_t>(g.cells().size()) != static_cast<int64_t>(g.width()) * g.height()) {
     return absl::InvalidArgumentError(absl::StrCat(
         field, ".cells: ", g.cells().size(), " bytes for a ", g.width(), "x", g.height(), " grid"));
   }
-  if (g.cell_size_m() != 0 && std::fabs(g.cell_size_m() - kCellSize) > 1e-9) {
+  if (absl::Status s = CheckCellValues(reinterpret_cast<const uint8_t*>(g.cells().data()),
+                                       g.cells().size(), absl::StrCat(field, ".cells"));
+      !s.ok()) {
+    return s;
+  }
+  if (g.cell_size_m() != 0 && !(std::fabs(g.cell_size_m() - kCellSize) <= 1e-9)) {
     return absl::InvalidArgumentError(
         absl::StrCat(field, ".cell_size_m: only 0.4 m cells are supported, got ", g.cell_size_m()));
   }

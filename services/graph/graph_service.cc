@@ -43,6 +43,7 @@ grpc::ServerUnaryReactor* GraphService::Update(grpc::CallbackServerContext* ctx,
                                                v1::UpdateReply* resp) {
   return Unary(ctx, "Update", [&]() -> absl::Status {
     if (!req->has_robot()) return absl::InvalidArgumentError("robot: required");
+    if (absl::Status s = rpc::CheckPoint(rpc::FromProto(req->robot()), "robot"); !s.ok()) return s;
     if (req->has_belief() == req->has_delta()) {
       return absl::InvalidArgumentError("belief, delta: give exactly one of them");
     }
@@ -56,6 +57,10 @@ grpc::ServerUnaryReactor* GraphService::Update(grpc::CallbackServerContext* ctx,
       BeliefDelta delta;
       delta.index.assign(req->delta().cell_index().begin(), req->delta().cell_index().end());
       delta.value.assign(req->delta().values().begin(), req->delta().values().end());
+      if (absl::Status s = CheckCellValues(delta.value.data(), delta.value.size(), "delta.values");
+          !s.ok()) {
+        return s;
+      }
       u = core_->UpdateDelta(req->session_id(), delta, rpc::FromProto(req->robot()), req->plan(),
                              req->count_global_frontiers());
     }
@@ -130,6 +135,9 @@ grpc::ServerUnaryReactor* GraphService::ShortestPath(grpc::CallbackServerContext
   return Unary(ctx, "ShortestPath", [&]() -> absl::Status {
     if (!req->has_from() || !req->has_to()) {
       return absl::InvalidArgumentError(req->has_from() ? "to: required" : "from: required");
+    }
+    for (const auto& [p, name] : {std::pair{&req->from(), "from"}, std::pair{&req->to(), "to"}}) {
+      if (absl::Status s = rpc::CheckPoint(rpc::FromProto(*p), name); !s.ok()) return s;
     }
     auto r = core_->ShortestPath(req->session_id(), rpc::FromProto(req->from()),
                                  rpc::FromProto(req->to()));

@@ -140,6 +140,17 @@ absl::StatusOr<DecideInput> FromProto(const v1::DecideRequest& req) {
     return s;
   }
   for (const v1::GraphNode& n : req.nodes()) in.nodes.push_back(FromProto(n));
+  if (absl::Status s = rpc::CheckPoint(in.robot, "robot"); !s.ok()) return s;
+  if (absl::Status s = rpc::CheckPoints(
+          in.nodes, [](const PromptNode& n) { return n.position; }, "nodes");
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = rpc::CheckPoints(
+          in.candidates, [](const PromptCandidate& c) { return c.position; }, "candidates");
+      !s.ok()) {
+    return s;
+  }
   return in;
 }
 

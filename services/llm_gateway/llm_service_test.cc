@@ -4,6 +4,7 @@
 #include "services/llm_gateway/llm_service.h"
 
 #include <chrono>
+#include <limits>
 
 #include "common/rpc/server.h"
 #include "gtest/gtest.h"
@@ -171,6 +172,39 @@ TEST(LlmServiceConvertTest, ComposeRequestCarriesTheRegions) {
   EXPECT_FALSE(plain.has_preference_regions());
   req.mutable_preference_regions()->mutable_stages(0)->mutable_regions(0)->set_x0(5);  // > x1
   EXPECT_EQ(FromProto(req).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(LlmServiceConvertTest, PositionsAndFiguresNoMissionCanHaveAreInvalidArgument) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  v1::DecideRequest decide;
+  ToProto(Decision(), &decide);
+  ASSERT_TRUE(FromProto(decide).ok());
+  decide.mutable_robot()->set_x(nan);
+  absl::StatusOr<DecideInput> d = FromProto(decide);
+  ASSERT_EQ(d.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(d.status().message().find("robot"), std::string::npos) << d.status();
+  decide.mutable_robot()->set_x(0);
+  decide.mutable_nodes(1)->mutable_position()->set_y(1e300);
+  d = FromProto(decide);
+  ASSERT_EQ(d.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(d.status().message().find("nodes[1]"), std::string::npos) << d.status();
+
+  PromptInput in;
+  in.robot = {0, 0};
+  in.nodes = {{0, {0, 0}, 0, true}};
+  in.explored_ratio = 0.5;
+  v1::ComposeRequest compose;
+  ToProto(in, &compose);
+  ASSERT_TRUE(FromProto(compose).ok());
+  for (double bad : {7.0, -0.1, nan}) {
+    compose.set_explored_ratio(bad);
+    absl::StatusOr<PromptInput> c = FromProto(compose);
+    ASSERT_EQ(c.status().code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(c.status().message().find("explored_ratio"), std::string::npos) << c.status();
+  }
+  compose.set_explored_ratio(0.5);
+  compose.set_step(-3);
+  EXPECT_EQ(FromProto(compose).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 // `gateway` served over gRPC on loopback, and a stub for it.

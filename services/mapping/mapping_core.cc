@@ -6,23 +6,6 @@
 
 namespace helm {
 
-namespace {
-
-// Cells hold the protocol's values only (free 255, occupied 1, unknown 127).
-absl::Status CheckCellValues(const std::vector<uint8_t>& values, const std::string& what) {
-  for (size_t k = 0; k < values.size(); ++k) {
-    const uint8_t v = values[k];
-    if (v != kFree && v != kOccupied && v != kUnknown) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(what, "[", k, "]: ", static_cast<int>(v),
-                       " is not a cell value (255 free, 1 occupied, 127 unknown)"));
-    }
-  }
-  return absl::OkStatus();
-}
-
-}  // namespace
-
 absl::Status MappingCore::CreateMap(const std::string& session, const std::string& backend,
                                     int width, int height, double origin_x, double origin_y,
                                     const Grid* initial) {
@@ -39,7 +22,11 @@ absl::Status MappingCore::CreateMap(const std::string& session, const std::strin
         "origin: must be finite metres within 1e6, got (", origin_x, ", ", origin_y, ")"));
   }
   if (initial != nullptr) {
-    if (absl::Status s = CheckCellValues(initial->cells(), "initial"); !s.ok()) return s;
+    if (absl::Status s =
+            CheckCellValues(initial->cells().data(), initial->cells().size(), "initial");
+        !s.ok()) {
+      return s;
+    }
   }
   absl::StatusOr<std::unique_ptr<BeliefBackend>> b =
       CreateBeliefBackend(backend, Grid(width, height, kUnknown, origin_x, origin_y));
@@ -63,7 +50,8 @@ absl::StatusOr<MapCounts> MappingCore::Integrate(const std::string& session,
   std::lock_guard<std::mutex> lock((*entry)->mu);
   Session& s = (*entry)->value;
   for (size_t i = 0; i < scans.size(); ++i) {
-    if (absl::Status v = CheckCellValues(scans[i].values, absl::StrCat("scans[", i, "].values"));
+    if (absl::Status v = CheckCellValues(scans[i].values.data(), scans[i].values.size(),
+                                         absl::StrCat("scans[", i, "].values"));
         !v.ok()) {
       return v;
     }

@@ -663,8 +663,8 @@ bool Inside(const PreferenceRegion& r, const PreferenceRegion& a) {
 
 absl::Status CheckRegion(const PreferenceRegion& r, const std::string& path) {
   auto bad = [&](const std::string& why) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(path, r.name.empty() ? "" : absl::StrCat(" \"", r.name, "\""), ": ", why));
+    return absl::InvalidArgumentError(absl::StrCat(
+        path, r.name.empty() ? "" : absl::StrCat(" ", QuotedPreference(r.name)), ": ", why));
   };
   if (r.name.empty()) return bad("name: must not be empty");
   if (r.name.size() > 120) return bad("name: longer than 120 characters");

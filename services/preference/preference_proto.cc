@@ -82,6 +82,9 @@ void ToProto(const StructuredPreference& p, v1::StructuredPreference* out) {
 absl::StatusOr<StructuredPreference> FromProto(const v1::StructuredPreference& p,
                                                const char* field) {
   StructuredPreference out;
+  if (absl::Status s = CheckPreferenceText(p.text()); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ".text: ", s.message()));
+  }
   out.text = p.text();
   for (int i = 0; i < p.stages_size(); ++i) {
     PreferenceStage& stage = out.stages.emplace_back();
@@ -100,6 +103,14 @@ absl::StatusOr<StructuredPreference> FromProto(const v1::StructuredPreference& p
   }
   out.avoid_revisit = p.avoid_revisit();
   out.prioritize_unknown = p.prioritize_unknown();
+  // The unused words are the text's words: no more of them, nor longer ones, than it can hold.
+  int64_t unused_bytes = 0;
+  for (const std::string& w : p.unused()) unused_bytes += static_cast<int64_t>(w.size());
+  if (unused_bytes > static_cast<int64_t>(kMaxPreferenceTextBytes)) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ".unused: ", unused_bytes,
+                                                   " bytes of words; at most ",
+                                                   kMaxPreferenceTextBytes, " (the text's limit)"));
+  }
   out.unused.assign(p.unused().begin(), p.unused().end());
   return out;
 }

@@ -57,5 +57,32 @@ TEST(PreferenceProtoTest, UnspecifiedMeansExtentBoxWeightOneAndUnknownEnumsAreNa
       << p.status();
 }
 
+TEST(PreferenceProtoTest, OversizedTextWordsAndNamesAreRefusedAndQuotedShort) {
+  v1::StructuredPreference proto;
+  v1::PreferenceRegion* r = proto.add_stages()->add_regions();
+  r->set_name("right half");
+  r->set_x0(0.5);
+  r->set_x1(1);
+  r->set_y1(1);
+  proto.set_text(std::string(5000, 't'));
+  absl::StatusOr<StructuredPreference> p = FromProto(proto, "structured");
+  ASSERT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(p.status().message().find("structured.text"), std::string::npos) << p.status();
+  EXPECT_LT(p.status().message().size(), 300u);
+  proto.set_text("the right half");
+  for (int i = 0; i < 50; ++i) proto.add_unused(std::string(100, 'u'));
+  p = FromProto(proto, "structured");
+  ASSERT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(p.status().message().find("structured.unused"), std::string::npos) << p.status();
+  proto.clear_unused();
+  r->set_name(std::string(20000, 'n'));  // a name too long: the message quotes its start only
+  p = FromProto(proto, "structured");
+  ASSERT_TRUE(p.ok()) << p.status();
+  const absl::Status valid = ValidatePreference(*p);
+  ASSERT_EQ(valid.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(valid.message().find("longer than 120"), std::string::npos) << valid;
+  EXPECT_LT(valid.message().size(), 300u);
+}
+
 }  // namespace
 }  // namespace helm

@@ -39,6 +39,25 @@ absl::StatusOr<PromptInput> FromProto(const v1::ComposeRequest& req) {
   in.explored_ratio = req.explored_ratio();
   in.step = req.step();
   in.token_budget = req.token_budget();
+  // What goes into the prompt must be what a mission can have: finite positions, a ratio.
+  if (absl::Status s = rpc::CheckPoint(in.robot, "robot"); !s.ok()) return s;
+  if (absl::Status s = rpc::CheckPoints(
+          in.nodes, [](const PromptNode& n) { return n.position; }, "nodes");
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = rpc::CheckPoints(
+          in.path_history, [](const Point2& p) { return p; }, "path_history");
+      !s.ok()) {
+    return s;
+  }
+  if (!(in.explored_ratio >= 0 && in.explored_ratio <= 1)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("explored_ratio: ", in.explored_ratio, " must be in 0..1"));
+  }
+  if (in.step < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("step: ", in.step, " must not be negative"));
+  }
   return in;
 }
 

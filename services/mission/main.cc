@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
                                     {"llm_deadline_ms", "600000"},
                                     {"llm_compile_deadline_ms", "60000"},
                                     {"retry_ms", "1000"},
-                                    {"state_dir", ""}},
+                                    {"state_dir", ""},
+                                    {"max_running_missions", "64"}},
                                    nullptr};
   def.build = [](const helm::Config& config,
                  helm::rpc::Metrics& metrics) -> absl::StatusOr<helm::rpc::ServiceBundle> {
@@ -29,24 +30,14 @@ int main(int argc, char** argv) {
     if (!deadline.ok()) return deadline.status();
     absl::StatusOr<int> retry = config.GetInt("retry_ms", 10, 600000);
     if (!retry.ok()) return retry.status();
-    std::unique_ptr<helm::MissionArchive> archive;
-    std::vector<helm::v1::MissionReport> archived;
-    int first = 1;
-    if (!config.Get("state_dir").empty()) {
-      absl::StatusOr<helm::MissionArchive> a = helm::MissionArchive::Open(config.Get("state_dir"));
-      if (!a.ok()) return a.status();
-      std::vector<std::string> skipped;
-      archived = a->LoadAll(&skipped);
-      for (const std::string& f : skipped) spdlog::warn("skipping unreadable mission record {}", f);
-      for (const auto& r : archived) {
-        first = std::max(first, helm::MissionNumber(r.status().mission_id()) + 1);
-      }
-      const int interrupted = helm::MarkInterrupted(*a, &archived);
-      spdlog::info("{} missions restored from {} ({} interrupted while running)", archived.size(),
-                   a->dir(), interrupted);
-      archive = std::make_unique<helm::MissionArchive>(std::move(*a));
-    }
-    auto sink = std::make_shared<helm::ReportRecorder>(std::move(archive));
+    absl::StatusOr<int> max_running = config.GetInt("max_running_missions", 1, 4096);
+    if (!max_running.ok()) return max_running.status();
+    absl::StatusOr<helm::MissionRecords> records =
+        helm::OpenMissionRecords(config.Get("state_dir"));
+    if (!records.ok()) return records.status();
+    std::shared_ptr<helm::ReportRecorder> sink = records->recorder;
+    std::vector<helm::v1::MissionReport> archived = std::move(records->archived);
+    const int first = records->first_mission_number;
     auto channel = [&](const char* key) {
       return grpc::CreateChannel(config.Get(key), grpc::InsecureChannelCredentials());
     };
@@ -75,7 +66,8 @@ int main(int argc, char** argv) {
                   record(id, e);
                   sink->OnEvent(id, e);
                 },
-            .first_mission_number = first});
+            .first_mission_number = first,
+            .max_running = *max_running});
     sink->set_manager(manager.get());
     auto service = std::make_shared<helm::MissionService>(manager.get(), std::move(archived));
     // Released in reverse: service, manager (joins missions), sink, then the ports.

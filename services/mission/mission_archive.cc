@@ -1,5 +1,6 @@
 #include "services/mission/mission_archive.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -103,6 +104,28 @@ int MarkInterrupted(const MissionArchive& archive, std::vector<v1::MissionReport
     if (absl::Status saved = archive.Save(r); !saved.ok()) spdlog::warn("{}", saved.ToString());
   }
   return n;
+}
+
+absl::StatusOr<MissionRecords> OpenMissionRecords(const std::string& state_dir) {
+  MissionRecords out;
+  std::unique_ptr<MissionArchive> archive;
+  if (!state_dir.empty()) {
+    absl::StatusOr<MissionArchive> a = MissionArchive::Open(state_dir);
+    if (!a.ok()) return a.status();
+    std::vector<std::string> skipped;
+    out.archived = a->LoadAll(&skipped);
+    for (const std::string& f : skipped) spdlog::warn("skipping unreadable mission record {}", f);
+    for (const auto& r : out.archived) {
+      out.first_mission_number =
+          std::max(out.first_mission_number, MissionNumber(r.status().mission_id()) + 1);
+    }
+    const int interrupted = MarkInterrupted(*a, &out.archived);
+    spdlog::info("{} missions restored from {} ({} interrupted while running)", out.archived.size(),
+                 a->dir(), interrupted);
+    archive = std::make_unique<MissionArchive>(std::move(*a));
+  }
+  out.recorder = std::make_shared<ReportRecorder>(std::move(archive));
+  return out;
 }
 
 int MissionNumber(const std::string& id) {

@@ -4,6 +4,7 @@
 #ifndef HELM_SERVICES_MISSION_MISSION_ARCHIVE_H_
 #define HELM_SERVICES_MISSION_MISSION_ARCHIVE_H_
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,18 @@ class MissionArchive {
   explicit MissionArchive(std::string dir) : dir_(std::move(dir)) {}
   std::string dir_;
 };
+
+class ReportRecorder;
+
+// A mission service's records: what `state_dir` holds (interrupted missions marked, see
+// MarkInterrupted; unreadable files skipped with a warning), the number the next mission gets,
+// and the recorder that keeps new ones there (it records nothing when `state_dir` is empty).
+struct MissionRecords {
+  std::vector<v1::MissionReport> archived;
+  int first_mission_number = 1;
+  std::shared_ptr<ReportRecorder> recorder;
+};
+absl::StatusOr<MissionRecords> OpenMissionRecords(const std::string& state_dir);
 
 // The number in an id "m-0042" (42), or 0 if it has another form.
 int MissionNumber(const std::string& mission_id);

@@ -239,6 +239,13 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
   auto m = std::make_shared<Mission>();
   {
     std::lock_guard<std::mutex> lock(mu_);
+    if (running_ >= options_.max_running) {
+      return absl::ResourceExhaustedError(
+          absl::StrCat(running_,
+                       " missions are running, the most this service takes (max_running_missions); "
+                       "stop one (Stop) or wait for one to end"));
+    }
+    ++running_;
     m->id = absl::StrFormat("m-%04d", next_id_++);
     missions_[m->id] = m;
   }
@@ -319,6 +326,10 @@ void MissionManager::Run(std::shared_ptr<Mission> m) {
     std::lock_guard<std::mutex> l(m->mu);
     m->finished = true;
     m->cv.notify_all();
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    --running_;
   }
   m->Notify();
 }

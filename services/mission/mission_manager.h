@@ -115,6 +115,9 @@ struct MissionManagerOptions {
   // Called on the mission's thread for every event (metrics, logs); must be thread-safe.
   std::function<void(const std::string& mission_id, const MissionEvent& event)> on_event;
   int first_mission_number = 1;  // ids are m-0001, m-0002, …; a restarted service continues
+  // Missions not yet ended (each holds a thread and sessions in the other services); Start is
+  // RESOURCE_EXHAUSTED beyond it.
+  int max_running = 64;
 };
 
 class MissionManager {
@@ -177,6 +180,7 @@ class MissionManager {
   mutable std::mutex mu_;
   std::map<std::string, std::shared_ptr<Mission>> missions_;
   int next_id_;
+  int running_ = 0;  // missions whose thread has not finished (guarded by mu_)
 };
 
 }  // namespace helm

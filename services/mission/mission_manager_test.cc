@@ -187,6 +187,30 @@ TEST_F(MissionManagerTest, WordsThatCannotBeAPreferenceAreRefusedForEveryPlanner
   ASSERT_TRUE(manager_.WaitUntilEnded(*id, 10000));
 }
 
+TEST(MissionLimitTest, MissionsBeyondTheRunningLimitAreResourceExhausted) {
+  test_support::LocalStack stack(MissionManagerOptions{.max_running = 2});
+  MissionSpec spec;
+  spec.world.seed = 3;
+  spec.planner = "nearest";
+  spec.step_interval_ms = 50;
+  absl::StatusOr<std::string> a = stack.manager.Start(spec);
+  absl::StatusOr<std::string> b = stack.manager.Start(spec);
+  ASSERT_TRUE(a.ok() && b.ok());
+  absl::StatusOr<std::string> c = stack.manager.Start(spec);
+  ASSERT_EQ(c.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(c.status().message().find("2 missions are running"), std::string::npos) << c.status();
+  ASSERT_TRUE(stack.manager.Stop(*a).ok());
+  ASSERT_TRUE(stack.manager.WaitUntilEnded(*a, 10000));
+  // The ended one's thread is done a moment after it reports the end.
+  for (int i = 0; i < 200 && !c.ok(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    c = stack.manager.Start(spec);
+  }
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_NE(*c, *a);
+  EXPECT_NE(*c, *b);
+}
+
 TEST_F(MissionManagerTest, UnreachableServiceDegradesThenContinues) {
   map_.down_calls = 5;  // the first Integrate calls fail as if the service were down
   absl::StatusOr<std::string> id = manager_.Start(Spec(4, "nearest"));

@@ -8,6 +8,7 @@
 #include "services/graph/graph_service.h"
 #include "services/llm_gateway/llm_service.h"
 #include "services/mapping/mapping_service.h"
+#include "services/mission/mission_archive.h"
 #include "services/mission/mission_metrics.h"
 #include "services/mission/mission_service.h"
 #include "services/prompt/prompt_service.h"
@@ -17,13 +18,20 @@
 int main(int argc, char** argv) {
   using namespace helm;
   rpc::BlockTerminationSignals();
-  std::map<std::string, std::string> defaults = {
-      {"host", "127.0.0.1"},         {"mission_port", "50051"},
-      {"simulation_port", "50052"},  {"mapping_port", "50053"},
-      {"graph_port", "50054"},       {"prompt_port", "50055"},
-      {"llm_gateway_port", "50056"}, {"metrics_port", "9100"},
-      {"log_level", "info"},         {"maps_dir", ""},
-      {"retry_ms", "1000"},          {"template_dir", "services/prompt/templates"}};
+  std::map<std::string, std::string> defaults = {{"host", "127.0.0.1"},
+                                                 {"mission_port", "50051"},
+                                                 {"simulation_port", "50052"},
+                                                 {"mapping_port", "50053"},
+                                                 {"graph_port", "50054"},
+                                                 {"prompt_port", "50055"},
+                                                 {"llm_gateway_port", "50056"},
+                                                 {"metrics_port", "9100"},
+                                                 {"log_level", "info"},
+                                                 {"maps_dir", ""},
+                                                 {"retry_ms", "1000"},
+                                                 {"template_dir", "services/prompt/templates"},
+                                                 {"state_dir", ""},
+                                                 {"max_running_missions", "64"}};
   defaults.merge(GatewayConfigDefaults("llm_"));  // llm_backend, llm_base_url, llm_model, ...
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
@@ -43,10 +51,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::map<std::string, int> ports;
-  for (const char* key : {"mission_port", "simulation_port", "mapping_port", "graph_port",
-                          "prompt_port", "llm_gateway_port", "metrics_port", "retry_ms"}) {
-    absl::StatusOr<int> v = config->GetInt(key, std::string(key) == "metrics_port" ? -1 : 0,
-                                           std::string(key) == "retry_ms" ? 600000 : 65535);
+  for (const char* key :
+       {"mission_port", "simulation_port", "mapping_port", "graph_port", "prompt_port",
+        "llm_gateway_port", "metrics_port", "retry_ms", "max_running_missions"}) {
+    const std::string k = key;
+    absl::StatusOr<int> v =
+        config->GetInt(key, k == "metrics_port" ? -1 : (k == "max_running_missions" ? 1 : 0),
+                       k == "retry_ms" ? 600000 : (k == "max_running_missions" ? 4096 : 65535));
     if (!v.ok()) {
       spdlog::critical("{}", std::string(v.status().message()));
       return 2;
@@ -78,17 +89,32 @@ int main(int argc, char** argv) {
   std::unique_ptr<PromptPort> prompt = InProcessPrompt(&*composer);
   std::unique_ptr<LlmPort> llm = InProcessLlm(&*gateway);
   auto metrics = std::make_shared<rpc::Metrics>("all");
+  absl::StatusOr<MissionRecords> records = OpenMissionRecords(config->Get("state_dir"));
+  if (!records.ok()) {
+    spdlog::critical("{}", std::string(records.status().message()));
+    return 2;
+  }
+  std::shared_ptr<ReportRecorder> recorder = records->recorder;
+  auto record_metrics = MissionMetrics(metrics->registry());
   auto manager = std::make_unique<MissionManager>(
       MissionPorts{sim.get(), map.get(), graph.get(), prompt.get(), llm.get()},
-      MissionManagerOptions{.retry_ms = ports["retry_ms"],
-                            .on_event = MissionMetrics(metrics->registry())});
+      MissionManagerOptions{
+          .retry_ms = ports["retry_ms"],
+          .on_event =
+              [record_metrics, recorder](const std::string& id, const MissionEvent& e) {
+                record_metrics(id, e);
+                recorder->OnEvent(id, e);
+              },
+          .first_mission_number = records->first_mission_number,
+          .max_running = ports["max_running_missions"]});
+  recorder->set_manager(manager.get());
   PromptService prompt_service(&*composer);
   LlmMetrics llm_metrics(metrics->registry());
   LlmGatewayService llm_service(&*gateway, &llm_metrics);
   SimulationService sim_service(&sim_core);
   MappingService map_service(&map_core);
   GraphService graph_service(&graph_core);
-  MissionService mission_service(manager.get());
+  MissionService mission_service(manager.get(), std::move(records->archived));
 
   std::vector<std::unique_ptr<rpc::RpcServer>> servers;
   const std::string host = config->Get("host");

@@ -28,6 +28,7 @@
 #include "services/mission/environment.h"
 #include "services/mission/episode.h"
 #include "services/simulation/world.h"
+#include "tools/cli_flags.h"
 
 namespace helm::bench {
 namespace {
@@ -176,6 +177,19 @@ const std::vector<EpisodeRow>& TinyRows() {
 }
 
 // ----- Summarise and Percentile -----
+
+TEST(CliFlagsTest, ArgumentProblemsAreNamedForWhatTheyAre) {
+  EXPECT_EQ(cli::ArgumentProblem("--maps", true, {"--maps", "--json"}), "");
+  EXPECT_EQ(cli::ArgumentProblem("--maps", false, {"--maps"}),
+            "option --maps needs a value (see --help)");
+  EXPECT_EQ(cli::ArgumentProblem("--bogus", true, {"--maps"}),
+            "unknown option '--bogus' (see --help)");
+  EXPECT_EQ(cli::ArgumentProblem("--bogus", false, {"--maps"}),
+            "unknown option '--bogus' (see --help)")
+      << "not 'needs a value'";
+  EXPECT_EQ(cli::ArgumentProblem("extra", false, {"--maps"}),
+            "unexpected argument 'extra' (options start with --; see --help)");
+}
 
 TEST(BenchTest, SummariseEvenCount) {
   const Stats s = Summarise({9, 2, 4, 4, 5, 4, 7, 5});

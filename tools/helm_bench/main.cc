@@ -89,7 +89,14 @@ int main(int argc, char** argv) {
       compare_none = true;
       continue;
     }
-    if (i + 1 >= args.size()) return Fail("option " + a + " needs a value (see --help)");
+    if (const std::string why = helm::cli::ArgumentProblem(
+            a, i + 1 < args.size(),
+            {"--maps", "--map", "--replay", "--csv", "--curves", "--json", "--render",
+             "--llm-base-url", "--llm-model", "--preference", "--template-dir", "--llm-timeout-ms",
+             "--planner", "--limit", "--generate", "--seed", "--jobs", "--seeds", "--max-moves"});
+        !why.empty()) {
+      return Fail(why);
+    }
     const std::string& v = args[++i];
     long long n = 0;
     if (a == "--maps") {

@@ -37,14 +37,27 @@ int main(int argc, char** argv) {
   using namespace helm;
   std::string map_file, planner_name = "tare_local", render, preference;
   long long generate = 1, seed = 1, max_moves = kDefaultMoveCap, every = 10;
+  bool generate_given = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
       std::cout << kUsage;
       return 0;
     }
-    if (i + 1 >= argc) return Fail("option " + a + " needs a value (see --help)");
+    if (const std::string why =
+            helm::cli::ArgumentProblem(a, i + 1 < argc,
+                                       {"--map", "--planner", "--render", "--preference",
+                                        "--generate", "--seed", "--max-moves", "--every"});
+        !why.empty()) {
+      return Fail(why);
+    }
     const std::string v = argv[++i];
+    if (a == "--map" || a == "--generate") {
+      if (a == "--map" ? generate_given : !map_file.empty()) {
+        return Fail("give --map FILE or --generate SEED, not both");
+      }
+      generate_given = generate_given || a == "--generate";
+    }
     if (a == "--map") {
       map_file = v;
     } else if (a == "--planner") {

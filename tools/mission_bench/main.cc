@@ -68,6 +68,14 @@ Run RunMissions(helm::MissionManager& manager, const Workload& w, const std::str
       std::exit(1);
     }
     absl::StatusOr<helm::MissionSnapshot> s = manager.Get(*id);
+    // A mission that could not run (a map that does not load, a service error) has nothing to
+    // compare; one that met the move cap still has its distance.
+    if (s->state != helm::MissionState::kSucceeded &&
+        (s->step == 0 || s->message.find("move cap") == std::string::npos)) {
+      std::cerr << "mission " << *id << " on " << s->world << " ended "
+                << helm::MissionStateName(s->state) << ": " << s->message << "\n";
+      std::exit(1);
+    }
     run.distances.push_back(s->travel_distance);
     run.steps.push_back(s->step);
   }
@@ -88,7 +96,12 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    if (i + 1 >= argc) return cli::Fail("helm-mission-bench", "option " + a + " needs a value");
+    if (const std::string why = cli::ArgumentProblem(
+            a, i + 1 < argc,
+            {"--planner", "--maps", "--motion", "--backend", "--generate", "--seed", "--repeat"});
+        !why.empty()) {
+      return cli::Fail("helm-mission-bench", why);
+    }
     const std::string v = argv[++i];
     if (a == "--planner") {
       planners = absl::StrSplit(v, ',', absl::SkipEmpty());

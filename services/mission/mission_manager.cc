@@ -221,6 +221,20 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
         "mapping_backend: unknown backend '", spec.mapping_backend, "'; known: grid, octomap"));
   }
   if (absl::Status s = CheckPreferenceText(spec.preference); !s.ok()) return s;
+  // A map file that does not load is the caller's mistake: say so now, not as a failed mission.
+  // (Only when the simulation answers; while it is unreachable the mission starts and retries.)
+  if (!spec.world.map_path.empty()) {
+    const std::string probe =
+        absl::StrCat("probe-", reinterpret_cast<uintptr_t>(&spec), "-",
+                     std::chrono::steady_clock::now().time_since_epoch().count());
+    absl::StatusOr<WorldSummary> w = ports_.simulation->CreateWorld(probe, spec.world, spec.motion);
+    if (w.ok()) {
+      (void)ports_.simulation->DropWorld(probe);
+    } else if (w.status().code() == absl::StatusCode::kInvalidArgument ||
+               w.status().code() == absl::StatusCode::kNotFound) {
+      return absl::InvalidArgumentError(absl::StrCat("world.map_path: ", w.status().message()));
+    }
+  }
   // Last, as it may ask a model: what the mission will act on.
   std::shared_ptr<const PreferenceAck> preference;
   if (!spec.preference.empty()) {

@@ -230,16 +230,18 @@ TEST_F(MissionManagerTest, UnreachableServiceDegradesThenContinues) {
   EXPECT_TRUE(degraded);
 }
 
-TEST_F(MissionManagerTest, BadMapFailsTheMissionWithTheReason) {
+TEST_F(MissionManagerTest, AMapThatDoesNotLoadIsInvalidArgumentAtStart) {
   MissionSpec spec = Spec(1, "nearest");
   spec.world = {};
-  spec.world.map_path = "/nonexistent/map.png";
-  absl::StatusOr<std::string> id = manager_.Start(spec);
-  ASSERT_TRUE(id.ok());
-  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 10000));
-  absl::StatusOr<MissionSnapshot> s = manager_.Get(*id);
-  EXPECT_EQ(s->state, MissionState::kFailed);
-  EXPECT_NE(s->message.find("map.png"), std::string::npos) << s->message;
+  const size_t before = manager_.List().size();
+  for (const char* path : {"/nonexistent/map.png", "/tmp", "/etc/hostname"}) {
+    spec.world.map_path = path;
+    absl::StatusOr<std::string> id = manager_.Start(spec);
+    ASSERT_EQ(id.status().code(), absl::StatusCode::kInvalidArgument) << path;
+    EXPECT_NE(id.status().message().find("world.map_path"), std::string::npos) << id.status();
+    EXPECT_NE(id.status().message().find(path), std::string::npos) << id.status();
+  }
+  EXPECT_EQ(manager_.List().size(), before) << "no mission, no id spent";
 }
 
 TEST_F(MissionManagerTest, SeveralMissionsRunConcurrently) {

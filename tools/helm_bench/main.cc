@@ -215,6 +215,18 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(render, ec);
     if (ec) return Fail("cannot create render folder '" + render + "': " + ec.message());
   }
+  // The output files are written at the end: find out now, not after the run, that one cannot be.
+  for (const auto& [flag, path] :
+       {std::pair{"--csv", &csv}, std::pair{"--json", &json}, std::pair{"--curves", &curves}}) {
+    if (path->empty()) continue;
+    std::error_code ec;
+    if (std::filesystem::is_directory(*path, ec)) {
+      return Fail(std::string(flag) + ": '" + *path + "' is a folder; give a file name");
+    }
+    if (!std::ofstream(*path, std::ios::app)) {
+      return Fail(std::string(flag) + ": cannot write '" + *path + "'");
+    }
+  }
 
   std::vector<MapEntry> maps;
   if (!maps_dir.empty()) {

@@ -132,18 +132,13 @@ absl::StatusOr<DecideInput> FromProto(const v1::DecideRequest& req) {
   DecideInput in;
   in.messages = Messages(req.messages());
   for (const v1::Candidate& c : req.candidates()) in.candidates.push_back(FromProto(c));
-  in.robot = rpc::FromProto(req.robot());
   in.preference = req.preference();
   if (absl::Status s = ReadPreferenceRegions(req.has_preference_regions(), req.preference_regions(),
                                              in.preference, &in.preference_regions);
       !s.ok()) {
     return s;
   }
-  for (const v1::GraphNode& n : req.nodes()) in.nodes.push_back(FromProto(n));
-  if (absl::Status s = rpc::CheckPoint(in.robot, "robot"); !s.ok()) return s;
-  if (absl::Status s = rpc::CheckPoints(
-          in.nodes, [](const PromptNode& n) { return n.position; }, "nodes");
-      !s.ok()) {
+  if (absl::Status s = ReadRobotAndNodes(req.robot(), req.nodes(), &in.robot, &in.nodes); !s.ok()) {
     return s;
   }
   if (absl::Status s = rpc::CheckPoints(

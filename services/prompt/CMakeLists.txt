@@ -5,7 +5,7 @@ target_link_libraries(prompt_core PUBLIC helm_common preference_core absl::str_f
 
 # Its pieces' proto conversions, for the adapters (prompt, llm_gateway, mission).
 add_library(prompt_proto prompt_proto.cc)
-target_link_libraries(prompt_proto PUBLIC prompt_core helm_proto PRIVATE helm_warnings)
+target_link_libraries(prompt_proto PUBLIC prompt_core helm_proto helm_rpc PRIVATE helm_warnings)
 
 add_library(prompt_service prompt_service.cc)
 target_link_libraries(prompt_service PUBLIC prompt_core prompt_proto helm_rpc preference_proto

@@ -33,4 +33,14 @@ PromptNode FromProto(const v1::GraphNode& n) {
   return {n.id(), rpc::FromProto(n.position()), n.utility(), n.visited()};
 }
 
+absl::Status ReadRobotAndNodes(const v1::Point2& robot,
+                               const google::protobuf::RepeatedPtrField<v1::GraphNode>& nodes,
+                               Point2* robot_out, std::vector<PromptNode>* nodes_out) {
+  *robot_out = rpc::FromProto(robot);
+  if (absl::Status s = rpc::CheckPoint(*robot_out, "robot"); !s.ok()) return s;
+  for (const v1::GraphNode& n : nodes) nodes_out->push_back(FromProto(n));
+  return rpc::CheckPoints(
+      *nodes_out, [](const PromptNode& n) { return n.position; }, "nodes");
+}
+
 }  // namespace helm

@@ -3,6 +3,9 @@
 #ifndef HELM_SERVICES_PROMPT_PROMPT_PROTO_H_
 #define HELM_SERVICES_PROMPT_PROMPT_PROTO_H_
 
+#include <vector>
+
+#include "absl/status/status.h"
 #include "helm/v1/types.pb.h"
 #include "services/prompt/prompt_core.h"
 
@@ -14,6 +17,11 @@ void ToProto(const PromptCandidate& c, v1::Candidate* out);
 PromptCandidate FromProto(const v1::Candidate& c);
 void ToProto(const PromptNode& n, v1::GraphNode* out);
 PromptNode FromProto(const v1::GraphNode& n);
+// The robot and the graph's nodes of a Compose or Decide request, each position checked
+// (rpc::CheckPoint: "robot", "nodes[i]").
+absl::Status ReadRobotAndNodes(const v1::Point2& robot,
+                               const google::protobuf::RepeatedPtrField<v1::GraphNode>& nodes,
+                               Point2* robot_out, std::vector<PromptNode>* nodes_out);
 
 }  // namespace helm
 

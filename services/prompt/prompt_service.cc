@@ -26,8 +26,9 @@ void ToProto(const PromptInput& in, v1::ComposeRequest* out) {
 
 absl::StatusOr<PromptInput> FromProto(const v1::ComposeRequest& req) {
   PromptInput in;
-  in.robot = rpc::FromProto(req.robot());
-  for (const v1::GraphNode& n : req.nodes()) in.nodes.push_back(FromProto(n));
+  if (absl::Status s = ReadRobotAndNodes(req.robot(), req.nodes(), &in.robot, &in.nodes); !s.ok()) {
+    return s;
+  }
   for (const v1::GraphEdge& e : req.edges()) in.edges.push_back({e.a(), e.b(), e.length_m()});
   in.preference = req.preference();
   if (absl::Status s = ReadPreferenceRegions(req.has_preference_regions(), req.preference_regions(),
@@ -40,12 +41,6 @@ absl::StatusOr<PromptInput> FromProto(const v1::ComposeRequest& req) {
   in.step = req.step();
   in.token_budget = req.token_budget();
   // What goes into the prompt must be what a mission can have: finite positions, a ratio.
-  if (absl::Status s = rpc::CheckPoint(in.robot, "robot"); !s.ok()) return s;
-  if (absl::Status s = rpc::CheckPoints(
-          in.nodes, [](const PromptNode& n) { return n.position; }, "nodes");
-      !s.ok()) {
-    return s;
-  }
   if (absl::Status s = rpc::CheckPoints(
           in.path_history, [](const Point2& p) { return p; }, "path_history");
       !s.ok()) {

@@ -5,7 +5,8 @@
 #   ./run.sh test           deps + build + all tests (ctest)
 #   ./run.sh bench [DIR]    benchmark: DIR of DARE maps, or 10 generated dungeons when no DIR
 #   ./run.sh up             start the services in the background on loopback (pids, logs: run/)
-#   ./run.sh down           stop them (SIGTERM, then SIGKILL after 10 s)
+#   ./run.sh down           stop them (the mission service first; SIGTERM, then SIGKILL after 10 s)
+#   ./run.sh episode        one in-process episode on a generated dungeon, with its picture
 #   ./run.sh demo           deps + build + up + a mission with a preference through the Python
 #                           client, live progress, a preference change halfway, figures, down
 set -euo pipefail
@@ -187,7 +188,8 @@ case "$cmd" in
   episode) deps && build && episode_demo ;;
   demo) deps && build && demo ;;
   *)
-    sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'
+    # The header comment: every command.
+    sed -n '2,/^set /p' "$0" | grep '^#' | sed 's/^# \{0,1\}//'
     [ -z "$cmd" ] || { echo "unknown command: $cmd" >&2; exit 2; }
     ;;
 esac

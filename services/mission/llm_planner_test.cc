@@ -272,6 +272,13 @@ TEST(LlmMissionTest, APreferenceChangeReachesTheNextPrompt) {
     }
   }
   EXPECT_TRUE(asked_after) << "applies from " << ack->applies_from_step;
+  // The figures-only report (the progress records on disk) has the counts, not the exchanges.
+  absl::StatusOr<MissionReport> figures = stack.manager.Report(*id, /*picture=*/false);
+  ASSERT_TRUE(figures.ok());
+  EXPECT_TRUE(figures->llm_steps.empty());
+  EXPECT_TRUE(figures->png.empty());
+  EXPECT_EQ(figures->llm_calls, r->llm_calls);
+  EXPECT_GT(figures->llm_calls, 0);
 }
 
 // Waits (up to 20 s) until mission `id` has made `step` decisions.

@@ -874,7 +874,9 @@ absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id, bool
     r.coverage_done_step = m.coverage_step;
     r.decision_ms_p50 = Percentile(m.decision_ms, 50);
     r.decision_ms_p99 = Percentile(m.decision_ms, 99);
-    r.llm_steps = m.llm_steps;
+    // The exchanges with the model (prompts of kilobytes each) only with the whole report: the
+    // progress records on disk keep the figures and the counts.
+    if (picture) r.llm_steps = m.llm_steps;
     r.llm_calls = m.llm_calls;
     r.llm_fallbacks = m.llm_fallbacks;
     if (!m.png.empty()) {

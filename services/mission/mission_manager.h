@@ -144,9 +144,9 @@ class MissionManager {
   absl::StatusOr<MissionSnapshot> Get(const std::string& id) const;
   std::vector<MissionSnapshot> List() const;
   // The report with its picture (the final belief once the mission ended, else mapping's
-  // current one). Without `picture`, the figures only, at no cost to the other services (the
-  // progress records kept on disk). An ended mission whose belief is gone gets no picture
-  // rather than no report.
+  // current one). Without `picture`, the figures only — no picture, no model exchanges (their
+  // counts stay) — at no cost to the other services (the progress records kept on disk). An ended
+  // mission whose belief is gone gets no picture rather than no report.
   absl::StatusOr<MissionReport> Report(const std::string& id, bool picture = true);
   // The belief as it was when the mission ended; FAILED_PRECONDITION before that.
   absl::StatusOr<Grid> FinalBelief(const std::string& id) const;

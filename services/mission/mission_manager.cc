@@ -224,9 +224,7 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
   // A map file that does not load is the caller's mistake: say so now, not as a failed mission.
   // (Only when the simulation answers; while it is unreachable the mission starts and retries.)
   if (!spec.world.map_path.empty()) {
-    const std::string probe =
-        absl::StrCat("probe-", reinterpret_cast<uintptr_t>(&spec), "-",
-                     std::chrono::steady_clock::now().time_since_epoch().count());
+    const std::string probe = absl::StrCat("probe-", probes_.fetch_add(1));
     absl::StatusOr<WorldSummary> w = ports_.simulation->CreateWorld(probe, spec.world, spec.motion);
     if (w.ok()) {
       (void)ports_.simulation->DropWorld(probe);

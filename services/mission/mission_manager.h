@@ -6,6 +6,7 @@
 #ifndef HELM_SERVICES_MISSION_MISSION_MANAGER_H_
 #define HELM_SERVICES_MISSION_MISSION_MANAGER_H_
 
+#include <atomic>
 #include <condition_variable>
 #include <functional>
 #include <map>
@@ -180,7 +181,8 @@ class MissionManager {
   mutable std::mutex mu_;
   std::map<std::string, std::shared_ptr<Mission>> missions_;
   int next_id_;
-  int running_ = 0;  // missions whose thread has not finished (guarded by mu_)
+  int running_ = 0;                  // missions whose thread has not finished (guarded by mu_)
+  std::atomic<uint64_t> probes_{0};  // numbers the sessions that try a map file in Start
 };
 
 }  // namespace helm

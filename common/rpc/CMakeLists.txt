@@ -16,3 +16,7 @@ target_link_libraries(helm_rpc
 helm_add_test(config_test
   SOURCES ../config_test.cc
   LIBS helm_rpc)
+
+helm_add_test(status_test
+  SOURCES status_test.cc
+  LIBS helm_rpc)

@@ -11,9 +11,16 @@ grpc::Status ToGrpcStatus(const absl::Status& status) {
 
 absl::Status FromGrpcStatus(const grpc::Status& status, const std::string& what) {
   if (status.ok()) return absl::OkStatus();
-  return absl::Status(
-      static_cast<absl::StatusCode>(status.error_code()),
-      what.empty() ? status.error_message() : absl::StrCat(what, ": ", status.error_message()));
+  const std::string prefix = what.empty() ? "" : absl::StrCat(what, ": ");
+  if (status.error_code() == grpc::StatusCode::CANCELLED) {
+    // Our clients never cancel their own calls, so a CANCELLED comes from the server: one that
+    // shuts down cancels the calls in flight. It is an outage, to be retried like any other.
+    return absl::UnavailableError(absl::StrCat(
+        prefix, "the service cancelled the call (shutting down?)",
+        status.error_message().empty() ? "" : absl::StrCat(": ", status.error_message())));
+  }
+  return absl::Status(static_cast<absl::StatusCode>(status.error_code()),
+                      absl::StrCat(prefix, status.error_message()));
 }
 
 }  // namespace helm::rpc

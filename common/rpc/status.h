@@ -10,7 +10,9 @@
 namespace helm::rpc {
 
 grpc::Status ToGrpcStatus(const absl::Status& status);
-// `what` prefixes the message ("simulation.Sense: ..."), so errors name the call that failed.
+// For client stubs. `what` prefixes the message ("simulation.Sense: ..."), so errors name the call
+// that failed. CANCELLED becomes UNAVAILABLE: a server that shuts down cancels the calls in flight,
+// and a caller that never cancels its own calls should see that as the outage it is.
 absl::Status FromGrpcStatus(const grpc::Status& status, const std::string& what = "");
 
 }  // namespace helm::rpc

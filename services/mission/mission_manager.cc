@@ -308,7 +308,7 @@ void MissionManager::Run(std::shared_ptr<Mission> m) {
   {
     std::lock_guard<std::mutex> l(m->mu);
     if (!s.ok() && !IsFinal(m->snap.state)) {
-      if (s.code() == absl::StatusCode::kCancelled) {
+      if (s.code() == absl::StatusCode::kCancelled && m->stop_requested) {
         m->SetStateLocked(MissionState::kStopped, "stopped on request");
       } else {
         m->SetStateLocked(MissionState::kFailed, std::string(s.message()));

@@ -238,10 +238,15 @@ absl::StatusOr<LlmGateway> LlmGateway::Create(const LlmGatewayOptions& options) 
   const std::string& backend = options.backend;
   if (backend.empty() || backend == "local") return LlmGateway("local");
   if (backend == "openai") {
+    if (options.deadline_reserve_ms < 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("deadline_reserve_ms: must be >= 0 (is ", options.deadline_reserve_ms, ")"));
+    }
     absl::StatusOr<OpenAiClient> client = OpenAiClient::Create(options.openai);
     if (!client.ok()) return client.status();
     LlmGateway g("openai");
     g.openai_ = std::move(*client);
+    g.deadline_reserve_ms_ = options.deadline_reserve_ms;
     return g;
   }
   return absl::InvalidArgumentError(
@@ -261,9 +266,9 @@ std::string CandidateList(const std::vector<PromptCandidate>& candidates) {
 
 // The deadline for the model's attempts: the caller's, less what answering without the model
 // takes.
-Deadline Reserve(Deadline deadline) {
+Deadline Reserve(Deadline deadline, int reserve_ms) {
   if (deadline == kNoDeadline) return deadline;
-  return deadline - std::chrono::milliseconds(LlmGateway::kDeadlineReserveMs);
+  return deadline - std::chrono::milliseconds(reserve_ms);
 }
 
 }  // namespace
@@ -297,7 +302,8 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input, Deadli
   std::string failure;
   for (int ask = 0; ask < 2; ++ask) {
     int retries = 0;
-    absl::StatusOr<ChatReply> reply = openai_->Chat(messages, &retries, "", Reserve(deadline));
+    absl::StatusOr<ChatReply> reply =
+        openai_->Chat(messages, &retries, "", Reserve(deadline, deadline_reserve_ms_));
     ++out.llm_calls;
     out.retries += retries;
     if (!reply.ok()) {
@@ -361,7 +367,7 @@ absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(const std:
     int retries = 0;
     absl::StatusOr<ChatReply> reply =
         openai_->Chat(PreferenceMessages(text, mode), &retries, PreferenceResponseFormat(mode),
-                      Reserve(deadline));
+                      Reserve(deadline, deadline_reserve_ms_));
     out.llm_calls = 1;
     out.retries = retries;
     if (!reply.ok()) {

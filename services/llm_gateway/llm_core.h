@@ -80,6 +80,9 @@ DecideOutput LocalDecide(const DecideInput& input);
 struct LlmGatewayOptions {
   std::string backend = "local";  // "local" or "openai"
   OpenAiOptions openai;           // used by the openai backend
+  // What Decide and CompilePreference keep of the caller's deadline for answering without the
+  // model (the local reasoner answers in milliseconds; the rest is slack for a busy machine).
+  int deadline_reserve_ms = 250;
 };
 
 class LlmGateway {
@@ -95,7 +98,7 @@ class LlmGateway {
   // more with a correction, and if that fails too — or the endpoint fails — the local reasoner
   // decides and the output says so (fallback, fallback_reason). Never fails for the model's sake.
   // With a `deadline` (the caller's), the model's attempts stop in time for the fallback to
-  // answer before it (kDeadlineReserveMs).
+  // answer before it (LlmGatewayOptions::deadline_reserve_ms).
   absl::StatusOr<DecideOutput> Decide(const DecideInput& input,
                                       Deadline deadline = kNoDeadline) const;
   // The person's preference as structure. local: the rule compiler. openai: the model is asked
@@ -111,14 +114,12 @@ class LlmGateway {
   // left no time for (another) attempt.
   absl::StatusOr<CompleteOutput> Complete(const std::vector<ChatTurn>& messages,
                                           Deadline deadline = kNoDeadline) const;
-  // What Decide and CompilePreference keep of the caller's deadline for answering without the
-  // model.
-  static constexpr int kDeadlineReserveMs = 250;
   const std::string& backend() const { return backend_; }
 
  private:
   explicit LlmGateway(std::string backend) : backend_(std::move(backend)) {}
   std::string backend_;
+  int deadline_reserve_ms_ = 250;
   std::optional<OpenAiClient> openai_;
 };
 

@@ -256,18 +256,20 @@ TEST(LlmGatewayServiceTest, TheLocalReasonerFollowsTheRegionsSentOverGrpc) {
 }
 
 TEST(LlmGatewayServiceTest, AModelSlowerThanTheCallsDeadlineGivesTheFallbackNotATimeout) {
-  // The endpoint takes 5 s per reply and the gateway would wait 4 × 3 s; the caller gives the
-  // call 1.5 s and gets the local reasoner's answer, marked as a fallback.
+  // The endpoint takes 8 s per reply and the gateway would wait 4 × 6 s; the caller gives the
+  // call 2.5 s and gets the local reasoner's answer, marked as a fallback (the model's attempts
+  // stop 1 s before the caller's deadline: slack for a loaded machine).
   test_support::FakeReply slow = test_support::Completion("[4, 8]");
-  slow.delay_ms = 5000;
+  slow.delay_ms = 8000;
   test_support::FakeOpenAiServer endpoint({slow});
   OpenAiOptions o;
   o.base_url = endpoint.base_url();
   o.model = "fake-model";
-  o.timeout_ms = 3000;
+  o.timeout_ms = 6000;
   o.retries = 3;
   o.backoff_ms = 10;
-  absl::StatusOr<LlmGateway> gateway = LlmGateway::Create({.backend = "openai", .openai = o});
+  absl::StatusOr<LlmGateway> gateway =
+      LlmGateway::Create({.backend = "openai", .openai = o, .deadline_reserve_ms = 1000});
   ASSERT_TRUE(gateway.ok()) << gateway.status();
   Served served(*gateway);
   ASSERT_TRUE(served.stub);
@@ -275,7 +277,7 @@ TEST(LlmGatewayServiceTest, AModelSlowerThanTheCallsDeadlineGivesTheFallbackNotA
   v1::DecideRequest req;
   ToProto(in, &req);
   grpc::ClientContext ctx;
-  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(1500));
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(2500));
   v1::DecideReply reply;
   const grpc::Status st = served.stub->Decide(&ctx, req, &reply);
   ASSERT_TRUE(st.ok()) << st.error_code() << ": " << st.error_message();

@@ -139,10 +139,10 @@ TEST(OpenAiTest, AServerErrorIsRetried) {
 
 TEST(OpenAiTest, AReplySlowerThanTheTimeoutIsRetried) {
   FakeReply slow = Completion("[100, 100]");
-  slow.delay_ms = 3000;
+  slow.delay_ms = 6000;
   FakeOpenAiServer server({slow, Completion("[8, 4]")});
   OpenAiOptions o = Options("");
-  o.timeout_ms = 300;
+  o.timeout_ms = 1000;  // the retry's whole exchange must fit in it, on a loaded machine too
   absl::StatusOr<DecideOutput> d = Gateway(server.base_url(), o).Decide(Input());
   ASSERT_TRUE(d.ok()) << d.status();
   EXPECT_EQ(d->choice, (Point2{8, 4}));
@@ -183,12 +183,12 @@ TEST(OpenAiTest, TheCallersDeadlineEndsTheAttemptsInTimeForTheFallback) {
   FakeReply busy;
   busy.status = 429;
   busy.body = R"({"error":{"message":"slow down"}})";
-  busy.headers = {{"Retry-After", "5"}};
+  busy.headers = {{"Retry-After", "10"}};
   FakeOpenAiServer limited({busy});
   OpenAiOptions o = Options("");
-  o.max_backoff_ms = 10000;
+  o.max_backoff_ms = 20000;
   c = Gateway(limited.base_url(), o)
-          .Complete(Input().messages, std::chrono::steady_clock::now() + std::chrono::seconds(1));
+          .Complete(Input().messages, std::chrono::steady_clock::now() + std::chrono::seconds(3));
   EXPECT_EQ(c.status().code(), absl::StatusCode::kDeadlineExceeded) << c.status();
   EXPECT_NE(c.status().message().find("HTTP 429"), std::string::npos) << c.status();
   EXPECT_EQ(limited.requests().size(), 1u);

@@ -117,6 +117,7 @@ struct MissionManager::Mission {
   std::map<int, std::function<void()>> listeners;
   int next_token = 1;
   std::thread thread;
+  std::thread::id runner;  // the thread running the mission, set (under mu) when it starts
 
   // Appends an event (with the mission's lock held by the caller).
   void AddLocked(MissionEvent::Kind kind, std::string message,
@@ -304,6 +305,10 @@ auto MissionManager::Retry(Mission& m, const char* what, F&& f) -> decltype(f())
 }
 
 void MissionManager::Run(std::shared_ptr<Mission> m) {
+  {
+    std::lock_guard<std::mutex> l(m->mu);
+    m->runner = std::this_thread::get_id();
+  }
   const absl::Status s = RunLoop(*m);
   {
     std::lock_guard<std::mutex> l(m->mu);
@@ -521,7 +526,10 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     {
       std::unique_lock<std::mutex> l(m.mu);
       if (spec.step_interval_ms > 0) {
-        next_step_at += std::chrono::milliseconds(spec.step_interval_ms);
+        // One step per interval from the last one; after a pause or an outage the pace starts
+        // afresh (it does not run the missed steps back to back to catch up).
+        next_step_at = std::max(next_step_at + std::chrono::milliseconds(spec.step_interval_ms),
+                                std::chrono::steady_clock::now());
         m.cv.wait_until(l, next_step_at, [&] { return m.stop_requested; });
       }
       if (m.pause_requested && m.snap.state == MissionState::kRunning) {
@@ -865,7 +873,14 @@ absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id, bool
   std::vector<RenderNode> nodes;
   MissionReport r;
   {
-    std::lock_guard<std::mutex> l(m.mu);
+    std::unique_lock<std::mutex> l(m.mu);
+    // Between the final state and the end of Run, the mission keeps the final belief and then
+    // releases its sessions: a report asked for then waits for that (a few calls), rather than
+    // asking mapping for a session that may be gone by the time the call arrives. (Never on the
+    // mission's own thread, which is the one that finishes it.)
+    if (picture && IsFinal(m.snap.state) && !m.finished && std::this_thread::get_id() != m.runner) {
+      m.cv.wait_for(l, std::chrono::seconds(30), [&] { return m.finished; });
+    }
     r.status = m.snap;
     r.trajectory = m.trajectory;
     r.coverage_done_distance = m.coverage_distance;

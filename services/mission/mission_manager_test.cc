@@ -1,6 +1,10 @@
 #include "services/mission/mission_manager.h"
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 
 #include "gtest/gtest.h"
 #include "services/graph/planner/planner.h"
@@ -16,6 +20,7 @@ class FlakyMapping final : public MappingPort {
   explicit FlakyMapping(MappingCore* core) : inner_(InProcessMapping(core)) {}
   absl::Status CreateMap(const std::string& s, const std::string& b, int w, int h, double x,
                          double y, const Grid* initial) override {
+    NoteMissionThread();
     return inner_->CreateMap(s, b, w, h, x, y, initial);
   }
   absl::StatusOr<MapCounts> Integrate(const std::string& s, const std::vector<Scan>& scans,
@@ -27,13 +32,47 @@ class FlakyMapping final : public MappingPort {
     for (const Scan& scan : scans) ++(scan.ray_aims.empty() ? scans_without_rays : scans_with_rays);
     return inner_->Integrate(s, scans, changes);
   }
-  absl::StatusOr<Grid> Belief(const std::string& s) override { return inner_->Belief(s); }
-  absl::Status DropMap(const std::string& s) override { return inner_->DropMap(s); }
+  absl::StatusOr<Grid> Belief(const std::string& s) override {
+    if (hold_final_belief) {
+      std::unique_lock<std::mutex> l(mu_);
+      if (std::this_thread::get_id() == mission_thread_) {
+        // The mission's second belief is the final one (the first starts the graph): it waits
+        // (at most a second) for a belief asked for by someone else.
+        if (++mission_beliefs_ == 2) {
+          cv_.wait_for(l, std::chrono::seconds(1), [&] { return other_beliefs_ > 0; });
+        }
+      } else {
+        // Someone else's (a report's) belief arrives only after the session was dropped.
+        ++other_beliefs_;
+        cv_.notify_all();
+        cv_.wait_for(l, std::chrono::seconds(5), [&] { return dropped_; });
+      }
+    }
+    return inner_->Belief(s);
+  }
+  absl::Status DropMap(const std::string& s) override {
+    absl::Status st = inner_->DropMap(s);
+    std::lock_guard<std::mutex> l(mu_);
+    dropped_ = true;
+    cv_.notify_all();
+    return st;
+  }
+  // With hold_final_belief: the thread that creates the map is the mission's.
+  void NoteMissionThread() {
+    std::lock_guard<std::mutex> l(mu_);
+    mission_thread_ = std::this_thread::get_id();
+  }
+  std::atomic<bool> hold_final_belief{false};
   std::atomic<int> down_calls{0};
   std::atomic<int> scans_with_rays{0}, scans_without_rays{0};
 
  private:
   std::unique_ptr<MappingPort> inner_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::thread::id mission_thread_;
+  int mission_beliefs_ = 0, other_beliefs_ = 0;
+  bool dropped_ = false;
 };
 
 class MissionManagerTest : public ::testing::Test {
@@ -50,6 +89,18 @@ class MissionManagerTest : public ::testing::Test {
     s.planner = planner;
     s.seed = 3;
     return s;
+  }
+
+  // Whether `done` holds within 30 s (polled every 5 ms): generous for a loaded machine, and
+  // returns as soon as it holds.
+  template <typename F>
+  static bool Eventually(F&& done) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (!done()) {
+      if (std::chrono::steady_clock::now() > deadline) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return true;
   }
 
   SimulationCore sim_core_;
@@ -86,6 +137,39 @@ TEST_F(MissionManagerTest, MissionSucceedsAndMatchesTheBenchmarkEpisode) {
   EXPECT_DOUBLE_EQ(s->travel_distance, episode->coverage_done->distance);
   ASSERT_TRUE(report->coverage_done_distance.has_value());
   EXPECT_EQ(report->png.substr(1, 3), "PNG");
+}
+
+TEST_F(MissionManagerTest, AReportAskedForWhileTheMissionWindsUpHasItsPicture) {
+  // Between the final state and the end of the mission, the mission keeps its final belief and
+  // drops its sessions. A report asked for then must not ask mapping for a session that is gone
+  // by the time the call arrives (it was UNAVAILABLE "belief for the report").
+  map_.hold_final_belief = true;
+  absl::StatusOr<std::string> id = manager_.Start(Spec(2, "nearest"));
+  ASSERT_TRUE(id.ok()) << id.status();
+  ASSERT_TRUE(Eventually([&] { return IsFinal(manager_.Get(*id)->state); }));
+  absl::StatusOr<MissionReport> report = manager_.Report(*id);
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_EQ(report->status.state, MissionState::kSucceeded);
+  EXPECT_EQ(report->png.substr(1, 3), "PNG");
+}
+
+TEST_F(MissionManagerTest, APacedMissionKeepsItsPaceAfterAPause) {
+  // 200 ms a step; paused for 2 s. Resumed, it takes the next step at once and then one step
+  // per 200 ms again: it does not run the ten steps "missed" while paused back to back.
+  MissionSpec paced = Spec(2, "nearest");
+  paced.step_interval_ms = 200;
+  absl::StatusOr<std::string> id = manager_.Start(paced);
+  ASSERT_TRUE(id.ok()) << id.status();
+  ASSERT_TRUE(Eventually([&] { return manager_.Get(*id)->step >= 1; }));
+  ASSERT_TRUE(manager_.Pause(*id).ok());
+  ASSERT_TRUE(Eventually([&] { return manager_.Get(*id)->state == MissionState::kPaused; }));
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const int paused_at = manager_.Get(*id)->step;
+  ASSERT_TRUE(manager_.Resume(*id).ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  EXPECT_LE(manager_.Get(*id)->step, paused_at + 2);  // was paused_at + 10 or more
+  ASSERT_TRUE(manager_.Stop(*id).ok());
+  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 10000));
 }
 
 TEST_F(MissionManagerTest, ScansCarryRaysOnlyForABackendThatReadsThem) {
@@ -129,10 +213,7 @@ TEST_F(MissionManagerTest, ValidatesInputAndState) {
   ASSERT_TRUE(id.ok());
   ASSERT_TRUE(manager_.Pause(*id).ok());
   // Wait until it is actually paused, then check the transitions.
-  for (int i = 0; i < 200 && manager_.Get(*id)->state != MissionState::kPaused; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  EXPECT_EQ(manager_.Get(*id)->state, MissionState::kPaused);
+  ASSERT_TRUE(Eventually([&] { return manager_.Get(*id)->state == MissionState::kPaused; }));
   const int paused_at = manager_.Get(*id)->step;
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   EXPECT_EQ(manager_.Get(*id)->step, paused_at);

@@ -37,6 +37,38 @@ def free_ports(n):
             s.close()
 
 
+def write_dare_map(path, rooms=3, room_px=120):
+    """A DARE-format map (8-bit grey PNG: 127 wall, 195 free, a 25 px block of 208 marking the
+    start): a row of `rooms` square rooms joined by doorways, for tests that run without the
+    shared maps. Written with zlib alone (no imaging library)."""
+    import struct
+    import zlib
+    wall, free, start = 127, 195, 208
+    border = 20
+    width, height = 2 * border + rooms * room_px, 2 * border + room_px
+    rows = [bytearray([wall]) * width for _ in range(height)]
+    for y in range(border, border + room_px):
+        for x in range(border, border + rooms * room_px):
+            rows[y][x] = free
+    for k in range(1, rooms):  # a wall between rooms, with a doorway in its middle
+        x0 = border + k * room_px - 4
+        for y in range(border, border + room_px):
+            if abs(y - (border + room_px // 2)) > 12:
+                rows[y][x0:x0 + 8] = bytes([wall]) * 8
+    for y in range(border + 30, border + 55):
+        rows[y][border + 30:border + 55] = bytes([start]) * 25
+
+    def chunk(kind, data):
+        body = kind + data
+        return struct.pack(">I", len(data)) + body + struct.pack(">I", zlib.crc32(body))
+
+    raw = b"".join(b"\x00" + bytes(r) for r in rows)  # filter 0 on every row
+    png = (b"\x89PNG\r\n\x1a\n" +
+           chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)) +
+           chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+    Path(path).write_bytes(png)
+
+
 def log_tail(path, limit=4000):
     try:
         return Path(path).read_text(errors="replace")[-limit:]

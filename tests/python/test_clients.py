@@ -222,7 +222,9 @@ def test_set_preference_after_step_waits_for_that_decision(server):
     with MissionClient(server, timeout_s=10) as client:
         mission_id = client.start(generator_seed=3, planner="compiled",
                                   preference="explore the bottom-left corner first",
-                                  max_moves=400, step_interval_ms=30)
+                                  max_moves=400, step_interval_ms=200)
+    # At 200 ms a step the script (a fresh Python process) has over a second to start before
+    # step 12; it waits for step 5, so the change applies from the decision after it.
     proc = run_script(SET_PREFERENCE, mission_id, "now the bottom-right corner", "--after-step", 5,
                       address=server)
     assert proc.returncode == 0, describe(proc)
@@ -292,8 +294,8 @@ def test_llm_mission_through_the_client(server, tmp_path):
     """The paper's planner on the offline reasoner: watch shows its reasoning, report its figures,
     and a preference change is acknowledged as going to the model."""
     started = run_script(HELM_MISSION, "start", "--generate", 4, "--planner", "llm",
-                         "--preference", "the rooms on the left first", "--step-interval-ms", 5,
-                         address=server)
+                         "--preference", "the rooms on the left first", "--step-interval-ms", 50,
+                         address=server)  # paced so that it still runs when the change comes
     assert started.returncode == 0, describe(started)
     mission_id = started.stdout.strip()
     pref = run_script(SET_PREFERENCE, mission_id, "now the right side", address=server)

@@ -3,8 +3,8 @@
 The commands are the `grpcurl ` lines inside the README's fenced code blocks. They go through our
 own reflection client (reflection_client.py), since grpcurl itself is not installed. The server
 runs on free ports (the README's 50051..50056 are mapped onto them) with the shared DARE maps
-when ../shared/maps/dare_train exists; without them the mission on "1.png" fails at once, so
-SetPreference is FAILED_PRECONDITION and GetMission shows the failure (both asserted then). The
+when ../shared/maps/dare_train exists; without them, with a maps folder holding a small map of
+our own named "1.png" (helm_server.write_dare_map), so every command is asserted either way. The
 binary comes from $HELM_BIN_DIR (default: <repo>/build/bin); the server tests skip when it is
 missing.
 
@@ -31,7 +31,7 @@ WATCH_TIMEOUT_S = 5.0  # the README's watched mission runs ~30 s; read its first
 EXPECTED_COMMANDS = 8
 
 sys.path.insert(0, str(HERE))
-from helm_server import helm_all, log_tail  # noqa: E402,F401
+from helm_server import helm_all, log_tail, write_dare_map  # noqa: E402,F401
 from reflection_client import (BodyParseError, ReflectionClient, RpcError,  # noqa: E402
                                list_services)
 
@@ -103,9 +103,11 @@ def test_readme_lists_the_grpcurl_commands():
 def server(tmp_path_factory):
     """helm-all on free ports; yields {README port: actual port}; SIGTERMs it afterwards."""
     log_dir = tmp_path_factory.mktemp("helm-all")
-    # Without the shared maps, StartMission on "1.png" still returns an id (the mission then
-    # fails to load its map), so the commands are sent all the same.
-    extra = ["--maps_dir", str(MAPS_DIR)] if MAPS_DIR.is_dir() else []
+    maps_dir = MAPS_DIR
+    if not maps_dir.is_dir():  # the README's "1.png": a map of our own, four rooms in a row
+        maps_dir = tmp_path_factory.mktemp("maps")
+        write_dare_map(maps_dir / "1.png", rooms=4)
+    extra = ["--maps_dir", str(maps_dir)]
     with helm_all(log_dir, extra) as ports:
         yield {"ports": dict(zip(README_PORTS, ports)), "log": log_dir / "helm-all.log"}
 
@@ -179,19 +181,10 @@ def test_watch_mission_streams_events(readme_results):
     events = watch["responses"]
     assert len(events) >= 1, f"no event within {WATCH_TIMEOUT_S:g} s ({error})"
     assert all(e.get("missionId") == "m-0002" for e in events), events[:3]
-    if not MAPS_DIR.is_dir():  # 1.png cannot be loaded: the mission ends at once
-        assert error is None and events[-1].get("kind") == "KIND_FINISHED", events
 
 
 def test_set_preference(readme_results, server):
     (setp,) = outcomes_for(readme_results, "SetPreference")
-    if not MAPS_DIR.is_dir():
-        # Without the shared maps the mission on 1.png has already failed: a preference can no
-        # longer be set, and the server says so.
-        error = setp["error"]
-        assert error is not None and error.code == grpc.StatusCode.FAILED_PRECONDITION, setp
-        assert "m-0002" in error.details, error.details
-        return
     reply = only_response(setp, server)
     assert reply.get("understood"), reply
     assert "appliesFromStep" in reply, reply
@@ -201,10 +194,6 @@ def test_get_mission_shows_the_new_preference(readme_results, server):
     (get,) = outcomes_for(readme_results, "GetMission")
     status = only_response(get, server)
     assert status.get("missionId") == "m-0002", status
-    if not MAPS_DIR.is_dir():  # the mission failed loading its map; the preference never took
-        assert status.get("state") == "MISSION_STATE_FAILED", status
-        assert "1.png" in status.get("message", ""), status
-        return
     assert status.get("preference") == "now the bottom-right corner", status
 
 

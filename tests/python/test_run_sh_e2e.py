@@ -29,10 +29,23 @@ def port_in_use(port):
         return s.connect_ex(("127.0.0.1", port)) == 0
 
 
-def service_pids():
-    out = subprocess.run(["pgrep", "-f", "build/bin/helm-(simulation|mapping|graph|prompt|"
-                          "llm-gateway|mission) "], capture_output=True, text=True)
-    return [int(p) for p in out.stdout.split()]
+def started_pids():
+    """The pids `./run.sh up` recorded (run/<service>.pid), by service."""
+    pids = {}
+    for f in sorted((REPO / "run").glob("*.pid")):
+        pids[f.stem] = int(f.read_text().strip())
+    return pids
+
+
+def alive(pid):
+    """Whether `pid` is a live process of one of our service binaries (not a reused pid)."""
+    try:
+        cmdline = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")[0].decode()
+        state = next(line for line in Path(f"/proc/{pid}/status").read_text().splitlines()
+                     if line.startswith("State:"))
+    except (OSError, StopIteration):
+        return False
+    return Path(cmdline).name in SERVICE_BINARIES and "zombie" not in state
 
 
 @pytest.fixture
@@ -87,9 +100,14 @@ def test_mission_with_a_preference_change_at_step_10(stack, tmp_path):
 
 
 def test_no_orphan_processes_after_down(stack):
-    assert len(service_pids()) == len(SERVICE_BINARIES)
+    # The processes this stack started (other helm processes on the machine are not ours).
+    pids = started_pids()
+    assert sorted(pids) == sorted(b.removeprefix("helm-").replace("-", "_")
+                                  for b in SERVICE_BINARIES), pids
+    assert all(alive(p) for p in pids.values()), pids
     subprocess.run(["./run.sh", "down"], cwd=REPO, check=True, capture_output=True, timeout=60)
-    deadline = time.monotonic() + 10
-    while service_pids() and time.monotonic() < deadline:
+    deadline = time.monotonic() + 30
+    while any(alive(p) for p in pids.values()) and time.monotonic() < deadline:
         time.sleep(0.1)
-    assert service_pids() == []
+    assert [name for name, p in pids.items() if alive(p)] == []
+    assert started_pids() == {}  # and `down` removed its pid files

@@ -131,7 +131,8 @@ TEST(MissionArchiveTest, AMissionTheServiceDidNotSeeToItsEndIsKeptAndItsIdNotReu
     const std::string record = dir + "/" + id + ".report.pb";
     // Progress records while it runs: at the start and every ReportRecorder::kProgressSteps.
     v1::MissionReport progress;
-    for (int i = 0; i < 500; ++i) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (std::chrono::steady_clock::now() < deadline) {
       std::ifstream in(record, std::ios::binary);
       if (in && progress.ParseFromIstream(&in) &&
           progress.status().step() >= ReportRecorder::kProgressSteps) {

@@ -50,7 +50,9 @@ class MissionGrpcTest : public ::testing::Test {
     map_port_ = map_server_->port();
     sim_ = GrpcSimulation(Channel(*sim_server_), 5000);
     map_ = GrpcMapping(Channel(*map_server_), 5000);
-    graph_ = GrpcGraph(Channel(*graph_server_), 2000);
+    // Deadlines far above a call's time even on a loaded machine: a call that timed out on the
+    // client but completed on the server would be applied twice by the retry.
+    graph_ = GrpcGraph(Channel(*graph_server_), 10000);
     manager_ = std::make_unique<MissionManager>(MissionPorts{sim_.get(), map_.get(), graph_.get()},
                                                 MissionManagerOptions{.retry_ms = 50});
     mission_service_ = std::make_unique<MissionService>(manager_.get());
@@ -88,33 +90,36 @@ class MissionGrpcTest : public ::testing::Test {
     EXPECT_TRUE(stub_->GetMission(Ctx().get(), ref, &st).ok());
     return st;
   }
-  void WaitForStep(const std::string& id, int step) {
-    for (int i = 0; i < 200 && Get(id).step() < step; ++i) {
+  // Whether `done` holds within `timeout_s` (polled every 10 ms).
+  template <typename F>
+  static bool Eventually(F&& done, int timeout_s = 30) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
+    while (!done()) {
+      if (std::chrono::steady_clock::now() > deadline) return false;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
+    return true;
   }
-  // True once the mission is DEGRADED (within 4 s), its message naming `reason`.
+  bool WaitForStep(const std::string& id, int step) {
+    return Eventually([&] { return Get(id).step() >= step; });
+  }
+  // True once the mission is DEGRADED (within 30 s), its message naming `reason`.
   bool WaitDegraded(const std::string& id, const std::string& reason) {
-    for (int i = 0; i < 200; ++i) {
-      const v1::MissionStatus st = Get(id);
-      if (st.state() == v1::MISSION_STATE_DEGRADED) {
-        EXPECT_NE(st.message().find(reason), std::string::npos) << st.message();
-        return true;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    v1::MissionStatus st;
+    if (!Eventually([&] { return (st = Get(id)).state() == v1::MISSION_STATE_DEGRADED; })) {
+      return false;
     }
-    return false;
+    EXPECT_NE(st.message().find(reason), std::string::npos) << st.message();
+    return true;
   }
   bool WaitFinal(const std::string& id, int timeout_s) {
-    for (int i = 0; i < timeout_s * 20; ++i) {
-      const v1::MissionState s = Get(id).state();
-      if (s == v1::MISSION_STATE_SUCCEEDED || s == v1::MISSION_STATE_FAILED ||
-          s == v1::MISSION_STATE_STOPPED) {
-        return true;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    return false;
+    return Eventually(
+        [&] {
+          const v1::MissionState s = Get(id).state();
+          return s == v1::MISSION_STATE_SUCCEEDED || s == v1::MISSION_STATE_FAILED ||
+                 s == v1::MISSION_STATE_STOPPED;
+        },
+        timeout_s);
   }
 
   SimulationCore sim_core_;
@@ -231,7 +236,7 @@ TEST_F(MissionGrpcTest, ServiceOutageDegradesThenTheMissionContinues) {
   // Paced at 10 ms a step so that the outage surely falls in the middle of the mission.
   const std::string id = Start(12, "nearest", 0, 10);
   // Let it run a few steps, then take the graph endpoint away.
-  WaitForStep(id, 5);
+  ASSERT_TRUE(WaitForStep(id, 5));
   graph_server_->Shutdown(0);
   graph_server_.reset();
   ASSERT_TRUE(WaitDegraded(id, "graph unreachable")) << "state " << Get(id).state();
@@ -249,7 +254,7 @@ TEST_F(MissionGrpcTest, MappingOutageDuringTheOverlappedIntegrateIsRecovered) {
   // With the grid backend the graph is updated while mapping integrates the same scans; when
   // mapping is away, the step waits for it (degraded), and the trajectory does not change.
   const std::string id = Start(12, "nearest", 0, 10);
-  WaitForStep(id, 5);
+  ASSERT_TRUE(WaitForStep(id, 5));
   map_server_->Shutdown(0);
   map_server_.reset();
   ASSERT_TRUE(WaitDegraded(id, "mapping unreachable")) << "state " << Get(id).state();

@@ -28,6 +28,34 @@ int FreePort() {
   return s.ok() ? (*s)->port() : 0;
 }
 
+// Kills (SIGKILL) and reaps the child on the way out, so that a failed assertion leaves no
+// helm-graph process behind.
+struct Child {
+  pid_t pid = -1;
+  ~Child() {
+    if (pid > 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  }
+};
+
+// Whether `channel` connects within 30 s (the child process starting up).
+bool Connects(const std::shared_ptr<grpc::Channel>& channel) {
+  return channel->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(30));
+}
+
+// Whether `done` holds within 30 s (polled every 10 ms).
+template <typename F>
+bool Eventually(F&& done) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
 pid_t StartGraph(int port) {
   const std::string bin = std::string(HELM_BIN_DIR) + "/helm-graph";
   const pid_t pid = fork();
@@ -43,8 +71,8 @@ pid_t StartGraph(int port) {
 TEST(ProcessRestartTest, KilledGraphServiceIsRebuiltAndTheMissionFinishes) {
   const int port = FreePort();
   ASSERT_GT(port, 0);
-  pid_t graph = StartGraph(port);
-  ASSERT_GT(graph, 0);
+  Child graph{StartGraph(port)};
+  ASSERT_GT(graph.pid, 0);
 
   SimulationCore sim_core;
   MappingCore map_core;
@@ -62,7 +90,9 @@ TEST(ProcessRestartTest, KilledGraphServiceIsRebuiltAndTheMissionFinishes) {
   };
   auto sim = GrpcSimulation(channel((*sim_server)->address()), 5000);
   auto map = GrpcMapping(channel((*map_server)->address()), 5000);
-  auto graph_port = GrpcGraph(channel("127.0.0.1:" + std::to_string(port)), 1000);
+  const std::shared_ptr<grpc::Channel> graph_channel = channel("127.0.0.1:" + std::to_string(port));
+  ASSERT_TRUE(Connects(graph_channel)) << "helm-graph did not start listening on " << port;
+  auto graph_port = GrpcGraph(graph_channel, 10000);
   MissionManager manager({sim.get(), map.get(), graph_port.get()}, {.retry_ms = 50});
 
   MissionSpec spec;
@@ -71,28 +101,21 @@ TEST(ProcessRestartTest, KilledGraphServiceIsRebuiltAndTheMissionFinishes) {
   spec.step_interval_ms = 10;  // the kill lands mid-mission
   absl::StatusOr<std::string> id = manager.Start(spec);
   ASSERT_TRUE(id.ok());
-  for (int i = 0; i < 1000 && manager.Get(*id)->step < 20; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ASSERT_GE(manager.Get(*id)->step, 20) << manager.Get(*id)->message;
+  ASSERT_TRUE(Eventually([&] { return manager.Get(*id)->step >= 20; }))
+      << manager.Get(*id)->message;
 
-  ASSERT_EQ(kill(graph, SIGKILL), 0);
-  waitpid(graph, nullptr, 0);
-  bool degraded = false;
-  for (int i = 0; i < 300 && !degraded; ++i) {
-    const MissionSnapshot s = *manager.Get(*id);
-    degraded = s.state == MissionState::kDegraded;
-    if (degraded) {
-      EXPECT_NE(s.message.find("graph unreachable"), std::string::npos) << s.message;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ASSERT_TRUE(degraded);
+  ASSERT_EQ(kill(graph.pid, SIGKILL), 0);
+  waitpid(graph.pid, nullptr, 0);
+  graph.pid = -1;
+  ASSERT_TRUE(Eventually([&] { return manager.Get(*id)->state == MissionState::kDegraded; }));
+  EXPECT_NE(manager.Get(*id)->message.find("graph unreachable"), std::string::npos)
+      << manager.Get(*id)->message;
   const int step_down = manager.Get(*id)->step;
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(manager.Get(*id)->step, step_down);  // waits, does not spin through steps
 
-  graph = StartGraph(port);  // a fresh process: it knows nothing of the mission
+  graph.pid = StartGraph(port);  // a fresh process: it knows nothing of the mission
+  ASSERT_GT(graph.pid, 0);
   ASSERT_TRUE(manager.WaitUntilEnded(*id, 120000));
   const MissionSnapshot done = *manager.Get(*id);
   EXPECT_EQ(done.state, MissionState::kSucceeded) << done.message;
@@ -104,9 +127,10 @@ TEST(ProcessRestartTest, KilledGraphServiceIsRebuiltAndTheMissionFinishes) {
     rebuilt |= e.message.find("graph lost the mission's session") != std::string::npos;
   }
   EXPECT_TRUE(rebuilt);
-  kill(graph, SIGTERM);
+  kill(graph.pid, SIGTERM);
   int status = 0;
-  waitpid(graph, &status, 0);
+  waitpid(graph.pid, &status, 0);
+  graph.pid = -1;
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "graceful shutdown on SIGTERM";
 }
 

@@ -1,6 +1,8 @@
 #include "services/mission/llm_planner.h"
 
 #include <algorithm>
+#include <chrono>
+#include <optional>
 #include <thread>
 
 #include "absl/strings/str_format.h"
@@ -241,11 +243,12 @@ TEST(LlmMissionTest, APreferenceChangeReachesTheNextPrompt) {
   MissionSpec spec;
   spec.world.seed = 7;
   spec.planner = "llm";
-  spec.step_interval_ms = 5;
+  spec.step_interval_ms = 30;  // still running when the change comes, on a slow machine too
   absl::StatusOr<std::string> id = stack.manager.Start(spec);
   ASSERT_TRUE(id.ok()) << id.status();
-  for (int i = 0; i < 400 && stack.manager.Get(*id)->step < 10; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (stack.manager.Get(*id)->step < 10 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   absl::StatusOr<PreferenceAck> ack =
       stack.manager.SetPreference(*id, "avoid the corridors; finish the big hall first");
@@ -281,9 +284,10 @@ TEST(LlmMissionTest, APreferenceChangeReachesTheNextPrompt) {
   EXPECT_GT(figures->llm_calls, 0);
 }
 
-// Waits (up to 20 s) until mission `id` has made `step` decisions.
+// Waits (up to 30 s) until mission `id` has made `step` decisions.
 void WaitForStep(MissionManager& manager, const std::string& id, int step) {
-  for (int i = 0; i < 10000 && manager.Get(id)->step < step; ++i) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (manager.Get(id)->step < step && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
 }
@@ -360,23 +364,29 @@ TEST(CompiledMissionTest, SwitchingFromBottomLeftToBottomRightAtStep15TurnsTheRo
     const std::string path = (*shared / "maps" / "dare_train" / map).string();
     absl::StatusOr<World> world = LoadDareMap(path);
     ASSERT_TRUE(world.ok()) << world.status();
-    test_support::LocalStack stack;
+    // The switch is made when step 15's event arrives, on the mission's thread between two
+    // decisions: it applies from step 16 however fast or slow the machine is.
+    MissionManager* manager = nullptr;
+    std::optional<absl::StatusOr<PreferenceAck>> ack;
+    test_support::LocalStack stack({.on_event = [&](const std::string& id, const MissionEvent& e) {
+      if (e.kind == MissionEvent::Kind::kStep && e.step == 15 && !ack) {
+        ack = manager->SetPreference(id, "explore the bottom-right corner first");
+      }
+    }});
+    manager = &stack.manager;
     MissionSpec spec;
     spec.world.map_path = path;
     spec.planner = "compiled";
     spec.preference = "explore the bottom-left corner first";
-    spec.step_interval_ms = 30;
     absl::StatusOr<std::string> id = stack.manager.Start(spec);
     ASSERT_TRUE(id.ok()) << id.status();
-    WaitForStep(stack.manager, *id, 15);
-    absl::StatusOr<PreferenceAck> ack =
-        stack.manager.SetPreference(*id, "explore the bottom-right corner first");
-    ASSERT_TRUE(ack.ok()) << ack.status();
     ASSERT_TRUE(stack.manager.WaitUntilEnded(*id, 300000));
+    ASSERT_TRUE(ack.has_value()) << "the mission ended before step 15";
+    ASSERT_TRUE(ack->ok()) << ack->status();
     absl::StatusOr<MissionReport> report = stack.manager.Report(*id);
     ASSERT_TRUE(report.ok()) << report.status();
-    const int s = ack->applies_from_step;
-    ASSERT_GE(s, 15);
+    const int s = (*ack)->applies_from_step;
+    ASSERT_EQ(s, 16);
     ASSERT_GT(report->trajectory.size(), static_cast<size_t>(s + 15));
     const std::vector<double> cov = RightHalfCoverage(*world, report->trajectory);
     const double before = (cov[s] - cov[0]) / s;

@@ -86,11 +86,12 @@ absl::StatusOr<StructuredPreference> GraphCore::SetPreference(
 
 absl::StatusOr<GraphUpdate> GraphCore::Update(const std::string& session, Grid belief,
                                               const Point2& robot, bool plan,
-                                              bool count_global_frontiers) {
+                                              bool count_global_frontiers, uint64_t sequence) {
   auto entry = sessions_.Find(session);
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
   Session& s = (*entry)->value;
+  if (auto repeat = s.last_update.Repeat(sequence, "update")) return *repeat;
   if (s.updates > 0 &&
       (belief.width() != s.belief.width() || belief.height() != s.belief.height() ||
        belief.origin_x() != s.belief.origin_x() || belief.origin_y() != s.belief.origin_y())) {
@@ -106,16 +107,20 @@ absl::StatusOr<GraphUpdate> GraphCore::Update(const std::string& session, Grid b
         absl::StrCat("robot: (", robot.x, ", ", robot.y, ") is outside the belief"));
   }
   s.belief = std::move(belief);
-  return UpdateLocked(s, robot, plan, count_global_frontiers);
+  absl::StatusOr<GraphUpdate> out = UpdateLocked(s, robot, plan, count_global_frontiers);
+  if (out.ok()) s.last_update.Record(sequence, *out);
+  return out;
 }
 
 absl::StatusOr<GraphUpdate> GraphCore::UpdateDelta(const std::string& session,
                                                    const BeliefDelta& delta, const Point2& robot,
-                                                   bool plan, bool count_global_frontiers) {
+                                                   bool plan, bool count_global_frontiers,
+                                                   uint64_t sequence) {
   auto entry = sessions_.Find(session);
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
   Session& s = (*entry)->value;
+  if (auto repeat = s.last_update.Repeat(sequence, "update")) return *repeat;
   if (s.updates == 0) {
     return absl::FailedPreconditionError(
         "delta: the first update of a session must carry the whole belief");
@@ -138,7 +143,9 @@ absl::StatusOr<GraphUpdate> GraphCore::UpdateDelta(const std::string& session,
   }
   auto& cells = s.belief.mutable_cells();
   for (size_t k = 0; k < delta.index.size(); ++k) cells[delta.index[k]] = delta.value[k];
-  return UpdateLocked(s, robot, plan, count_global_frontiers);
+  absl::StatusOr<GraphUpdate> out = UpdateLocked(s, robot, plan, count_global_frontiers);
+  if (out.ok()) s.last_update.Record(sequence, *out);
+  return out;
 }
 
 absl::StatusOr<GraphUpdate> GraphCore::UpdateLocked(Session& s, const Point2& robot, bool plan,

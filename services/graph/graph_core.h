@@ -10,6 +10,7 @@
 
 #include "absl/status/statusor.h"
 #include "common/scan.h"
+#include "common/sequenced.h"
 #include "common/session_map.h"
 #include "services/graph/exploration_graph.h"
 #include "services/graph/planner/planner.h"
@@ -81,13 +82,17 @@ class GraphCore {
       const StructuredPreference* structured = nullptr);
   // One update after the robot arrived at `robot`, optionally followed by the planner's next
   // move. INVALID_ARGUMENT if the robot is outside the belief or the belief's size changed.
+  // `sequence` (common/sequenced.h; Update and UpdateDelta number their calls together): a
+  // repeat of the last update applied returns its result again, without a second update.
   absl::StatusOr<GraphUpdate> Update(const std::string& session, Grid belief, const Point2& robot,
-                                     bool plan = false, bool count_global_frontiers = false);
+                                     bool plan = false, bool count_global_frontiers = false,
+                                     uint64_t sequence = 0);
   // The same with only the cells that changed since the previous update. FAILED_PRECONDITION
   // before a full update; INVALID_ARGUMENT for an index outside the belief or mismatched values.
   absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& session, const BeliefDelta& delta,
                                           const Point2& robot, bool plan = false,
-                                          bool count_global_frontiers = false);
+                                          bool count_global_frontiers = false,
+                                          uint64_t sequence = 0);
   // FAILED_PRECONDITION before the first Update.
   absl::StatusOr<PlanResult> Plan(const std::string& session);
   absl::StatusOr<GraphView> Graph(const std::string& session, bool sparse);
@@ -106,6 +111,7 @@ class GraphCore {
     Point2 robot;
     int updates = 0;
     int step = 0;
+    LastSequenced<GraphUpdate> last_update;
   };
   absl::StatusOr<GraphUpdate> UpdateLocked(Session& s, const Point2& robot, bool plan,
                                            bool count_global_frontiers);

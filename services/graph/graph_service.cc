@@ -52,7 +52,7 @@ grpc::ServerUnaryReactor* GraphService::Update(grpc::CallbackServerContext* ctx,
       absl::StatusOr<Grid> belief = rpc::FromProto(req->belief(), "belief");
       if (!belief.ok()) return belief.status();
       u = core_->Update(req->session_id(), std::move(*belief), rpc::FromProto(req->robot()),
-                        req->plan(), req->count_global_frontiers());
+                        req->plan(), req->count_global_frontiers(), req->sequence());
     } else {
       BeliefDelta delta;
       delta.index.assign(req->delta().cell_index().begin(), req->delta().cell_index().end());
@@ -62,7 +62,7 @@ grpc::ServerUnaryReactor* GraphService::Update(grpc::CallbackServerContext* ctx,
         return s;
       }
       u = core_->UpdateDelta(req->session_id(), delta, rpc::FromProto(req->robot()), req->plan(),
-                             req->count_global_frontiers());
+                             req->count_global_frontiers(), req->sequence());
     }
     if (!u.ok()) return u.status();
     v1::GraphTotals* t = resp->mutable_totals();

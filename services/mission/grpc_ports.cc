@@ -111,10 +111,11 @@ class RemoteSimulation final : public SimulationPort {
   }
 
   absl::StatusOr<FollowResult> Follow(const std::string& session, const std::vector<Point2>& path,
-                                      bool rays) override {
+                                      bool rays, uint64_t sequence) override {
     v1::FollowRequest req;
     req.set_session_id(session);
     req.set_omit_rays(!rays);
+    req.set_sequence(sequence);
     for (const Point2& p : path) *req.add_path() = rpc::ToProto(p);
     v1::FollowReply reply;
     Deadline d(deadline_ms_);
@@ -299,9 +300,10 @@ class RemoteGraph final : public GraphPort {
   }
 
   absl::StatusOr<GraphUpdate> Update(const std::string& session, const Grid& belief,
-                                     const Point2& robot, bool plan) override {
+                                     const Point2& robot, bool plan, uint64_t sequence) override {
     v1::UpdateRequest req;
     req.set_session_id(session);
+    req.set_sequence(sequence);
     rpc::ToProto(belief, req.mutable_belief());
     *req.mutable_robot() = rpc::ToProto(robot);
     req.set_plan(plan);
@@ -309,9 +311,11 @@ class RemoteGraph final : public GraphPort {
   }
 
   absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& session, const BeliefDelta& delta,
-                                          const Point2& robot, bool plan) override {
+                                          const Point2& robot, bool plan,
+                                          uint64_t sequence) override {
     v1::UpdateRequest req;
     req.set_session_id(session);
+    req.set_sequence(sequence);
     req.mutable_delta()->mutable_cell_index()->Add(delta.index.begin(), delta.index.end());
     req.mutable_delta()->set_values(reinterpret_cast<const char*>(delta.value.data()),
                                     delta.value.size());

@@ -15,8 +15,8 @@ class LocalSimulation final : public SimulationPort {
     return core_->Sense(session);
   }
   absl::StatusOr<FollowResult> Follow(const std::string& session, const std::vector<Point2>& path,
-                                      bool rays) override {
-    absl::StatusOr<FollowResult> r = core_->Follow(session, path);
+                                      bool rays, uint64_t sequence) override {
+    absl::StatusOr<FollowResult> r = core_->Follow(session, path, sequence);
     if (r.ok() && !rays) {
       for (Scan& s : r->scans) {
         s.ray_aims.clear();
@@ -78,12 +78,13 @@ class LocalGraph final : public GraphPort {
                               structured);
   }
   absl::StatusOr<GraphUpdate> Update(const std::string& session, const Grid& belief,
-                                     const Point2& robot, bool plan) override {
-    return core_->Update(session, belief, robot, plan);
+                                     const Point2& robot, bool plan, uint64_t sequence) override {
+    return core_->Update(session, belief, robot, plan, false, sequence);
   }
   absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& session, const BeliefDelta& delta,
-                                          const Point2& robot, bool plan) override {
-    return core_->UpdateDelta(session, delta, robot, plan);
+                                          const Point2& robot, bool plan,
+                                          uint64_t sequence) override {
+    return core_->UpdateDelta(session, delta, robot, plan, false, sequence);
   }
   absl::StatusOr<PlanResult> Plan(const std::string& session) override {
     return core_->Plan(session);

@@ -435,7 +435,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       if (!w.ok()) return w.status();
       for (const std::vector<Point2>& path : h.paths) {
         absl::StatusOr<FollowResult> f =
-            Retry(m, "simulation", [&] { return ports_.simulation->Follow(id, path, false); });
+            Retry(m, "simulation", [&] { return ports_.simulation->Follow(id, path, false, 0); });
         if (!f.ok()) return f.status();
       }
       return absl::OkStatus();
@@ -447,11 +447,13 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       });
     }
     if (absl::Status st = create_graph(); !st.ok()) return st;
-    absl::StatusOr<GraphUpdate> u = Retry(
-        m, "graph", [&] { return ports_.graph->Update(id, h.initial_belief, h.poses[0], false); });
+    absl::StatusOr<GraphUpdate> u = Retry(m, "graph", [&] {
+      return ports_.graph->Update(id, h.initial_belief, h.poses[0], false, 0);
+    });
     for (size_t i = 0; u.ok() && i < h.deltas.size(); ++i) {
-      u = Retry(m, "graph",
-                [&] { return ports_.graph->UpdateDelta(id, h.deltas[i], h.poses[i + 1], false); });
+      u = Retry(m, "graph", [&] {
+        return ports_.graph->UpdateDelta(id, h.deltas[i], h.poses[i + 1], false, 0);
+      });
     }
     return u.status();
   };
@@ -500,7 +502,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   // The graph keeps its own copy of the belief: the first update carries the whole grid, later
   // ones only the cells the scans changed, and each plans the next move in the same call.
   absl::StatusOr<GraphUpdate> update =
-      Retry(m, "graph", [&] { return ports_.graph->Update(id, h.initial_belief, pose, !llm); });
+      Retry(m, "graph", [&] { return ports_.graph->Update(id, h.initial_belief, pose, !llm, 1); });
   if (!update.ok()) return update.status();
   h.poses.push_back(pose);
   int plan_preference_version = 0;
@@ -619,8 +621,11 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       if (!plan.ok()) return plan.status();
     }
     plan_preference_version = version;
+    // Moves and graph updates are numbered (a retry repeats the number: applied once however
+    // often it is sent); the replays that rebuild a session are not.
+    const uint64_t move_number = h.paths.size() + 1;
     absl::StatusOr<FollowResult> follow = call("simulation", [&] {
-      return ports_.simulation->Follow(id, plan->path, backend->needs_rays);
+      return ports_.simulation->Follow(id, plan->path, backend->needs_rays, move_number);
     });
     if (!follow.ok()) return follow.status();
     pose = follow->pose;
@@ -633,7 +638,9 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       BeliefDelta confirmed;
       std::future<absl::StatusOr<MapCounts>> integrating =
           ports_.mapping->StartIntegrate(id, follow->scans, &confirmed);
-      update = call("graph", [&] { return ports_.graph->UpdateDelta(id, changes, pose, !llm); });
+      update = call("graph", [&] {
+        return ports_.graph->UpdateDelta(id, changes, pose, !llm, move_number + 1);
+      });
       counts = integrating.get();
       if (!counts.ok() || confirmed.index != changes.index || confirmed.value != changes.value) {
         // The first try failed (the service is down or lost the session) or its reply was lost:
@@ -670,7 +677,9 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       for (size_t k = 0; k < changes.index.size(); ++k) {
         h.belief.mutable_cells()[changes.index[k]] = changes.value[k];
       }
-      update = call("graph", [&] { return ports_.graph->UpdateDelta(id, changes, pose, !llm); });
+      update = call("graph", [&] {
+        return ports_.graph->UpdateDelta(id, changes, pose, !llm, move_number + 1);
+      });
     }
     if (!update.ok()) return update.status();
     h.paths.push_back(plan->path);

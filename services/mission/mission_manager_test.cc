@@ -357,13 +357,13 @@ class RestartingPorts {
       return inner_->SetPreference(s, text, structured);
     }
     absl::StatusOr<GraphUpdate> Update(const std::string& s, const Grid& b, const Point2& r,
-                                       bool plan) override {
-      return inner_->Update(s, b, r, plan);
+                                       bool plan, uint64_t seq) override {
+      return inner_->Update(s, b, r, plan, seq);
     }
     absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& s, const BeliefDelta& d,
-                                            const Point2& r, bool plan) override {
+                                            const Point2& r, bool plan, uint64_t seq) override {
       if (o_->Trigger("graph")) c_->DropGraph(s);
-      return inner_->UpdateDelta(s, d, r, plan);
+      return inner_->UpdateDelta(s, d, r, plan, seq);
     }
     absl::StatusOr<PlanResult> Plan(const std::string& s) override { return inner_->Plan(s); }
     absl::StatusOr<GraphView> Graph(const std::string& s, bool sparse) override {
@@ -406,10 +406,10 @@ class RestartingPorts {
     }
     absl::StatusOr<SenseResult> Sense(const std::string& s) override { return inner_->Sense(s); }
     absl::StatusOr<FollowResult> Follow(const std::string& s, const std::vector<Point2>& path,
-                                        bool rays) override {
+                                        bool rays, uint64_t seq) override {
       ++o_->follows_;
       if (o_->Trigger("simulation")) c_->DropWorld(s);
-      return inner_->Follow(s, path, rays);
+      return inner_->Follow(s, path, rays, seq);
     }
     absl::StatusOr<Grid> GroundTruth(const std::string& s) override {
       return inner_->GroundTruth(s);
@@ -468,6 +468,107 @@ TEST_P(SessionRecoveryTest, ALostSessionIsRebuiltByReplayAndTheMissionIsUnchange
 
 INSTANTIATE_TEST_SUITE_P(EachService, SessionRecoveryTest,
                          ::testing::Values("simulation", "mapping", "graph"));
+
+// Ports that apply every third move and graph update but lose its reply (DEADLINE_EXCEEDED, as
+// when a reply comes after the caller's deadline): the mission retries a call that was applied.
+class LostReplies {
+ public:
+  class SimulationService final : public SimulationPort {
+   public:
+    explicit SimulationService(SimulationCore* c) : inner_(InProcessSimulation(c)) {}
+    absl::StatusOr<WorldSummary> CreateWorld(const std::string& s, const WorldSpec& w,
+                                             MotionMode m) override {
+      return inner_->CreateWorld(s, w, m);
+    }
+    absl::StatusOr<SenseResult> Sense(const std::string& s) override { return inner_->Sense(s); }
+    absl::StatusOr<FollowResult> Follow(const std::string& s, const std::vector<Point2>& path,
+                                        bool rays, uint64_t seq) override {
+      absl::StatusOr<FollowResult> r = inner_->Follow(s, path, rays, seq);
+      if (r.ok() && seq % 3 == 0 && seq != lost_) {
+        lost_ = seq;
+        ++lost;
+        return absl::DeadlineExceededError("simulation.Follow: the reply came too late (test)");
+      }
+      return r;
+    }
+    absl::StatusOr<Grid> GroundTruth(const std::string& s) override {
+      return inner_->GroundTruth(s);
+    }
+    absl::Status DropWorld(const std::string& s) override { return inner_->DropWorld(s); }
+    int lost = 0;
+
+   private:
+    std::unique_ptr<SimulationPort> inner_;
+    uint64_t lost_ = 0;
+  };
+  class GraphService final : public GraphPort {
+   public:
+    explicit GraphService(GraphCore* c) : inner_(InProcessGraph(c)) {}
+    absl::Status CreateGraph(const std::string& s, const std::string& p, uint64_t seed,
+                             std::optional<Grid> gt, const std::string& pref,
+                             const StructuredPreference* structured) override {
+      return inner_->CreateGraph(s, p, seed, std::move(gt), pref, structured);
+    }
+    absl::StatusOr<std::string> SetPreference(const std::string& s, const std::string& text,
+                                              const StructuredPreference* structured) override {
+      return inner_->SetPreference(s, text, structured);
+    }
+    absl::StatusOr<GraphUpdate> Update(const std::string& s, const Grid& b, const Point2& r,
+                                       bool plan, uint64_t seq) override {
+      return inner_->Update(s, b, r, plan, seq);
+    }
+    absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& s, const BeliefDelta& d,
+                                            const Point2& r, bool plan, uint64_t seq) override {
+      absl::StatusOr<GraphUpdate> u = inner_->UpdateDelta(s, d, r, plan, seq);
+      if (u.ok() && seq % 3 == 0 && seq != lost_) {
+        lost_ = seq;
+        ++lost;
+        return absl::DeadlineExceededError("graph.Update: the reply came too late (test)");
+      }
+      return u;
+    }
+    absl::StatusOr<PlanResult> Plan(const std::string& s) override { return inner_->Plan(s); }
+    absl::StatusOr<GraphView> Graph(const std::string& s, bool sparse) override {
+      return inner_->Graph(s, sparse);
+    }
+    absl::Status DropGraph(const std::string& s) override { return inner_->DropGraph(s); }
+    int lost = 0;
+
+   private:
+    std::unique_ptr<GraphPort> inner_;
+    uint64_t lost_ = 0;
+  };
+};
+
+TEST(LostReplyTest, AMoveOrUpdateAppliedButNotAnsweredIsNotAppliedAgain) {
+  // Driven motion (a move applied twice would drive back and out again) and a randomised planner
+  // (an update applied twice would decide twice): the retries must leave no trace.
+  MissionSpec spec;
+  spec.world.seed = 8;
+  spec.planner = "tare_local";
+  spec.seed = 5;
+  spec.motion = MotionMode::kContinuous;
+  const test_support::LocalRun reference = test_support::RunLocalMission(spec);
+  ASSERT_EQ(reference.status.state, MissionState::kSucceeded) << reference.status.message;
+
+  SimulationCore sc;
+  MappingCore mc;
+  GraphCore gc;
+  LostReplies::SimulationService sim(&sc);
+  std::unique_ptr<MappingPort> map = InProcessMapping(&mc);
+  LostReplies::GraphService graph(&gc);
+  MissionManager manager({&sim, map.get(), &graph}, {.retry_ms = 1});
+  absl::StatusOr<std::string> id = manager.Start(spec);
+  ASSERT_TRUE(id.ok()) << id.status();
+  ASSERT_TRUE(manager.WaitUntilEnded(*id, 60000));
+  const MissionSnapshot done = *manager.Get(*id);
+  EXPECT_EQ(done.state, MissionState::kSucceeded) << done.message;
+  EXPECT_GT(sim.lost, 5);
+  EXPECT_GT(graph.lost, 5);
+  EXPECT_EQ(manager.Report(*id)->trajectory, reference.report.trajectory);
+  EXPECT_EQ(done.travel_distance, reference.status.travel_distance);
+  EXPECT_EQ(done.mission_time_s, reference.status.mission_time_s);
+}
 
 // A gateway whose model puts the kitchen in the bottom-right corner.
 class KitchenModel final : public LlmPort {

@@ -26,9 +26,11 @@ class SimulationPort {
   virtual absl::StatusOr<WorldSummary> CreateWorld(const std::string& session,
                                                    const WorldSpec& spec, MotionMode motion) = 0;
   virtual absl::StatusOr<SenseResult> Sense(const std::string& session) = 0;
-  // With `rays` false, the scans come without their per-ray fields (see Scan).
+  // With `rays` false, the scans come without their per-ray fields (see Scan). `sequence`
+  // numbers the session's moves for safe retries (common/sequenced.h; 0: not numbered).
   virtual absl::StatusOr<FollowResult> Follow(const std::string& session,
-                                              const std::vector<Point2>& path, bool rays) = 0;
+                                              const std::vector<Point2>& path, bool rays,
+                                              uint64_t sequence) = 0;
   virtual absl::StatusOr<Grid> GroundTruth(const std::string& session) = 0;
   virtual absl::Status DropWorld(const std::string& session) = 0;
 };
@@ -71,11 +73,13 @@ class GraphPort {
   virtual absl::StatusOr<std::string> SetPreference(const std::string& session,
                                                     const std::string& text,
                                                     const StructuredPreference* structured) = 0;
+  // `sequence` numbers the session's updates (both kinds together) for safe retries
+  // (common/sequenced.h; 0: not numbered).
   virtual absl::StatusOr<GraphUpdate> Update(const std::string& session, const Grid& belief,
-                                             const Point2& robot, bool plan) = 0;
+                                             const Point2& robot, bool plan, uint64_t sequence) = 0;
   virtual absl::StatusOr<GraphUpdate> UpdateDelta(const std::string& session,
                                                   const BeliefDelta& delta, const Point2& robot,
-                                                  bool plan) = 0;
+                                                  bool plan, uint64_t sequence) = 0;
   virtual absl::StatusOr<PlanResult> Plan(const std::string& session) = 0;
   virtual absl::StatusOr<GraphView> Graph(const std::string& session, bool sparse) = 0;
   virtual absl::Status DropGraph(const std::string& session) = 0;

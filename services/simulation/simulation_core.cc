@@ -73,11 +73,13 @@ absl::StatusOr<SenseResult> SimulationCore::Sense(const std::string& session) {
 }
 
 absl::StatusOr<FollowResult> SimulationCore::Follow(const std::string& session,
-                                                    const std::vector<Point2>& path) {
+                                                    const std::vector<Point2>& path,
+                                                    uint64_t sequence) {
   auto entry = sessions_.Find(session);
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
   Session& s = (*entry)->value;
+  if (auto repeat = s.last_follow.Repeat(sequence, "follow")) return *repeat;
   if (path.empty()) return absl::InvalidArgumentError("path: must hold at least one waypoint");
   const Grid& gt = s.world.ground_truth;
   for (size_t i = 0; i < path.size(); ++i) {
@@ -125,6 +127,7 @@ absl::StatusOr<FollowResult> SimulationCore::Follow(const std::string& session,
   out.pose = s.pose;
   out.travel_distance = s.travel;
   out.mission_time_s = s.time_s;
+  s.last_follow.Record(sequence, out);
   return out;
 }
 

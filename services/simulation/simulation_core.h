@@ -10,6 +10,7 @@
 #include "absl/status/statusor.h"
 #include "common/grid.h"
 #include "common/scan.h"
+#include "common/sequenced.h"
 #include "common/session_map.h"
 #include "services/simulation/world.h"
 
@@ -79,8 +80,10 @@ class SimulationCore {
   // A scan at the robot's pose.
   absl::StatusOr<SenseResult> Sense(const std::string& session);
   // Moves along `path` (see simulation.proto). INVALID_ARGUMENT naming the waypoint if one is
-  // outside the map or not free; nothing moves then.
-  absl::StatusOr<FollowResult> Follow(const std::string& session, const std::vector<Point2>& path);
+  // outside the map or not free; nothing moves then. `sequence` (common/sequenced.h): a repeat
+  // of the last move applied returns its result again; the robot does not move twice.
+  absl::StatusOr<FollowResult> Follow(const std::string& session, const std::vector<Point2>& path,
+                                      uint64_t sequence = 0);
   absl::StatusOr<Grid> GroundTruth(const std::string& session);
   absl::StatusOr<Point2> Pose(const std::string& session);
   absl::StatusOr<Coverage> GetCoverage(const std::string& session);
@@ -96,6 +99,7 @@ class SimulationCore {
     double time_s = 0;
     std::vector<uint8_t> seen;  // ground-truth cells ever scanned
     int free_seen = 0;
+    LastSequenced<FollowResult> last_follow;
   };
   Scan SenseLocked(Session& s, const Point2& at);
 

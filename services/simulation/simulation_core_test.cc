@@ -73,6 +73,40 @@ TEST(SimulationCoreTest, ContinuousMotionDrivesAtTopSpeedAndSensesEveryHalfSecon
   EXPECT_LE(cov->explored_ratio, 1.0);
 }
 
+TEST(SimulationCoreTest, ANumberedMoveSentTwiceMovesOnce) {
+  // Continuous motion drives from wherever the robot is: a move applied twice would drive back to
+  // the path's first point and out again. Sent again with its number, the move is answered from
+  // the first try.
+  SimulationCore core;
+  ASSERT_TRUE(core.CreateWorld("c", Dungeon(3), MotionMode::kContinuous).ok());
+  const std::vector<Point2> line = StraightPath(*core.GroundTruth("c"), 4.0);
+  ASSERT_GE(line.size(), 2u);
+  const std::vector<Point2> path = {{0, 0}, line[1]};
+  absl::StatusOr<FollowResult> first = core.Follow("c", path, 1);
+  ASSERT_TRUE(first.ok()) << first.status();
+  absl::StatusOr<FollowResult> again = core.Follow("c", path, 1);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ(again->travel_distance, first->travel_distance);
+  EXPECT_EQ(again->mission_time_s, first->mission_time_s);
+  EXPECT_EQ(again->scans.size(), first->scans.size());
+  EXPECT_EQ(again->pose, line[1]);
+  // The number decides: 1 again is the repeat of move 1, whatever its path.
+  absl::StatusOr<FollowResult> repeat = core.Follow("c", {line[1], {0, 0}}, 1);
+  ASSERT_TRUE(repeat.ok()) << repeat.status();
+  EXPECT_EQ(repeat->pose, line[1]);
+  // The next number moves; an older one is a stale retry.
+  absl::StatusOr<FollowResult> back = core.Follow("c", {line[1], {0, 0}}, 2);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->pose, (Point2{0, 0}));
+  EXPECT_DOUBLE_EQ(back->travel_distance, 2 * first->travel_distance);
+  EXPECT_EQ(core.Follow("c", path, 1).status().code(), absl::StatusCode::kFailedPrecondition);
+  // Unnumbered moves (0) are applied every time: there the robot does drive back and out.
+  absl::StatusOr<FollowResult> u1 = core.Follow("c", path, 0);
+  absl::StatusOr<FollowResult> u2 = core.Follow("c", path, 0);
+  ASSERT_TRUE(u1.ok() && u2.ok());
+  EXPECT_GT(u2->travel_distance, u1->travel_distance);
+}
+
 TEST(SimulationCoreTest, RejectsBadInput) {
   SimulationCore core;
   EXPECT_EQ(core.CreateWorld("x", {}, MotionMode::kGraphJump).status().code(),

@@ -70,7 +70,7 @@ grpc::ServerUnaryReactor* SimulationService::Follow(grpc::CallbackServerContext*
   return Unary(ctx, "Follow", [&]() -> absl::Status {
     std::vector<Point2> path;
     for (const v1::Point2& p : req->path()) path.push_back(rpc::FromProto(p));
-    absl::StatusOr<FollowResult> r = core_->Follow(req->session_id(), path);
+    absl::StatusOr<FollowResult> r = core_->Follow(req->session_id(), path, req->sequence());
     if (!r.ok()) return r.status();
     *resp->mutable_pose() = rpc::ToProto(r->pose);
     resp->set_travel_distance_m(r->travel_distance);

@@ -176,10 +176,26 @@ bool Config::IsSecretKey(const std::string& key) {
   return false;
 }
 
+namespace {
+
+// "scheme://user:password@host/…" → "scheme://<redacted>@host/…" (a password in a URL value).
+std::string WithoutUrlCredentials(const std::string& v) {
+  const size_t scheme = v.find("://");
+  if (scheme == std::string::npos) return v;
+  const size_t host = scheme + 3;
+  const size_t end = v.find_first_of("/?#", host);
+  const size_t at = v.rfind('@', end == std::string::npos ? std::string::npos : end - 1);
+  if (at == std::string::npos || at < host) return v;
+  return absl::StrCat(v.substr(0, host), "<redacted>", v.substr(at));
+}
+
+}  // namespace
+
 std::string Config::Dump() const {
   std::string out;
   for (const auto& [k, v] : values_) {
-    absl::StrAppend(&out, k, "=", IsSecretKey(k) && !v.empty() ? "<redacted>" : v, " (",
+    absl::StrAppend(&out, k, "=",
+                    IsSecretKey(k) && !v.empty() ? "<redacted>" : WithoutUrlCredentials(v), " (",
                     SourceOf(k), ")\n");
   }
   return out;

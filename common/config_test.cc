@@ -67,5 +67,18 @@ TEST(ConfigTest, SecretsAreRedactedInTheDumpByWholeWords) {
   EXPECT_NE(dump.find("max_tokens=77"), std::string::npos) << dump;
 }
 
+TEST(ConfigTest, APasswordInAUrlIsRedactedInTheDump) {
+  const char* argv[] = {"prog", "--base_url=https://bob:hunter2@llm.example/v1",
+                        "--other=http://host/a@b", "--plain=me@example.org"};
+  absl::StatusOr<Config> c =
+      Config::Load("prog", {{"base_url", ""}, {"other", ""}, {"plain", ""}}, 4, argv);
+  ASSERT_TRUE(c.ok()) << c.status();
+  const std::string dump = c->Dump();
+  EXPECT_EQ(dump.find("hunter2"), std::string::npos) << dump;
+  EXPECT_NE(dump.find("base_url=https://<redacted>@llm.example/v1"), std::string::npos) << dump;
+  EXPECT_NE(dump.find("other=http://host/a@b"), std::string::npos) << dump;  // '@' in the path
+  EXPECT_NE(dump.find("plain=me@example.org"), std::string::npos) << dump;   // not a URL
+}
+
 }  // namespace
 }  // namespace helm

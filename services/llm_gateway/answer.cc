@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <regex>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
@@ -10,8 +9,76 @@
 namespace helm {
 namespace {
 
-// strtod, not stod: an absurd number in a model's answer must not throw.
-double Number(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
+// Reads "[x, y]"-like text by hand, left to right: std::regex recurses per character and a long
+// run of spaces or digits in a model's answer (which may be megabytes) overflowed the stack.
+class Scanner {
+ public:
+  Scanner(const std::string& s, size_t at) : s_(s), i_(at) {}
+  size_t at() const { return i_; }
+  void SkipSpace() {
+    while (i_ < s_.size() && (s_[i_] == ' ' || (s_[i_] >= '\t' && s_[i_] <= '\r'))) ++i_;
+  }
+  bool Eat(char c) {
+    if (i_ < s_.size() && s_[i_] == c) {
+      ++i_;
+      return true;
+    }
+    return false;
+  }
+  bool EatOneOf(const char* chars) {
+    for (const char* c = chars; *c; ++c) {
+      if (Eat(*c)) return true;
+    }
+    return false;
+  }
+  // [-+]?(digits[.digits?] | .digits)([eE][-+]?digits)?
+  std::optional<double> Number() {
+    size_t j = i_;
+    if (j < s_.size() && (s_[j] == '+' || s_[j] == '-')) ++j;
+    const size_t int0 = j;
+    j = Digits(j);
+    const bool whole = j > int0;
+    if (j < s_.size() && s_[j] == '.') {
+      const size_t frac = Digits(j + 1);
+      if (whole || frac > j + 1) j = frac;
+    }
+    if (!whole && j == int0) return std::nullopt;
+    if (j < s_.size() && (s_[j] == 'e' || s_[j] == 'E')) {
+      size_t k = j + 1;
+      if (k < s_.size() && (s_[k] == '+' || s_[k] == '-')) ++k;
+      const size_t exp = Digits(k);
+      if (exp > k) j = exp;
+    }
+    // strtod, not stod: an absurd number in a model's answer must not throw.
+    const double v = std::strtod(s_.substr(i_, j - i_).c_str(), nullptr);
+    i_ = j;
+    return v;
+  }
+  // "x , y" followed by one of `close`, with spaces anywhere between.
+  std::optional<Point2> PairThen(const char* close) {
+    SkipSpace();
+    const std::optional<double> x = Number();
+    if (!x) return std::nullopt;
+    SkipSpace();
+    if (!Eat(',')) return std::nullopt;
+    SkipSpace();
+    const std::optional<double> y = Number();
+    if (!y) return std::nullopt;
+    SkipSpace();
+    if (!EatOneOf(close)) return std::nullopt;
+    return Point2{*x, *y};
+  }
+
+ private:
+  size_t Digits(size_t j) const {
+    while (j < s_.size() && s_[j] >= '0' && s_[j] <= '9') ++j;
+    return j;
+  }
+  const std::string& s_;
+  size_t i_;
+};
+
+bool Finite(const Point2& p) { return std::isfinite(p.x) && std::isfinite(p.y); }
 
 }  // namespace
 
@@ -43,21 +110,30 @@ SplitAnswer SplitThink(const std::string& content) {
 }
 
 std::optional<Point2> ExtractCoordinate(const std::string& answer) {
-  static const std::string kNumber = R"(([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?))";
-  static const std::regex kNext("\"next\"\\s*:\\s*\\[\\s*" + kNumber + "\\s*,\\s*" + kNumber +
-                                "\\s*\\]");
-  static const std::regex kPair("[\\[(]\\s*" + kNumber + "\\s*,\\s*" + kNumber + "\\s*[\\])]");
-  std::smatch m;
-  if (std::regex_search(answer, m, kNext)) {
-    const Point2 p{Number(m[1].str()), Number(m[2].str())};
-    if (std::isfinite(p.x) && std::isfinite(p.y)) return p;
+  // {"next": [x, y]} wins, the first that reads as one.
+  static constexpr std::string_view kNext = "\"next\"";
+  for (size_t at = answer.find(kNext); at != std::string::npos; at = answer.find(kNext, at + 1)) {
+    Scanner sc(answer, at + kNext.size());
+    sc.SkipSpace();
+    if (!sc.Eat(':')) continue;
+    sc.SkipSpace();
+    if (!sc.Eat('[')) continue;
+    if (std::optional<Point2> p = sc.PairThen("]"); p && Finite(*p)) return p;
   }
+  // Otherwise the last "[x, y]" or "(x, y)" pair.
   std::optional<Point2> last;
-  for (auto it = std::sregex_iterator(answer.begin(), answer.end(), kPair);
-       it != std::sregex_iterator(); ++it) {
-    const double x = Number((*it)[1].str());
-    const double y = Number((*it)[2].str());
-    if (std::isfinite(x) && std::isfinite(y)) last = Point2{x, y};
+  for (size_t at = 0; at < answer.size();) {
+    if (answer[at] != '[' && answer[at] != '(') {
+      ++at;
+      continue;
+    }
+    Scanner sc(answer, at + 1);
+    if (std::optional<Point2> p = sc.PairThen("])")) {
+      if (Finite(*p)) last = p;
+      at = sc.at();
+    } else {
+      ++at;
+    }
   }
   return last;
 }

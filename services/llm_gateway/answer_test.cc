@@ -29,6 +29,24 @@ TEST(AnswerTest, TheLastCoordinatePairOrTheNextKeyIsTheChoice) {
   EXPECT_FALSE(ExtractCoordinate("[1e999, 2]").has_value());  // no throw, no infinity
 }
 
+TEST(AnswerTest, NumbersAndSpacingOfEveryKindAreRead) {
+  EXPECT_EQ(ExtractCoordinate("go to [ .5 ,\n\t-3. ]"), (Point2{0.5, -3.0}));
+  EXPECT_EQ(ExtractCoordinate("(+1e1, 2E-1)"), (Point2{10, 0.2}));
+  EXPECT_EQ(ExtractCoordinate("[1.5e, 2] then [3, 4"), std::nullopt);  // neither is a pair
+  EXPECT_EQ(ExtractCoordinate("[[1, 2], [3, 4]]"), (Point2{3, 4}));
+  EXPECT_EQ(ExtractCoordinate(R"("next" : [bad], "next": [7, 8], [1, 1])"), (Point2{7, 8}));
+  EXPECT_EQ(ExtractCoordinate("[. , 1] (-, 2) [1, 2)"), (Point2{1, 2}));
+}
+
+TEST(AnswerTest, AnAnswerOfMegabytesIsReadWithoutRecursion) {
+  // Long runs of spaces or digits overflowed std::regex's recursion (the gateway crashed).
+  EXPECT_EQ(ExtractCoordinate("[" + std::string(1 << 20, ' ') + "1, 1]"), (Point2{1, 1}));
+  EXPECT_EQ(ExtractCoordinate("[" + std::string(1 << 20, '1') + ", 1]"), std::nullopt);  // inf
+  EXPECT_EQ(ExtractCoordinate(std::string(1 << 20, '[') + "2, 3]"), (Point2{2, 3}));
+  const std::string next = R"({"next": [)" + std::string(1 << 20, ' ') + "4, 5]}";
+  EXPECT_EQ(ExtractCoordinate(next), (Point2{4, 5}));
+}
+
 TEST(AnswerTest, CandidatesMatchWithinFiveCentimetres) {
   std::vector<PromptCandidate> c(2);
   c[0].position = {4, 8};

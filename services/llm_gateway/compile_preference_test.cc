@@ -159,6 +159,32 @@ TEST(CompilePreferenceTest, AnAnswerOffTheSchemaFallsBackNamingThePath) {
   }
 }
 
+TEST(CompilePreferenceTest, AnAnswerNestedFarTooDeepFallsBackWithoutCrashing) {
+  // Printing a "frame" nested 100,000 deep for the message recursed as deep (the gateway
+  // crashed); a long key is quoted short.
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  FakeOpenAiServer server(
+      {Completion(R"({"stages": [{"regions": [{"name": "a", "shape": "box", "frame": )" + deep +
+                  R"(, "x0": 0, "y0": 0, "x1": 1, "y1": 1}]}], "avoid": [],
+          "avoid_revisit": false, "prioritize_unknown": false, "unused": []})"),
+       Completion(R"({"stages": [{"regions": [{"name": "a", "shape": "box", "frame": [1],
+          "x0": 0, "y0": 0, "x1": 1, "y1": 1}]}], "avoid": [], "avoid_revisit": false,
+          "prioritize_unknown": false, "unused": []})"),
+       Completion(R"({")" + std::string(5000, 'k') + R"(": 1})")});
+  LlmGateway g = OpenAi(server, "json_schema");
+  for (const char* why :
+       {"answer: nested 100005 levels deep (the schema needs 6; at most 32 are read)",
+        "stages[0].regions[0].frame: an array is neither \"extent\" nor \"world\""}) {
+    absl::StatusOr<PreferenceCompileOutput> c = g.CompilePreference("the left half first");
+    ASSERT_TRUE(c.ok()) << c.status();
+    EXPECT_TRUE(c->fallback);
+    EXPECT_EQ(c->fallback_reason, std::string("the answer does not fit the schema: ") + why);
+  }
+  absl::StatusOr<PreferenceCompileOutput> c = g.CompilePreference("the left half first");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_LT(c->fallback_reason.size(), 300u) << c->fallback_reason;
+}
+
 TEST(CompilePreferenceTest, ASchemaValidAnswerOutOfRangeFallsBackToTheRules) {
   FakeOpenAiServer server({Completion(
       R"({"stages": [{"regions": [{"name": "right half", "shape": "box", "frame": "extent",

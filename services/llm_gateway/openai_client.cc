@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <functional>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -108,28 +109,35 @@ Exchange Post(const std::string& url, const std::string& api_key, const std::str
   return ex;
 }
 
+// Text from the endpoint, for a message: the key taken out first, then cut short (cut first, a
+// key across the cut would survive in part).
+using Redactor = std::function<std::string(std::string)>;
+std::string Quote(const Redactor& redact, const std::string& text, size_t max_bytes) {
+  return Utf8Prefix(redact(text), max_bytes);
+}
+
 // The endpoint's own error message from an OpenAI-style error body, or the start of the body.
-std::string ErrorMessage(const std::string& body) {
+std::string ErrorMessage(const std::string& body, const Redactor& redact) {
   Json j = Json::parse(body, nullptr, /*allow_exceptions=*/false);
   if (j.is_object() && j.contains("error")) {
     const Json& e = j["error"];
     if (e.is_object() && e.contains("message") && e["message"].is_string()) {
-      return Utf8Prefix(e["message"].get<std::string>(), 300);
+      return Quote(redact, e["message"].get<std::string>(), 300);
     }
-    if (e.is_string()) return Utf8Prefix(e.get<std::string>(), 300);
+    if (e.is_string()) return Quote(redact, e.get<std::string>(), 300);
   }
-  return Utf8Prefix(body, 200);
+  return Quote(redact, body, 200);
 }
 
 int IntOr(const Json& j, const char* key) {
   return j.is_object() && j.contains(key) && j[key].is_number_integer() ? j[key].get<int>() : 0;
 }
 
-absl::StatusOr<ChatReply> ParseCompletion(const std::string& body) {
+absl::StatusOr<ChatReply> ParseCompletion(const std::string& body, const Redactor& redact) {
   Json j = Json::parse(body, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) {
     return absl::DataLossError(
-        absl::StrCat("the endpoint's reply is not JSON: ", Utf8Prefix(body, 120)));
+        absl::StrCat("the endpoint's reply is not JSON: ", Quote(redact, body, 120)));
   }
   if (!j.contains("choices") || !j["choices"].is_array() || j["choices"].empty() ||
       !j["choices"][0].is_object() || !j["choices"][0].contains("message") ||
@@ -138,8 +146,26 @@ absl::StatusOr<ChatReply> ParseCompletion(const std::string& body) {
   }
   const Json& message = j["choices"][0]["message"];
   ChatReply r;
-  if (message.contains("content") && message["content"].is_string()) {
-    r.raw = message["content"].get<std::string>();
+  const Json content = message.contains("content") ? message["content"] : Json();
+  if (content.is_string()) {
+    r.raw = content.get<std::string>();
+  } else if (content.is_array()) {
+    // Content parts ([{"type": "text", "text": …}, …]): their text, in order.
+    for (const Json& part : content) {
+      if (part.is_object() && part.contains("text") && part["text"].is_string()) {
+        r.raw += part["text"].get<std::string>();
+      }
+    }
+  } else if (message.contains("refusal") && message["refusal"].is_string()) {
+    return absl::DataLossError(absl::StrCat(
+        "the model refused: ", Quote(redact, message["refusal"].get<std::string>(), 200)));
+  } else if (!content.is_null() || !message.contains("reasoning_content")) {
+    // null content is a reasoning model that ran out of tokens while thinking (its reasoning is
+    // kept below); anything else is not an answer.
+    return absl::DataLossError(
+        absl::StrCat("the endpoint's reply has no text in "
+                     "choices[0].message.content (it is ",
+                     content.is_null() ? "missing or null" : content.type_name(), ")"));
   }
   SplitAnswer split = SplitThink(r.raw);
   r.content = std::move(split.answer);
@@ -156,14 +182,56 @@ absl::StatusOr<ChatReply> ParseCompletion(const std::string& body) {
   return r;
 }
 
+// base_url, checked by libcurl's own URL parser: what it would send to, so that a bad URL is an
+// error at start rather than on every request. Credentials, a query or a fragment are refused
+// (the key goes in api_key, kept out of logs; "/chat/completions" is appended to the path).
+absl::Status CheckBaseUrl(const std::string& url) {
+  const std::string example = " (for example https://api.deepseek.com or http://127.0.0.1:8080/v1)";
+  // Never quote credentials back: the URL as given is named only when it has none.
+  const bool has_at = url.find('@') != std::string::npos;
+  const std::string named = has_at ? "the URL" : absl::StrCat("'", Utf8Prefix(url, 200), "'");
+  if (!absl::StartsWith(url, "http://") && !absl::StartsWith(url, "https://")) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("base_url: ", named, " is not an http:// or https:// URL", example));
+  }
+  CURLU* h = curl_url();
+  if (h == nullptr) return absl::ResourceExhaustedError("base_url: out of memory");
+  struct Free {
+    CURLU* h;
+    ~Free() { curl_url_cleanup(h); }
+  } free_h{h};
+  if (CURLUcode rc = curl_url_set(h, CURLUPART_URL, url.c_str(), 0); rc != CURLUE_OK) {
+    return absl::InvalidArgumentError(absl::StrCat("base_url: ", named, " is not a valid URL (",
+                                                   curl_url_strerror(rc), ")", example));
+  }
+  auto has = [&](CURLUPart part) {
+    char* v = nullptr;
+    const bool present = curl_url_get(h, part, &v, 0) == CURLUE_OK && v != nullptr && *v != 0;
+    curl_free(v);
+    return present;
+  };
+  if (has(CURLUPART_USER) || has(CURLUPART_PASSWORD)) {
+    return absl::InvalidArgumentError(
+        "base_url: credentials in the URL (user:password@) are not accepted; give the key as "
+        "api_key (HELM_LLM_API_KEY or a key file), which is kept out of logs and replies");
+  }
+  if (!has(CURLUPART_HOST)) {
+    return absl::InvalidArgumentError(absl::StrCat("base_url: ", named, " names no host", example));
+  }
+  if (has(CURLUPART_QUERY) || has(CURLUPART_FRAGMENT)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("base_url: ", named,
+                     " has a query (?…) or a fragment (#…); give the API's base path "
+                     "only, \"/chat/completions\" is appended to it",
+                     example));
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<OpenAiClient> OpenAiClient::Create(OpenAiOptions o) {
-  if (!absl::StartsWith(o.base_url, "http://") && !absl::StartsWith(o.base_url, "https://")) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("base_url: '", o.base_url, "' is not an http:// or https:// URL (for example ",
-                     "https://api.deepseek.com or http://127.0.0.1:8080/v1)"));
-  }
+  if (absl::Status s = CheckBaseUrl(o.base_url); !s.ok()) return s;
   if (o.model.empty()) return absl::InvalidArgumentError("model: required (e.g. deepseek-chat)");
   if (o.timeout_ms <= 0) return absl::InvalidArgumentError("timeout_ms: must be > 0");
   if (o.retries < 0) return absl::InvalidArgumentError("retries: must be >= 0");
@@ -232,6 +300,7 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
         "the caller's deadline leaves no time for another request to ", url(), " (", attempts,
         " attempt(s) made", last_cause.empty() ? "" : "; last: ", last_cause, ")"));
   };
+  const Redactor redact = [this](std::string text) { return Redact(std::move(text)); };
   for (int attempt = 0;; ++attempt) {
     const int64_t left = left_ms();
     if (left < kMinAttemptMs) return out_of_time(attempt);
@@ -253,7 +322,7 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
                          : absl::StrCat("no reply within timeout_ms (", o.timeout_ms, " ms)");
       wait_ms = 0;
     } else if (ex.http == 200) {
-      absl::StatusOr<ChatReply> r = ParseCompletion(ex.body);
+      absl::StatusOr<ChatReply> r = ParseCompletion(ex.body, redact);
       if (retries_out) *retries_out = retries;
       if (!r.ok())
         return absl::Status(r.status().code(), Redact(std::string(r.status().message())));
@@ -262,12 +331,12 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       return r;
     } else if (ex.http == 429 || ex.http >= 500) {
-      last_cause = absl::StrCat("HTTP ", ex.http, ": ", Redact(ErrorMessage(ex.body)));
+      last_cause = absl::StrCat("HTTP ", ex.http, ": ", ErrorMessage(ex.body, redact));
       wait_ms = ex.http == 429 && ex.retry_after_ms >= 0 ? ex.retry_after_ms : 0;
     } else {
       if (retries_out) *retries_out = retries;
       const std::string what = absl::StrCat("the endpoint ", url(), " answered HTTP ", ex.http,
-                                            ": ", Redact(ErrorMessage(ex.body)));
+                                            ": ", ErrorMessage(ex.body, redact));
       if (ex.http == 401) {
         return absl::UnauthenticatedError(
             absl::StrCat(what, " (check HELM_LLM_API_KEY or the key file)"));

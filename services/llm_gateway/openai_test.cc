@@ -283,6 +283,61 @@ TEST(OpenAiTest, OtherClientErrorsAreNotRetriedAndNeverShowTheKey) {
   ExpectNoKey(d->raw_answer);
 }
 
+TEST(OpenAiTest, AKeyAcrossWhereAMessageIsCutIsStillTakenOut) {
+  // The endpoint's text is cut short for messages; cut first, the key's first half survived.
+  const std::string before(280, 'x');
+  FakeOpenAiServer server({FakeReply{401, R"({"error":{"message":")" + before + kKey + R"("}})"},
+                           FakeReply{500, std::string(190, 'y') + kKey},
+                           FakeReply{200, std::string(100, 'z') + kKey}});
+  OpenAiOptions o = Options("");
+  o.retries = 0;
+  LlmGateway g = Gateway(server.base_url(), o);
+  for (int i = 0; i < 3; ++i) {
+    absl::StatusOr<CompleteOutput> c = g.Complete(Input().messages);
+    ASSERT_FALSE(c.ok());
+    const std::string m(c.status().message());
+    EXPECT_EQ(m.find("sk-test"), std::string::npos) << m;  // not even the key's start
+  }
+}
+
+TEST(OpenAiTest, ContentThatIsNotTextIsNamedAndPartsAreJoined) {
+  FakeOpenAiServer server(
+      {FakeReply{200, R"({"choices":[{"message":{"content":null,"refusal":"I cannot help"}}]})"},
+       FakeReply{200, R"({"choices":[{"message":{"content":42}}]})"},
+       FakeReply{200, R"({"choices":[{"message":{"content":[{"type":"text","text":"Go to "},)"
+                      R"({"type":"text","text":"[8, 4]"}]}}]})"}});
+  OpenAiOptions o = Options("");
+  o.retries = 0;
+  LlmGateway g = Gateway(server.base_url(), o);
+  absl::StatusOr<CompleteOutput> c = g.Complete(Input().messages);
+  EXPECT_NE(c.status().message().find("the model refused: I cannot help"), std::string::npos)
+      << c.status();
+  c = g.Complete(Input().messages);
+  EXPECT_NE(c.status().message().find("(it is number)"), std::string::npos) << c.status();
+  c = g.Complete(Input().messages);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->text, "Go to [8, 4]");
+}
+
+TEST(OpenAiTest, ABaseUrlLibcurlWouldNotSendToIsRefusedAtStart) {
+  for (const char* bad : {"http://", "http://[::1", "http://127.0.0.1:99999/v1",
+                          "http://host/v1?x=1", "http://host/v1#frag", "https://exa mple.com"}) {
+    const absl::StatusOr<OpenAiClient> c = OpenAiClient::Create(Options(bad));
+    EXPECT_EQ(c.status().code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(c.status().message().find("base_url"), std::string::npos) << c.status();
+  }
+  const absl::StatusOr<OpenAiClient> with_password =
+      OpenAiClient::Create(Options("https://bob:hunter2@llm.example/v1"));
+  EXPECT_EQ(with_password.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(with_password.status().message().find("hunter2"), std::string::npos)
+      << with_password.status();
+  EXPECT_NE(with_password.status().message().find("api_key"), std::string::npos);
+  for (const char* good :
+       {"http://[::1]:8080/v1", "https://api.deepseek.com", "http://localhost"}) {
+    EXPECT_TRUE(OpenAiClient::Create(Options(good)).ok()) << good;
+  }
+}
+
 TEST(OpenAiTest, BadOptionsAreRejectedByName) {
   OpenAiOptions o = Options("ftp://x");
   EXPECT_NE(OpenAiClient::Create(o).status().message().find("base_url"), std::string::npos);

@@ -1,5 +1,6 @@
 #include "services/llm_gateway/preference_answer.h"
 
+#include <algorithm>
 #include <set>
 #include <utility>
 
@@ -108,6 +109,39 @@ std::string Unfenced(const std::string& content) {
       absl::StripAsciiWhitespace(s.substr(first_newline + 1, s.size() - 3 - (first_newline + 1))));
 }
 
+// How deeply the JSON text nests arrays and objects (strings skipped), read without recursion:
+// the parser would take any depth, but walking or printing a value nested 100,000 deep recurses
+// as deep and overflows the stack.
+int NestingDepth(const std::string& text) {
+  int depth = 0, deepest = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+constexpr int kMaxAnswerDepth = 32;  // the schema needs 6
+
+// A value from the answer, for a message: strings quoted and short, others by their type.
+std::string Describe(const Json& j) {
+  if (j.is_string()) return absl::StrCat("\"", Utf8Prefix(j.get<std::string>(), 40), "\"");
+  if (j.is_number() || j.is_boolean() || j.is_null()) return j.dump();
+  return j.is_array() ? "an array" : "an object";
+}
+
 absl::Status Misfit(const std::string& path, const std::string& why) {
   return absl::InvalidArgumentError(
       absl::StrCat("the answer does not fit the schema: ", path, ": ", why));
@@ -118,8 +152,8 @@ absl::Status Keys(const Json& j, const std::string& path, const std::set<std::st
   if (!j.is_object()) return Misfit(path, "not an object");
   for (const auto& [key, value] : j.items()) {
     if (!keys.count(key)) {
-      return Misfit(
-          path, absl::StrCat("unknown key \"", key, "\" (known: ", absl::StrJoin(keys, ", "), ")"));
+      return Misfit(path, absl::StrCat("unknown key \"", Utf8Prefix(key, 40),
+                                       "\" (known: ", absl::StrJoin(keys, ", "), ")"));
     }
   }
   for (const std::string& key : keys) {
@@ -149,7 +183,7 @@ absl::StatusOr<PreferenceRegion> ReadRegion(const Json& j, const std::string& pa
     const std::string frame = j["frame"].is_string() ? j["frame"].get<std::string>() : "";
     if (frame != "extent" && frame != "world") {
       return Misfit(absl::StrCat(path, ".frame"),
-                    absl::StrCat(j["frame"].dump(), " is neither \"extent\" nor \"world\""));
+                    absl::StrCat(Describe(j["frame"]), " is neither \"extent\" nor \"world\""));
     }
     r.frame = frame == "world" ? PreferenceRegion::Frame::kWorld : PreferenceRegion::Frame::kExtent;
     r.shape = PreferenceRegion::Shape::kBox;
@@ -214,6 +248,12 @@ std::vector<ChatTurn> PreferenceMessages(const std::string& text, const std::str
 absl::StatusOr<StructuredPreference> ReadPreferenceAnswer(const std::string& content,
                                                           const std::string& text) {
   const std::string answer = Unfenced(content);
+  if (const int depth = NestingDepth(answer); depth > kMaxAnswerDepth) {
+    return Misfit("answer", absl::StrCat("nested ", depth,
+                                         " levels deep (the schema needs 6; at "
+                                         "most ",
+                                         kMaxAnswerDepth, " are read)"));
+  }
   Json j;
   try {
     j = Json::parse(answer);

@@ -7,17 +7,17 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "common/rpc/blocking_pool.h"
 #include "common/rpc/status.h"
 #include "grpcpp/grpcpp.h"
 #include "spdlog/spdlog.h"
 
 namespace helm::rpc {
 
-// `body` returns absl::Status; the reactor finishes with it.
+namespace internal {
+
 template <typename Body>
-grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* context, const char* method,
-                                Body&& body) {
-  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+absl::Status RunBody(const char* method, Body& body) {
   absl::Status status;
   try {
     status = body();
@@ -29,7 +29,38 @@ grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* context, const char
       status.code() != absl::StatusCode::kInvalidArgument) {
     spdlog::warn("{}: {}", method, status.ToString());
   }
-  reactor->Finish(ToGrpcStatus(status));
+  return status;
+}
+
+}  // namespace internal
+
+// `body` returns absl::Status; the reactor finishes with it.
+template <typename Body>
+grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* context, const char* method,
+                                Body&& body) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  reactor->Finish(ToGrpcStatus(internal::RunBody(method, body)));
+  return reactor;
+}
+
+// The same for a body that may block for long: it runs on `pool`, and the callback thread is
+// free at once. The body runs after the handler returned, so it must hold what it uses by value
+// (the request, reply and context pointers stay valid until the reactor finishes). A full pool
+// is RESOURCE_EXHAUSTED.
+template <typename Body>
+grpc::ServerUnaryReactor* BlockingUnary(grpc::CallbackServerContext* context, const char* method,
+                                        BlockingPool* pool, Body body) {
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  const bool queued = pool->Submit([reactor, method, body = std::move(body)]() mutable {
+    reactor->Finish(ToGrpcStatus(internal::RunBody(method, body)));
+  });
+  if (!queued) {
+    reactor->Finish(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                                 std::string(method) +
+                                     ": busy: " + std::to_string(pool->threads()) +
+                                     " calls running and " + std::to_string(pool->max_waiting()) +
+                                     " waiting in '" + pool->name() + "'; retry later"));
+  }
   return reactor;
 }
 

@@ -216,7 +216,7 @@ absl::StatusOr<PreferenceCompileOutput> FromProto(const v1::CompilePreferenceRep
 grpc::ServerUnaryReactor* LlmGatewayService::Complete(grpc::CallbackServerContext* ctx,
                                                       const v1::CompleteRequest* req,
                                                       v1::CompleteReply* resp) {
-  return rpc::Unary(ctx, "Complete", [&]() -> absl::Status {
+  return rpc::BlockingUnary(ctx, "Complete", &blocking_, [this, ctx, req, resp]() -> absl::Status {
     absl::StatusOr<CompleteOutput> out =
         gateway_->Complete(Messages(req->messages()), CallerDeadline(*ctx));
     if (!out.ok()) return out.status();
@@ -238,7 +238,7 @@ grpc::ServerUnaryReactor* LlmGatewayService::Complete(grpc::CallbackServerContex
 grpc::ServerUnaryReactor* LlmGatewayService::Decide(grpc::CallbackServerContext* ctx,
                                                     const v1::DecideRequest* req,
                                                     v1::DecideReply* resp) {
-  return rpc::Unary(ctx, "Decide", [&]() -> absl::Status {
+  return rpc::BlockingUnary(ctx, "Decide", &blocking_, [this, ctx, req, resp]() -> absl::Status {
     absl::StatusOr<DecideInput> in = FromProto(*req);
     if (!in.ok()) return in.status();
     absl::StatusOr<DecideOutput> out = gateway_->Decide(*in, CallerDeadline(*ctx));
@@ -255,17 +255,19 @@ grpc::ServerUnaryReactor* LlmGatewayService::Decide(grpc::CallbackServerContext*
 grpc::ServerUnaryReactor* LlmGatewayService::CompilePreference(
     grpc::CallbackServerContext* ctx, const v1::CompilePreferenceRequest* req,
     v1::CompilePreferenceReply* resp) {
-  return rpc::Unary(ctx, "CompilePreference", [&]() -> absl::Status {
-    absl::StatusOr<PreferenceCompileOutput> out =
-        gateway_->CompilePreference(req->text(), CallerDeadline(*ctx));
-    if (!out.ok()) return out.status();
-    if (metrics_) {
-      metrics_->Record("CompilePreference", out->backend, out->llm_calls, out->retries,
-                       out->fallback, out->prompt_tokens, out->completion_tokens, out->latency_ms);
-    }
-    ToProto(*out, resp);
-    return absl::OkStatus();
-  });
+  return rpc::BlockingUnary(ctx, "CompilePreference", &blocking_,
+                            [this, ctx, req, resp]() -> absl::Status {
+                              absl::StatusOr<PreferenceCompileOutput> out =
+                                  gateway_->CompilePreference(req->text(), CallerDeadline(*ctx));
+                              if (!out.ok()) return out.status();
+                              if (metrics_) {
+                                metrics_->Record("CompilePreference", out->backend, out->llm_calls,
+                                                 out->retries, out->fallback, out->prompt_tokens,
+                                                 out->completion_tokens, out->latency_ms);
+                              }
+                              ToProto(*out, resp);
+                              return absl::OkStatus();
+                            });
 }
 
 }  // namespace helm

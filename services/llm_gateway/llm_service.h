@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/config.h"
+#include "common/rpc/blocking_pool.h"
 #include "helm/v1/llm_gateway.grpc.pb.h"
 #include "prometheus/counter.h"
 #include "prometheus/histogram.h"
@@ -48,6 +49,9 @@ class LlmGatewayService final : public v1::LlmGatewayService::CallbackService {
  private:
   const LlmGateway* gateway_;
   LlmMetrics* metrics_;
+  // Every call may wait for a model (up to its timeouts and retries): they run here, so that slow
+  // models never hold gRPC's callback threads (health checks, and the other calls, answer at once).
+  rpc::BlockingPool blocking_{"llm_gateway", 16, 256};
 };
 
 // The gateway's configuration keys, each `prefix` + name: backend, base_url, model, temperature,

@@ -4,7 +4,9 @@
 #include "services/llm_gateway/llm_service.h"
 
 #include <chrono>
+#include <future>
 #include <limits>
+#include <vector>
 
 #include "common/rpc/server.h"
 #include "gtest/gtest.h"
@@ -283,6 +285,44 @@ TEST(LlmGatewayServiceTest, AModelSlowerThanTheCallsDeadlineGivesTheFallbackNotA
   ASSERT_TRUE(st.ok()) << st.error_code() << ": " << st.error_message();
   EXPECT_TRUE(reply.fallback());
   EXPECT_NE(reply.fallback_reason().find("deadline"), std::string::npos) << reply.fallback_reason();
+}
+
+TEST(LlmGatewayServiceTest, CallsWaitingForAModelDoNotHoldUpTheOthers) {
+  // Eight calls wait for a model that takes 20 s (more than gRPC has callback threads on a small
+  // machine); a call that needs no model, made meanwhile, is answered at once.
+  test_support::FakeReply slow = test_support::Completion("never mind");
+  slow.delay_ms = 20000;
+  test_support::FakeOpenAiServer endpoint({slow});
+  OpenAiOptions o;
+  o.base_url = endpoint.base_url();
+  o.model = "fake-model";
+  o.timeout_ms = 20000;
+  o.retries = 0;
+  absl::StatusOr<LlmGateway> gateway = LlmGateway::Create({.backend = "openai", .openai = o});
+  ASSERT_TRUE(gateway.ok()) << gateway.status();
+  Served served(*gateway);
+  ASSERT_TRUE(served.stub);
+  std::vector<std::future<grpc::StatusCode>> waiting;
+  for (int i = 0; i < 8; ++i) {
+    waiting.push_back(std::async(std::launch::async, [&] {
+      v1::CompleteRequest req;
+      v1::ChatMessage* m = req.add_messages();
+      m->set_role("user");
+      m->set_content("hello");
+      v1::CompleteReply reply;
+      grpc::ClientContext ctx;
+      ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(4));
+      return served.stub->Complete(&ctx, req, &reply).error_code();
+    }));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // all eight are in
+  v1::DecideRequest bad;  // no candidates: the gateway answers INVALID_ARGUMENT, no model asked
+  v1::DecideReply reply;
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  EXPECT_EQ(served.stub->Decide(&ctx, bad, &reply).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  for (auto& w : waiting) EXPECT_EQ(w.get(), grpc::StatusCode::DEADLINE_EXCEEDED);
 }
 
 }  // namespace

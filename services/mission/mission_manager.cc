@@ -192,7 +192,8 @@ absl::StatusOr<std::shared_ptr<MissionManager::Mission>> MissionManager::Find(
   return it->second;
 }
 
-absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
+absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec,
+                                                  const std::function<bool()>& abandoned) {
   if (!spec.world.seed && spec.world.map_path.empty()) {
     return absl::InvalidArgumentError("world: give a map_path or a generator_seed");
   }
@@ -248,6 +249,11 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec) {
     }
     ack.applies_from_step = 1;
     preference = std::make_shared<const PreferenceAck>(std::move(ack));
+  }
+  if (abandoned && abandoned()) {
+    return absl::CancelledError(
+        "the caller gave up (deadline or cancel) while the preference was compiled; no mission "
+        "was started");
   }
   auto m = std::make_shared<Mission>();
   {

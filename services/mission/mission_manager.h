@@ -128,10 +128,14 @@ class MissionManager {
   MissionManager(const MissionManager&) = delete;
   MissionManager& operator=(const MissionManager&) = delete;
 
-  // Validates the spec (INVALID_ARGUMENT naming the field) and starts the loop; the world is
-  // created on the mission's thread, so a bad map file shows as a FAILED mission with the reason.
-  // A compiled mission's preference is compiled first, as in SetPreference.
-  absl::StatusOr<std::string> Start(const MissionSpec& spec);
+  // Validates the spec (INVALID_ARGUMENT naming the field; a map file the simulation cannot load
+  // too) and starts the loop on its own thread. A compiled mission's preference is compiled
+  // first, as in SetPreference.
+  // `abandoned` (may be null) says whether the caller gave up (its deadline passed, it
+  // cancelled): checked once the preference is compiled (which may wait for a model), so that a
+  // caller who never hears of the mission gets none; CANCELLED then.
+  absl::StatusOr<std::string> Start(const MissionSpec& spec,
+                                    const std::function<bool()>& abandoned = nullptr);
   // The new preference, from the next decision on. With the compiled planner the words are
   // compiled by the llm port's CompilePreference (the gateway: model or rule compiler; it may take
   // as long as a model call) or, without an llm port or when the gateway is unreachable or fails,

@@ -172,6 +172,20 @@ TEST_F(MissionManagerTest, APacedMissionKeepsItsPaceAfterAPause) {
   ASSERT_TRUE(manager_.WaitUntilEnded(*id, 10000));
 }
 
+TEST_F(MissionManagerTest, ACallerWhoGaveUpWhileThePreferenceCompiledGetsNoMission) {
+  MissionSpec spec = Spec(2, "compiled");
+  spec.preference = "explore the bottom-left corner first";
+  absl::StatusOr<std::string> id = manager_.Start(spec, [] { return true; });
+  EXPECT_EQ(id.status().code(), absl::StatusCode::kCancelled) << id.status();
+  EXPECT_NE(id.status().message().find("no mission was started"), std::string::npos);
+  EXPECT_TRUE(manager_.List().empty());
+  id = manager_.Start(spec, [] { return false; });
+  ASSERT_TRUE(id.ok()) << id.status();
+  EXPECT_EQ(*id, "m-0001");  // the abandoned start took no id
+  ASSERT_TRUE(manager_.Stop(*id).ok());
+  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 10000));
+}
+
 TEST_F(MissionManagerTest, ScansCarryRaysOnlyForABackendThatReadsThem) {
   for (const std::string backend : {"grid", "octomap"}) {
     map_.scans_with_rays = 0;

@@ -11,6 +11,7 @@
 
 namespace helm {
 
+using rpc::BlockingUnary;
 using rpc::Unary;
 
 namespace {
@@ -246,7 +247,8 @@ absl::Status MissionService::ArchivedRefusal(const std::string& id) const {
 grpc::ServerUnaryReactor* MissionService::StartMission(grpc::CallbackServerContext* ctx,
                                                        const v1::StartMissionRequest* req,
                                                        v1::StartMissionReply* resp) {
-  return Unary(ctx, "StartMission", [&]() -> absl::Status {
+  // On the blocking pool: a compiled mission's preference may wait for a model.
+  return BlockingUnary(ctx, "StartMission", &blocking_, [this, ctx, req, resp]() -> absl::Status {
     MissionSpec spec;
     switch (req->world().source_case()) {
       case v1::WorldSource::kMapPath:
@@ -281,7 +283,7 @@ grpc::ServerUnaryReactor* MissionService::StartMission(grpc::CallbackServerConte
     spec.motion = req->motion() == v1::MOTION_MODE_CONTINUOUS ? MotionMode::kContinuous
                                                               : MotionMode::kGraphJump;
     spec.mapping_backend = req->mapping_backend().empty() ? "grid" : req->mapping_backend();
-    absl::StatusOr<std::string> id = manager_->Start(spec);
+    absl::StatusOr<std::string> id = manager_->Start(spec, [ctx] { return ctx->IsCancelled(); });
     if (!id.ok()) return id.status();
     resp->set_mission_id(*id);
     return absl::OkStatus();
@@ -291,7 +293,7 @@ grpc::ServerUnaryReactor* MissionService::StartMission(grpc::CallbackServerConte
 grpc::ServerUnaryReactor* MissionService::SetPreference(grpc::CallbackServerContext* ctx,
                                                         const v1::SetPreferenceRequest* req,
                                                         v1::SetPreferenceReply* resp) {
-  return Unary(ctx, "SetPreference", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "SetPreference", &blocking_, [this, req, resp]() -> absl::Status {
     absl::StatusOr<PreferenceAck> ack = manager_->SetPreference(req->mission_id(), req->text());
     if (!ack.ok() && ack.status().code() == absl::StatusCode::kNotFound &&
         Archived(req->mission_id())) {
@@ -376,7 +378,8 @@ grpc::ServerWriteReactor<v1::MissionEvent>* MissionService::WatchMission(
 grpc::ServerUnaryReactor* MissionService::GetReport(grpc::CallbackServerContext* ctx,
                                                     const v1::MissionRef* req,
                                                     v1::MissionReport* resp) {
-  return Unary(ctx, "GetReport", [&]() -> absl::Status {
+  // On the blocking pool: a report may wait for a mission that is winding up.
+  return BlockingUnary(ctx, "GetReport", &blocking_, [this, req, resp]() -> absl::Status {
     absl::StatusOr<MissionReport> r = manager_->Report(req->mission_id());
     if (!r.ok() && r.status().code() == absl::StatusCode::kNotFound) {
       if (const v1::MissionReport* a = Archived(req->mission_id())) {

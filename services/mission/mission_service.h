@@ -6,6 +6,7 @@
 #include <map>
 #include <mutex>
 
+#include "common/rpc/blocking_pool.h"
 #include "helm/v1/mission.grpc.pb.h"
 #include "services/mission/mission_manager.h"
 
@@ -54,6 +55,10 @@ class MissionService final : public v1::MissionService::CallbackService {
 
   MissionManager* manager_;
   std::map<std::string, v1::MissionReport> archived_;  // immutable after construction
+  // The calls that may wait long (a preference compile waits for a model; a report for a mission
+  // winding up) run here, not on gRPC's callback threads, which the status calls, the watches
+  // and the mission loops' own client calls need.
+  rpc::BlockingPool blocking_{"mission", 8, 256};
 };
 
 }  // namespace helm

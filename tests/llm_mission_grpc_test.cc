@@ -6,6 +6,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "absl/strings/str_format.h"
 #include "common/rpc/server.h"
@@ -224,6 +225,65 @@ double Total(prometheus::Registry& registry, const std::string& name,
     }
   }
   return sum;
+}
+
+TEST_F(LlmMissionGrpcTest, StopWhileTheModelDecidesEndsTheMissionWithoutWaitingForIt) {
+  // The model takes 60 s per answer and the gateway would wait 60 s per attempt: a Stop cancels
+  // the decision in flight (the gateway abandons the model's request), and the mission stops at
+  // once, without another move.
+  test_support::FakeReply slow = test_support::Completion("[0, 0]");
+  slow.delay_ms = 60000;
+  test_support::FakeOpenAiServer endpoint({slow});
+  absl::StatusOr<PromptComposer> composer = PromptComposer::FromDirectory(HELM_TEMPLATE_DIR);
+  ASSERT_TRUE(composer.ok()) << composer.status();
+  LlmGatewayOptions o{.backend = "openai"};
+  o.openai.base_url = endpoint.base_url();
+  o.openai.model = "fake-model";
+  o.openai.timeout_ms = 60000;
+  o.openai.retries = 0;
+  absl::StatusOr<LlmGateway> gateway = LlmGateway::Create(o);
+  ASSERT_TRUE(gateway.ok()) << gateway.status();
+  SimulationCore sc;
+  MappingCore mc;
+  GraphCore gc;
+  SimulationService ss(&sc);
+  MappingService ms(&mc);
+  GraphService gs(&gc);
+  PromptService ps(&*composer);
+  LlmGatewayService ls(&*gateway);
+  auto s1 = Serve("simulation", &ss), s2 = Serve("mapping", &ms), s3 = Serve("graph", &gs),
+       s4 = Serve("prompt", &ps), s5 = Serve("llm_gateway", &ls);
+  auto ch = [](const rpc::RpcServer& s) {
+    return grpc::CreateChannel(s.address(), grpc::InsecureChannelCredentials());
+  };
+  auto sim = GrpcSimulation(ch(*s1), 5000);
+  auto map = GrpcMapping(ch(*s2), 5000);
+  auto graph = GrpcGraph(ch(*s3), 5000);
+  auto prompt = GrpcPrompt(ch(*s4), 5000);
+  auto llm = GrpcLlm(ch(*s5), 600000, 10000);
+  MissionManager manager({sim.get(), map.get(), graph.get(), prompt.get(), llm.get()});
+  MissionSpec spec;
+  spec.world.seed = 5;
+  spec.planner = "llm";
+  absl::StatusOr<std::string> id = manager.Start(spec);
+  ASSERT_TRUE(id.ok()) << id.status();
+  // Wait until the model has the request (the endpoint saw it).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (endpoint.requests().empty() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_FALSE(endpoint.requests().empty());
+  const int step = manager.Get(*id)->step;
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(manager.Stop(*id).ok());
+  ASSERT_TRUE(manager.WaitUntilEnded(*id, 20000)) << "the Stop waited for the model";
+  const double waited_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const MissionSnapshot done = *manager.Get(*id);
+  EXPECT_EQ(done.state, MissionState::kStopped) << done.message;
+  EXPECT_EQ(done.step, step);  // no move after the Stop
+  EXPECT_LT(waited_s, 20.0);
+  EXPECT_EQ(endpoint.requests().size(), 1u);  // and no request after it
 }
 
 TEST(LlmGatewayMetricsTest, DecisionsAreCountedInPrometheus) {

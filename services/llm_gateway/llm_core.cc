@@ -273,7 +273,8 @@ Deadline Reserve(Deadline deadline, int reserve_ms) {
 
 }  // namespace
 
-absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input, Deadline deadline) const {
+absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input, Deadline deadline,
+                                                const Cancelled& cancelled) const {
   if (input.candidates.empty()) {
     return absl::InvalidArgumentError("candidates: at least one candidate node is needed");
   }
@@ -303,16 +304,19 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input, Deadli
   for (int ask = 0; ask < 2; ++ask) {
     int retries = 0;
     absl::StatusOr<ChatReply> reply =
-        openai_->Chat(messages, &retries, "", Reserve(deadline, deadline_reserve_ms_));
+        openai_->Chat(messages, &retries, "", Reserve(deadline, deadline_reserve_ms_), cancelled);
     ++out.llm_calls;
     out.retries += retries;
+    if (reply.status().code() == absl::StatusCode::kCancelled) return reply.status();
     if (!reply.ok()) {
       failure = std::string(reply.status().message());
       break;  // the endpoint itself failed: asking again would fail the same way
     }
     out.prompt_tokens += reply->prompt_tokens;
     out.completion_tokens += reply->completion_tokens;
-    out.raw_answer = openai_->Redact(reply->raw);
+    // Every answer the model gave is kept: a re-asked one after the first.
+    absl::StrAppend(&out.raw_answer, out.raw_answer.empty() ? "" : "\n\n[re-asked]\n\n",
+                    openai_->Redact(reply->raw));
     out.reasoning = openai_->Redact(reply->reasoning.empty() ? reply->content : reply->reasoning);
     const std::optional<Point2> p = ExtractCoordinate(reply->content);
     const int k = p ? MatchCandidate(*p, input.candidates) : -1;
@@ -344,14 +348,15 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input, Deadli
   local.retries = out.retries;
   local.prompt_tokens = out.prompt_tokens;
   local.completion_tokens = out.completion_tokens;
-  if (!out.raw_answer.empty()) local.raw_answer = out.raw_answer;
+  // What the model said (nothing, when the endpoint failed), not the local reasoner's text.
+  local.raw_answer = out.raw_answer;
   local.latency_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return local;
 }
 
-absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(const std::string& text,
-                                                                      Deadline deadline) const {
+absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(
+    const std::string& text, Deadline deadline, const Cancelled& cancelled) const {
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed_ms = [&] {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -367,9 +372,10 @@ absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(const std:
     int retries = 0;
     absl::StatusOr<ChatReply> reply =
         openai_->Chat(PreferenceMessages(text, mode), &retries, PreferenceResponseFormat(mode),
-                      Reserve(deadline, deadline_reserve_ms_));
+                      Reserve(deadline, deadline_reserve_ms_), cancelled);
     out.llm_calls = 1;
     out.retries = retries;
+    if (reply.status().code() == absl::StatusCode::kCancelled) return reply.status();
     if (!reply.ok()) {
       failure = absl::StrCat("the endpoint failed: ", reply.status().message());
     } else {
@@ -406,14 +412,15 @@ absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(const std:
 }
 
 absl::StatusOr<CompleteOutput> LlmGateway::Complete(const std::vector<ChatTurn>& messages,
-                                                    Deadline deadline) const {
+                                                    Deadline deadline,
+                                                    const Cancelled& cancelled) const {
   if (messages.empty()) return absl::InvalidArgumentError("messages: must not be empty");
   if (!openai_) {
     return absl::FailedPreconditionError(
         "the local backend only decides among candidates (use Decide); Complete needs an "
         "OpenAI-compatible backend");
   }
-  absl::StatusOr<ChatReply> reply = openai_->Chat(messages, nullptr, "", deadline);
+  absl::StatusOr<ChatReply> reply = openai_->Chat(messages, nullptr, "", deadline, cancelled);
   if (!reply.ok()) return reply.status();
   CompleteOutput out;
   out.text = openai_->Redact(reply->content);

@@ -30,6 +30,8 @@ struct DecideInput {
 struct DecideOutput {
   Point2 choice;
   std::string reasoning;
+  // The model's text: both answers when it was re-asked (joined by a "[re-asked]" line), empty
+  // when the endpoint gave none; with the local backend, the local reasoner's.
   std::string raw_answer;
   bool fallback = false;        // decided by the local reasoner after the model failed
   std::string fallback_reason;  // why, when fallback
@@ -98,22 +100,26 @@ class LlmGateway {
   // more with a correction, and if that fails too — or the endpoint fails — the local reasoner
   // decides and the output says so (fallback, fallback_reason). Never fails for the model's sake.
   // With a `deadline` (the caller's), the model's attempts stop in time for the fallback to
-  // answer before it (LlmGatewayOptions::deadline_reserve_ms).
-  absl::StatusOr<DecideOutput> Decide(const DecideInput& input,
-                                      Deadline deadline = kNoDeadline) const;
+  // answer before it (LlmGatewayOptions::deadline_reserve_ms). Once `cancelled` says the caller
+  // gave up, the model's request is abandoned: CANCELLED (nobody waits for a fallback).
+  absl::StatusOr<DecideOutput> Decide(const DecideInput& input, Deadline deadline = kNoDeadline,
+                                      const Cancelled& cancelled = {}) const;
   // The person's preference as structure. local: the rule compiler. openai: the model is asked
   // for the structured form as JSON (OpenAiOptions::response_format says how), and its answer is
   // read strictly (ReadPreferenceAnswer); an endpoint failure or an unusable answer falls back to
   // the rule compiler (fallback, fallback_reason; logged at warn). INVALID_ARGUMENT with the rule
   // compiler's explanation for empty text, or when the rule compiler rejects the text and the
-  // model gave nothing usable either. Never contains the API key. `deadline` as for Decide.
+  // model gave nothing usable either. Never contains the API key. `deadline` and `cancelled` as
+  // for Decide.
   absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string& text,
-                                                            Deadline deadline = kNoDeadline) const;
+                                                            Deadline deadline = kNoDeadline,
+                                                            const Cancelled& cancelled = {}) const;
   // FAILED_PRECONDITION with the local backend, which only decides among candidates; the
   // endpoint's error (see OpenAiClient::Chat) with openai, DEADLINE_EXCEEDED when the `deadline`
   // left no time for (another) attempt.
   absl::StatusOr<CompleteOutput> Complete(const std::vector<ChatTurn>& messages,
-                                          Deadline deadline = kNoDeadline) const;
+                                          Deadline deadline = kNoDeadline,
+                                          const Cancelled& cancelled = {}) const;
   const std::string& backend() const { return backend_; }
 
  private:

@@ -217,8 +217,8 @@ grpc::ServerUnaryReactor* LlmGatewayService::Complete(grpc::CallbackServerContex
                                                       const v1::CompleteRequest* req,
                                                       v1::CompleteReply* resp) {
   return rpc::BlockingUnary(ctx, "Complete", &blocking_, [this, ctx, req, resp]() -> absl::Status {
-    absl::StatusOr<CompleteOutput> out =
-        gateway_->Complete(Messages(req->messages()), CallerDeadline(*ctx));
+    absl::StatusOr<CompleteOutput> out = gateway_->Complete(
+        Messages(req->messages()), CallerDeadline(*ctx), [ctx] { return ctx->IsCancelled(); });
     if (!out.ok()) return out.status();
     if (metrics_) {
       metrics_->Record("Complete", out->backend, 1, out->retries, false, out->prompt_tokens,
@@ -241,7 +241,8 @@ grpc::ServerUnaryReactor* LlmGatewayService::Decide(grpc::CallbackServerContext*
   return rpc::BlockingUnary(ctx, "Decide", &blocking_, [this, ctx, req, resp]() -> absl::Status {
     absl::StatusOr<DecideInput> in = FromProto(*req);
     if (!in.ok()) return in.status();
-    absl::StatusOr<DecideOutput> out = gateway_->Decide(*in, CallerDeadline(*ctx));
+    absl::StatusOr<DecideOutput> out =
+        gateway_->Decide(*in, CallerDeadline(*ctx), [ctx] { return ctx->IsCancelled(); });
     if (!out.ok()) return out.status();
     if (metrics_) {
       metrics_->Record("Decide", out->backend, out->llm_calls, out->retries, out->fallback,
@@ -255,19 +256,19 @@ grpc::ServerUnaryReactor* LlmGatewayService::Decide(grpc::CallbackServerContext*
 grpc::ServerUnaryReactor* LlmGatewayService::CompilePreference(
     grpc::CallbackServerContext* ctx, const v1::CompilePreferenceRequest* req,
     v1::CompilePreferenceReply* resp) {
-  return rpc::BlockingUnary(ctx, "CompilePreference", &blocking_,
-                            [this, ctx, req, resp]() -> absl::Status {
-                              absl::StatusOr<PreferenceCompileOutput> out =
-                                  gateway_->CompilePreference(req->text(), CallerDeadline(*ctx));
-                              if (!out.ok()) return out.status();
-                              if (metrics_) {
-                                metrics_->Record("CompilePreference", out->backend, out->llm_calls,
-                                                 out->retries, out->fallback, out->prompt_tokens,
-                                                 out->completion_tokens, out->latency_ms);
-                              }
-                              ToProto(*out, resp);
-                              return absl::OkStatus();
-                            });
+  return rpc::BlockingUnary(
+      ctx, "CompilePreference", &blocking_, [this, ctx, req, resp]() -> absl::Status {
+        absl::StatusOr<PreferenceCompileOutput> out = gateway_->CompilePreference(
+            req->text(), CallerDeadline(*ctx), [ctx] { return ctx->IsCancelled(); });
+        if (!out.ok()) return out.status();
+        if (metrics_) {
+          metrics_->Record("CompilePreference", out->backend, out->llm_calls, out->retries,
+                           out->fallback, out->prompt_tokens, out->completion_tokens,
+                           out->latency_ms);
+        }
+        ToProto(*out, resp);
+        return absl::OkStatus();
+      });
 }
 
 }  // namespace helm

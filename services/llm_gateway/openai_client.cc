@@ -71,8 +71,14 @@ void InitCurlOnce() {
   std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
 }
 
+// libcurl's progress callback: non-zero aborts the transfer (CURLE_ABORTED_BY_CALLBACK).
+int OnProgress(void* cancelled, curl_off_t, curl_off_t, curl_off_t, curl_off_t) {
+  const auto* c = static_cast<const Cancelled*>(cancelled);
+  return *c && (*c)() ? 1 : 0;
+}
+
 Exchange Post(const std::string& url, const std::string& api_key, const std::string& payload,
-              const OpenAiOptions& o) {
+              const OpenAiOptions& o, const Cancelled& cancelled) {
   InitCurlOnce();
   Exchange ex;
   CURL* curl = curl_easy_init();
@@ -98,6 +104,11 @@ Exchange Post(const std::string& url, const std::string& api_key, const std::str
   curl_easy_setopt(curl, CURLOPT_ERRORBUFFER, error);
   curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, OnBody);
   curl_easy_setopt(curl, CURLOPT_WRITEDATA, &w);
+  if (cancelled) {  // called about once a second, and on every transfer of data
+    curl_easy_setopt(curl, CURLOPT_NOPROGRESS, 0L);
+    curl_easy_setopt(curl, CURLOPT_XFERINFOFUNCTION, OnProgress);
+    curl_easy_setopt(curl, CURLOPT_XFERINFODATA, const_cast<Cancelled*>(&cancelled));
+  }
   curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, OnHeader);
   curl_easy_setopt(curl, CURLOPT_HEADERDATA, &ex.retry_after_ms);
   curl_easy_setopt(curl, CURLOPT_USERAGENT, "helm-llm-gateway/1");
@@ -265,7 +276,7 @@ std::string OpenAiClient::Redact(std::string text) const {
 
 absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messages,
                                              int* retries_out, const std::string& response_format,
-                                             Deadline deadline) const {
+                                             Deadline deadline, const Cancelled& cancelled) const {
   if (messages.empty()) return absl::InvalidArgumentError("messages: must not be empty");
   Json request = {{"model", options_.model},
                   {"temperature", options_.temperature},
@@ -301,13 +312,20 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
         " attempt(s) made", last_cause.empty() ? "" : "; last: ", last_cause, ")"));
   };
   const Redactor redact = [this](std::string text) { return Redact(std::move(text)); };
+  auto gave_up = [&] {
+    if (retries_out) *retries_out = retries;
+    return absl::CancelledError(
+        absl::StrCat("the caller gave up; the request to ", url(), " was abandoned"));
+  };
   for (int attempt = 0;; ++attempt) {
     const int64_t left = left_ms();
     if (left < kMinAttemptMs) return out_of_time(attempt);
     OpenAiOptions o = options_;
     const bool cut = left < o.timeout_ms;
     if (cut) o.timeout_ms = static_cast<int>(left);
-    const Exchange ex = Post(url(), options_.api_key, payload, o);
+    if (cancelled && cancelled()) return gave_up();
+    const Exchange ex = Post(url(), options_.api_key, payload, o, cancelled);
+    if (ex.curl == CURLE_ABORTED_BY_CALLBACK) return gave_up();
     int wait_ms = -1;  // -1: not retryable
     if (ex.too_large) {
       if (retries_out) *retries_out = retries;
@@ -350,7 +368,13 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
     const double ms = wait_ms > 0 ? wait_ms : backoff * jitter(rng);
     const auto sleep_ms = static_cast<int64_t>(std::min<double>(ms, options_.max_backoff_ms));
     if (sleep_ms + kMinAttemptMs > left_ms()) return out_of_time(attempt + 1);
-    std::this_thread::sleep_for(std::chrono::milliseconds(sleep_ms));
+    // The wait, in slices, so that a caller who gives up is not kept waiting.
+    for (const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(sleep_ms);
+         std::chrono::steady_clock::now() < until;) {
+      if (cancelled && cancelled()) return gave_up();
+      std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(
+          std::chrono::milliseconds(50), until - std::chrono::steady_clock::now()));
+    }
     backoff *= 2;
     ++retries;
   }

@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,9 @@ namespace helm {
 // When the caller stops waiting for an answer (a gRPC call's deadline); kNoDeadline: never.
 using Deadline = std::chrono::steady_clock::time_point;
 inline constexpr Deadline kNoDeadline = Deadline::max();
+// Whether the caller gave up (its call was cancelled, the server is shutting down), asked while
+// a request is in flight; empty: never.
+using Cancelled = std::function<bool()>;
 
 struct OpenAiOptions {
   std::string base_url;  // e.g. "https://api.deepseek.com" or "http://127.0.0.1:8080/v1"
@@ -63,10 +67,12 @@ class OpenAiClient {
   // number of retries made, also on failure. `response_format` (if not empty) is a JSON object
   // sent as the request's response_format; INVALID_ARGUMENT if it is not one. Attempts and waits
   // end by `deadline`: an attempt's timeout is cut to the time left, no retry starts that could
-  // not get an answer before it, and DEADLINE_EXCEEDED (with the last failure) says so.
+  // not get an answer before it, and DEADLINE_EXCEEDED (with the last failure) says so. Once
+  // `cancelled` says so, the request in flight is aborted and CANCELLED returned, no retry.
   absl::StatusOr<ChatReply> Chat(const std::vector<ChatTurn>& messages, int* retries = nullptr,
                                  const std::string& response_format = "",
-                                 Deadline deadline = kNoDeadline) const;
+                                 Deadline deadline = kNoDeadline,
+                                 const Cancelled& cancelled = {}) const;
 
   const OpenAiOptions& options() const { return options_; }
   // The endpoint URL requests go to.

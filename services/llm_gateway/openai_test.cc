@@ -111,7 +111,7 @@ TEST(OpenAiTest, GarbageTwiceFallsBackToTheLocalReasoner) {
   EXPECT_EQ(d->llm_calls, 2);
   EXPECT_EQ(d->choice, LocalDecide(Input()).choice);
   EXPECT_NE(d->fallback_reason.find("no coordinate"), std::string::npos) << d->fallback_reason;
-  EXPECT_EQ(d->raw_answer, "Still turtles.");
+  EXPECT_EQ(d->raw_answer, "I like turtles.\n\n[re-asked]\n\nStill turtles.");  // both, in order
 }
 
 TEST(OpenAiTest, TooManyRequestsHonoursRetryAfter) {
@@ -263,6 +263,8 @@ TEST(OpenAiTest, ConnectionRefusedIsRetriedThenFallsBack) {
   EXPECT_TRUE(d->fallback);
   EXPECT_EQ(d->retries, 2);
   EXPECT_EQ(d->choice, LocalDecide(Input()).choice);
+  EXPECT_EQ(d->raw_answer, "");  // the model said nothing; the local reasoner's text is not its
+  EXPECT_FALSE(d->reasoning.empty());
 }
 
 TEST(OpenAiTest, OtherClientErrorsAreNotRetriedAndNeverShowTheKey) {

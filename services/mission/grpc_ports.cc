@@ -426,12 +426,22 @@ class RemoteLlm final : public LlmPort {
       : stub_(v1::LlmGatewayService::NewStub(ch)),
         deadline_ms_(deadline_ms),
         compile_deadline_ms_(compile_deadline_ms) {}
-  absl::StatusOr<DecideOutput> Decide(const DecideInput& in) override {
+  absl::StatusOr<DecideOutput> Decide(const DecideInput& in, CallCancel* cancel) override {
     v1::DecideRequest req;
     ToProto(in, &req);
     v1::DecideReply reply;
     Deadline d(deadline_ms_);
-    if (grpc::Status s = stub_->Decide(d.get(), req, &reply); !s.ok()) {
+    grpc::ClientContext* ctx = d.get();
+    if (cancel && !cancel->Arm([ctx] { ctx->TryCancel(); })) {
+      return absl::CancelledError("llm_gateway.Decide: cancelled before it was sent");
+    }
+    const grpc::Status s = stub_->Decide(ctx, req, &reply);
+    if (cancel) cancel->Disarm();
+    if (!s.ok()) {
+      // Our own cancel (the gateway abandons the model's request when it sees it).
+      if (cancel && cancel->cancelled()) {
+        return absl::CancelledError("llm_gateway.Decide: cancelled (the mission is stopping)");
+      }
       return FromGrpcStatus(s, "llm_gateway.Decide");
     }
     return FromProto(reply);

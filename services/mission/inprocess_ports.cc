@@ -113,7 +113,10 @@ class LocalPrompt final : public PromptPort {
 class LocalLlm final : public LlmPort {
  public:
   explicit LocalLlm(const LlmGateway* g) : g_(g) {}
-  absl::StatusOr<DecideOutput> Decide(const DecideInput& in) override { return g_->Decide(in); }
+  absl::StatusOr<DecideOutput> Decide(const DecideInput& in, CallCancel* cancel) override {
+    if (cancel == nullptr) return g_->Decide(in);
+    return g_->Decide(in, kNoDeadline, [cancel] { return cancel->cancelled(); });
+  }
   absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string& text) override {
     return g_->CompilePreference(text);
   }

@@ -547,7 +547,7 @@ TEST(CompiledMissionTest, AnUnusableAnswerFallsBackToTheRulesAndTheEventsSaySo) 
 // An llm port whose gateway cannot be reached.
 class UnreachableLlm final : public LlmPort {
  public:
-  absl::StatusOr<DecideOutput> Decide(const DecideInput&) override { return Down(); }
+  absl::StatusOr<DecideOutput> Decide(const DecideInput&, CallCancel*) override { return Down(); }
   absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string&) override {
     ++compiles;
     return Down();

@@ -118,6 +118,7 @@ struct MissionManager::Mission {
   int next_token = 1;
   std::thread thread;
   std::thread::id runner;  // the thread running the mission, set (under mu) when it starts
+  CallCancel llm_cancel;   // a Stop cancels the model's decision in flight
 
   // Appends an event (with the mission's lock held by the caller).
   void AddLocked(MissionEvent::Kind kind, std::string message,
@@ -174,6 +175,7 @@ MissionManager::~MissionManager() {
       m->stop_requested = true;
       m->cv.notify_all();
     }
+    m->llm_cancel.Cancel();
   }
   for (auto& m : all) {
     if (m->thread.joinable()) m->thread.join();
@@ -597,7 +599,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
             return call("prompt", [&] { return ports_.prompt->Compose(in); });
           },
           [&](const DecideInput& in) {
-            return call("llm", [&] { return ports_.llm->Decide(in); });
+            return call("llm", [&] { return ports_.llm->Decide(in, &m.llm_cancel); });
           });
       if (!st.ok()) return st.status();
       PlanResult p;
@@ -856,6 +858,7 @@ absl::StatusOr<MissionSnapshot> MissionManager::Stop(const std::string& id) {
   }
   (*m)->stop_requested = true;
   (*m)->cv.notify_all();
+  (*m)->llm_cancel.Cancel();  // a model deciding now is not waited for
   return (*m)->snap;
 }
 

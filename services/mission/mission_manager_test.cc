@@ -587,7 +587,7 @@ TEST(LostReplyTest, AMoveOrUpdateAppliedButNotAnsweredIsNotAppliedAgain) {
 // A gateway whose model puts the kitchen in the bottom-right corner.
 class KitchenModel final : public LlmPort {
  public:
-  absl::StatusOr<DecideOutput> Decide(const DecideInput&) override {
+  absl::StatusOr<DecideOutput> Decide(const DecideInput&, CallCancel*) override {
     return absl::UnimplementedError("not for the llm planner");
   }
   absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string& text) override {

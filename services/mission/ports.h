@@ -5,8 +5,10 @@
 #ifndef HELM_SERVICES_MISSION_PORTS_H_
 #define HELM_SERVICES_MISSION_PORTS_H_
 
+#include <functional>
 #include <future>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,6 +21,37 @@
 #include "services/simulation/simulation_core.h"
 
 namespace helm {
+
+// Cancels a port call in flight from another thread: a mission's Stop while a model decides
+// (which may take minutes). Sticky: once cancelled, calls made with it are cancelled too.
+class CallCancel {
+ public:
+  void Cancel() {
+    std::lock_guard<std::mutex> l(mu_);
+    cancelled_ = true;
+    if (on_cancel_) on_cancel_();  // under the lock: Disarm waits for it
+  }
+  bool cancelled() const {
+    std::lock_guard<std::mutex> l(mu_);
+    return cancelled_;
+  }
+  // For ports, around a call: how to cancel it (must not block). False if already cancelled.
+  bool Arm(std::function<void()> on_cancel) {
+    std::lock_guard<std::mutex> l(mu_);
+    if (cancelled_) return false;
+    on_cancel_ = std::move(on_cancel);
+    return true;
+  }
+  void Disarm() {
+    std::lock_guard<std::mutex> l(mu_);
+    on_cancel_ = nullptr;
+  }
+
+ private:
+  mutable std::mutex mu_;
+  bool cancelled_ = false;
+  std::function<void()> on_cancel_;
+};
 
 class SimulationPort {
  public:
@@ -94,7 +127,9 @@ class PromptPort {
 class LlmPort {
  public:
   virtual ~LlmPort() = default;
-  virtual absl::StatusOr<DecideOutput> Decide(const DecideInput& input) = 0;
+  // With `cancel` (may be null): CANCELLED soon after it is cancelled, the model's request
+  // abandoned.
+  virtual absl::StatusOr<DecideOutput> Decide(const DecideInput& input, CallCancel* cancel) = 0;
   // The preference as structure (LlmGateway::CompilePreference): INVALID_ARGUMENT when nothing
   // could use the words; other errors mean the gateway could not answer.
   virtual absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string& text) = 0;

@@ -10,7 +10,7 @@ add_executable(helm-llm-gateway main.cc)
 target_link_libraries(helm-llm-gateway PRIVATE llm_service helm_warnings)
 
 helm_add_test(llm_test
-  SOURCES llm_core_test.cc answer_test.cc openai_test.cc compile_preference_test.cc
+  SOURCES llm_core_test.cc answer_test.cc breaker_test.cc openai_test.cc compile_preference_test.cc
   LIBS llm_core nlohmann_json::nlohmann_json)
 
 helm_add_test(llm_service_test

@@ -244,9 +244,14 @@ absl::StatusOr<LlmGateway> LlmGateway::Create(const LlmGatewayOptions& options) 
     }
     absl::StatusOr<OpenAiClient> client = OpenAiClient::Create(options.openai);
     if (!client.ok()) return client.status();
+    if (options.breaker_failures < 0 || options.breaker_cooldown_ms < 0) {
+      return absl::InvalidArgumentError("breaker_failures, breaker_cooldown_ms: must be >= 0");
+    }
     LlmGateway g("openai");
     g.openai_ = std::move(*client);
     g.deadline_reserve_ms_ = options.deadline_reserve_ms;
+    g.breaker_ = std::make_shared<EndpointBreaker>(
+        options.breaker_failures, std::chrono::milliseconds(options.breaker_cooldown_ms));
     return g;
   }
   return absl::InvalidArgumentError(
@@ -301,13 +306,16 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input, Deadli
   out.backend = "openai";
   std::vector<ChatTurn> messages = input.messages;
   std::string failure;
-  for (int ask = 0; ask < 2; ++ask) {
+  const std::optional<std::string> refused = breaker_->Refusal();
+  if (refused) failure = *refused;
+  for (int ask = 0; !refused && ask < 2; ++ask) {
     int retries = 0;
     absl::StatusOr<ChatReply> reply =
         openai_->Chat(messages, &retries, "", Reserve(deadline, deadline_reserve_ms_), cancelled);
     ++out.llm_calls;
     out.retries += retries;
     if (reply.status().code() == absl::StatusCode::kCancelled) return reply.status();
+    Record(reply.status());
     if (!reply.ok()) {
       failure = std::string(reply.status().message());
       break;  // the endpoint itself failed: asking again would fail the same way
@@ -367,7 +375,10 @@ absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(
   out.backend = backend_;
   std::string failure;
   // Empty words need no model: the rule compiler says what is accepted.
-  if (openai_ && !absl::StripAsciiWhitespace(text).empty()) {
+  const std::optional<std::string> refused =
+      openai_ ? breaker_->Refusal() : std::optional<std::string>();
+  if (refused) failure = absl::StrCat("the endpoint was not asked: ", *refused);
+  if (openai_ && !refused && !absl::StripAsciiWhitespace(text).empty()) {
     const std::string& mode = openai_->options().response_format;
     int retries = 0;
     absl::StatusOr<ChatReply> reply =
@@ -376,6 +387,7 @@ absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(
     out.llm_calls = 1;
     out.retries = retries;
     if (reply.status().code() == absl::StatusCode::kCancelled) return reply.status();
+    Record(reply.status());
     if (!reply.ok()) {
       failure = absl::StrCat("the endpoint failed: ", reply.status().message());
     } else {
@@ -411,6 +423,16 @@ absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(
   return out;
 }
 
+void LlmGateway::Record(const absl::Status& status) const {
+  if (status.code() == absl::StatusCode::kUnavailable) {
+    if (breaker_->Failed(std::string(status.message()))) {
+      spdlog::warn("llm_gateway: {}", breaker_->Refusal().value_or("the breaker opened"));
+    }
+  } else if (status.ok() || status.code() == absl::StatusCode::kDataLoss) {
+    breaker_->Answered();  // it answered (a reply that is not a completion is still one)
+  }
+}
+
 absl::StatusOr<CompleteOutput> LlmGateway::Complete(const std::vector<ChatTurn>& messages,
                                                     Deadline deadline,
                                                     const Cancelled& cancelled) const {
@@ -420,7 +442,11 @@ absl::StatusOr<CompleteOutput> LlmGateway::Complete(const std::vector<ChatTurn>&
         "the local backend only decides among candidates (use Decide); Complete needs an "
         "OpenAI-compatible backend");
   }
+  if (std::optional<std::string> refused = breaker_->Refusal()) {
+    return absl::UnavailableError(*refused);
+  }
   absl::StatusOr<ChatReply> reply = openai_->Chat(messages, nullptr, "", deadline, cancelled);
+  Record(reply.status());
   if (!reply.ok()) return reply.status();
   CompleteOutput out;
   out.text = openai_->Redact(reply->content);

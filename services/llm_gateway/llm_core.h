@@ -4,11 +4,13 @@
 #ifndef HELM_SERVICES_LLM_GATEWAY_LLM_CORE_H_
 #define HELM_SERVICES_LLM_GATEWAY_LLM_CORE_H_
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "services/llm_gateway/breaker.h"
 #include "services/llm_gateway/openai_client.h"
 #include "services/preference/preference.h"
 #include "services/prompt/prompt_core.h"
@@ -85,6 +87,10 @@ struct LlmGatewayOptions {
   // What Decide and CompilePreference keep of the caller's deadline for answering without the
   // model (the local reasoner answers in milliseconds; the rest is slack for a busy machine).
   int deadline_reserve_ms = 250;
+  // The endpoint's circuit breaker (breaker.h): after this many failed calls in a row it is not
+  // asked for breaker_cooldown_ms (the fallback answers at once); 0: never.
+  int breaker_failures = 3;
+  int breaker_cooldown_ms = 30000;
 };
 
 class LlmGateway {
@@ -127,6 +133,9 @@ class LlmGateway {
   std::string backend_;
   int deadline_reserve_ms_ = 250;
   std::optional<OpenAiClient> openai_;
+  std::shared_ptr<EndpointBreaker> breaker_;  // with openai; shared by copies
+  // The endpoint's fate in one call, for the breaker (UNAVAILABLE: it did not answer).
+  void Record(const absl::Status& status) const;
 };
 
 }  // namespace helm

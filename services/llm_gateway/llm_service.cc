@@ -82,6 +82,8 @@ std::map<std::string, std::string> GatewayConfigDefaults(const std::string& pref
           {prefix + "retries", absl::StrCat(o.retries)},
           {prefix + "backoff_ms", absl::StrCat(o.backoff_ms)},
           {prefix + "response_format", o.response_format},
+          {prefix + "breaker_failures", absl::StrCat(LlmGatewayOptions{}.breaker_failures)},
+          {prefix + "breaker_cooldown_ms", absl::StrCat(LlmGatewayOptions{}.breaker_cooldown_ms)},
           {"llm_api_key", ""},
           {"llm_api_key_file", ""}};
 }
@@ -106,6 +108,13 @@ absl::StatusOr<LlmGatewayOptions> GatewayOptionsFromConfig(const Config& config,
     *field = *v;
   }
   o.response_format = config.Get(prefix + "response_format");
+  for (auto [key, field, hi] :
+       {std::tuple{"breaker_failures", &g.breaker_failures, 1000},
+        std::tuple{"breaker_cooldown_ms", &g.breaker_cooldown_ms, 86400000}}) {
+    absl::StatusOr<int> v = config.GetInt(prefix + key, 0, hi);
+    if (!v.ok()) return v.status();
+    *field = *v;
+  }
   o.api_key = config.Get("llm_api_key");
   const std::string& file = config.Get("llm_api_key_file");
   if (o.api_key.empty() && !file.empty()) {

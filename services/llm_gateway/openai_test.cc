@@ -267,6 +267,46 @@ TEST(OpenAiTest, ConnectionRefusedIsRetriedThenFallsBack) {
   EXPECT_FALSE(d->reasoning.empty());
 }
 
+TEST(OpenAiTest, ADeadEndpointIsNotAskedAgainForTheCoolDown) {
+  int port;
+  {
+    FakeOpenAiServer gone(std::vector<FakeReply>{});
+    port = gone.port();
+  }  // closed: connections are refused
+  OpenAiOptions o = Options("");
+  o.retries = 1;
+  absl::StatusOr<LlmGateway> g =
+      LlmGateway::Create({.backend = "openai",
+                          .openai =
+                              [&] {
+                                o.base_url = "http://127.0.0.1:" + std::to_string(port) + "/v1";
+                                return o;
+                              }(),
+                          .breaker_failures = 2,
+                          .breaker_cooldown_ms = 60000});
+  ASSERT_TRUE(g.ok()) << g.status();
+  for (int i = 0; i < 2; ++i) {  // two calls fail (each after its retry)
+    absl::StatusOr<DecideOutput> d = g->Decide(Input());
+    ASSERT_TRUE(d.ok());
+    EXPECT_TRUE(d->fallback);
+    EXPECT_EQ(d->llm_calls, 1);
+  }
+  // The third is answered by the local reasoner at once, without a request, and says why.
+  absl::StatusOr<DecideOutput> d = g->Decide(Input());
+  ASSERT_TRUE(d.ok());
+  EXPECT_TRUE(d->fallback);
+  EXPECT_EQ(d->llm_calls, 0);
+  EXPECT_NE(d->fallback_reason.find("failed 2 calls in a row"), std::string::npos)
+      << d->fallback_reason;
+  EXPECT_EQ(d->choice, LocalDecide(Input()).choice);
+  absl::StatusOr<PreferenceCompileOutput> c = g->CompilePreference("the left half first");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->source, "rules");
+  EXPECT_EQ(c->llm_calls, 0);
+  EXPECT_NE(c->fallback_reason.find("not asked"), std::string::npos) << c->fallback_reason;
+  EXPECT_EQ(g->Complete(Input().messages).status().code(), absl::StatusCode::kUnavailable);
+}
+
 TEST(OpenAiTest, OtherClientErrorsAreNotRetriedAndNeverShowTheKey) {
   // A server that echoes the Authorization header in its error message.
   FakeOpenAiServer server(

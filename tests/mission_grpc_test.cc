@@ -192,6 +192,38 @@ TEST_F(MissionGrpcTest, ValidatesRequestsAndStates) {
   EXPECT_EQ(reader->Finish().error_code(), StatusCode::NOT_FOUND);
 }
 
+TEST_F(MissionGrpcTest, ListMissionsComesInPagesOfSummaries) {
+  std::vector<std::string> ids;
+  for (int i = 0; i < 5; ++i) ids.push_back(Start(2 + i, "nearest", 3));
+  for (const std::string& id : ids) ASSERT_TRUE(WaitFinal(id, 60));
+  v1::ListMissionsRequest req;
+  req.set_page_size(2);
+  std::vector<std::string> listed;
+  for (int page = 0; page < 10; ++page) {
+    v1::ListMissionsReply reply;
+    ASSERT_TRUE(stub_->ListMissions(Ctx().get(), req, &reply).ok());
+    EXPECT_LE(reply.missions_size(), 2);
+    for (const v1::MissionStatus& m : reply.missions()) {
+      listed.push_back(m.mission_id());
+      EXPECT_FALSE(m.last_decision().has_llm());
+    }
+    if (reply.next_page_token().empty()) break;
+    req.set_page_token(reply.next_page_token());
+  }
+  EXPECT_EQ(listed, ids);  // every mission once, in the order of their ids
+  v1::ListMissionsReply all;
+  ASSERT_TRUE(stub_->ListMissions(Ctx().get(), {}, &all).ok());  // page_size 0: up to 500
+  EXPECT_EQ(all.missions_size(), 5);
+  EXPECT_TRUE(all.next_page_token().empty());
+  req.set_page_size(1001);
+  EXPECT_EQ(stub_->ListMissions(Ctx().get(), req, &all).error_code(), StatusCode::INVALID_ARGUMENT);
+  req.set_page_size(2);
+  req.set_page_token("garbage");
+  grpc::Status s = stub_->ListMissions(Ctx().get(), req, &all);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("page_token"), std::string::npos) << s.error_message();
+}
+
 TEST_F(MissionGrpcTest, WatchStreamsEveryStepAndTrajectoryMatchesInProcess) {
   const std::string id = Start(9, "tare_local");
   v1::MissionRef ref;

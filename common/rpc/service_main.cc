@@ -66,6 +66,7 @@ int RunServiceMain(const ServiceDefinition& def, int argc, char** argv) {
   }
   const std::string sig = WaitForTerminationSignal();
   spdlog::info("{} received; draining in-flight calls", sig);
+  if (bundle->before_shutdown) bundle->before_shutdown();
   (*server)->Shutdown(5000);
   server->reset();
   // Release the service objects last-created first (adapters before cores before ports).

@@ -22,6 +22,9 @@ namespace helm::rpc {
 struct ServiceBundle {
   std::vector<std::shared_ptr<void>> keep_alive;
   std::vector<grpc::Service*> services;
+  // Called on SIGTERM/SIGINT before the server stops taking calls (may be empty): e.g. the
+  // mission service stops its missions, so that their watchers see them end.
+  std::function<void()> before_shutdown;
 };
 
 struct ServiceDefinition {

@@ -71,8 +71,13 @@ int main(int argc, char** argv) {
     sink->set_manager(manager.get());
     auto service = std::make_shared<helm::MissionService>(manager.get(), std::move(archived));
     // Released in reverse: service, manager (joins missions), sink, then the ports.
-    return helm::rpc::ServiceBundle{{sim, map, graph, prompt, llm, sink, manager, service},
+    helm::rpc::ServiceBundle bundle{{sim, map, graph, prompt, llm, sink, manager, service},
                                     {service.get()}};
+    bundle.before_shutdown = [m = manager.get()] {  // called while the bundle holds it
+      const int n = m->StopAll("stopped: the mission service is shutting down", 10000);
+      if (n > 0) spdlog::info("stopped {} running mission(s)", n);
+    };
+    return bundle;
   };
   return helm::rpc::RunServiceMain(def, argc, argv);
 }

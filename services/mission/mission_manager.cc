@@ -88,6 +88,7 @@ struct MissionManager::Mission {
   mutable std::condition_variable cv;
   MissionSnapshot snap;
   bool stop_requested = false;
+  std::string stop_reason = "stopped on request";
   bool pause_requested = false;
   bool retry_now = false;
   std::vector<MissionEvent> events;
@@ -322,7 +323,7 @@ void MissionManager::Run(std::shared_ptr<Mission> m) {
     std::lock_guard<std::mutex> l(m->mu);
     if (!s.ok() && !IsFinal(m->snap.state)) {
       if (s.code() == absl::StatusCode::kCancelled && m->stop_requested) {
-        m->SetStateLocked(MissionState::kStopped, "stopped on request");
+        m->SetStateLocked(MissionState::kStopped, m->stop_reason);
       } else {
         m->SetStateLocked(MissionState::kFailed, std::string(s.message()));
       }
@@ -550,7 +551,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       }
       m.cv.wait(l, [&] { return m.stop_requested || !m.pause_requested; });
       if (m.stop_requested) {
-        m.SetStateLocked(MissionState::kStopped, "stopped on request");
+        m.SetStateLocked(MissionState::kStopped, m.stop_reason);
         return absl::OkStatus();
       }
       if (m.snap.state == MissionState::kPaused) {
@@ -862,6 +863,30 @@ absl::StatusOr<MissionSnapshot> MissionManager::Stop(const std::string& id) {
   return (*m)->snap;
 }
 
+int MissionManager::StopAll(const std::string& reason, int timeout_ms) {
+  std::vector<std::shared_ptr<Mission>> running;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto& [id, m] : missions_) running.push_back(m);
+  }
+  int stopped = 0;
+  for (auto& m : running) {
+    std::lock_guard<std::mutex> l(m->mu);
+    if (IsFinal(m->snap.state) || m->stop_requested) continue;
+    m->stop_requested = true;
+    m->stop_reason = reason;
+    m->cv.notify_all();
+    m->llm_cancel.Cancel();
+    ++stopped;
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  for (auto& m : running) {
+    std::unique_lock<std::mutex> l(m->mu);
+    m->cv.wait_until(l, deadline, [&] { return m->finished; });
+  }
+  return stopped;
+}
+
 absl::StatusOr<MissionSnapshot> MissionManager::Get(const std::string& id) const {
   absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
   if (!m.ok()) return m.status();
@@ -958,13 +983,15 @@ absl::StatusOr<Grid> MissionManager::FinalBelief(const std::string& id) const {
 }
 
 absl::StatusOr<std::vector<MissionEvent>> MissionManager::Events(const std::string& id, size_t from,
-                                                                 bool* ended) const {
+                                                                 bool* ended,
+                                                                 size_t max_count) const {
   absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
   if (!m.ok()) return m.status();
   std::lock_guard<std::mutex> l((*m)->mu);
   const auto& ev = (*m)->events;
   std::vector<MissionEvent> out;
-  if (from < ev.size()) out.assign(ev.begin() + from, ev.end());
+  if (from < ev.size())
+    out.assign(ev.begin() + from, ev.begin() + from + std::min(max_count, ev.size() - from));
   *ended = IsFinal((*m)->snap.state);
   return out;
 }

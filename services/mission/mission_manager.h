@@ -9,6 +9,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -156,9 +157,11 @@ class MissionManager {
   // The belief as it was when the mission ended; FAILED_PRECONDITION before that.
   absl::StatusOr<Grid> FinalBelief(const std::string& id) const;
 
-  // Events from index `from`; `*ended` tells whether no more will come.
-  absl::StatusOr<std::vector<MissionEvent>> Events(const std::string& id, size_t from,
-                                                   bool* ended) const;
+  // Events from index `from`, at most `max_count`; `*ended` tells whether the mission has ended
+  // (no more events will be added).
+  absl::StatusOr<std::vector<MissionEvent>> Events(
+      const std::string& id, size_t from, bool* ended,
+      size_t max_count = std::numeric_limits<size_t>::max()) const;
   // Calls `wake` (on the mission's thread, without locks held) whenever events are added or the
   // mission ends; returns a token for Unsubscribe. NOT_FOUND for an unknown mission.
   absl::StatusOr<int> Subscribe(const std::string& id, std::function<void()> wake);
@@ -166,6 +169,10 @@ class MissionManager {
   // Blocks until the mission has ended (and its final belief is kept) or `timeout_ms` passed;
   // true if it ended.
   bool WaitUntilEnded(const std::string& id, int timeout_ms) const;
+  // Stops every running mission, its state message `reason`, and waits (at most `timeout_ms`)
+  // until each has kept its final report and released its sessions; for a service that is
+  // shutting down, so that watchers see the missions end. Returns how many were stopped.
+  int StopAll(const std::string& reason, int timeout_ms);
 
  private:
   struct Mission;

@@ -186,6 +186,32 @@ TEST_F(MissionManagerTest, ACallerWhoGaveUpWhileThePreferenceCompiledGetsNoMissi
   ASSERT_TRUE(manager_.WaitUntilEnded(*id, 10000));
 }
 
+TEST_F(MissionManagerTest, StopAllStopsTheRunningMissionsAndWaitsForTheirEnd) {
+  MissionSpec done_spec = Spec(2, "nearest");
+  absl::StatusOr<std::string> done = manager_.Start(done_spec);
+  ASSERT_TRUE(done.ok());
+  ASSERT_TRUE(manager_.WaitUntilEnded(*done, 60000));
+  std::vector<std::string> ids;
+  for (uint64_t seed : {3, 4, 5}) {
+    MissionSpec paced = Spec(seed, "nearest");
+    paced.step_interval_ms = 200;
+    absl::StatusOr<std::string> id = manager_.Start(paced);
+    ASSERT_TRUE(id.ok()) << id.status();
+    ids.push_back(*id);
+  }
+  EXPECT_EQ(manager_.StopAll("stopped: the mission service is shutting down", 30000), 3);
+  for (const std::string& id : ids) {
+    const MissionSnapshot s = *manager_.Get(id);
+    EXPECT_EQ(s.state, MissionState::kStopped);
+    EXPECT_EQ(s.message, "stopped: the mission service is shutting down");
+    absl::StatusOr<MissionReport> r = manager_.Report(id);  // kept whole, with its picture
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_FALSE(r->png.empty());
+  }
+  EXPECT_EQ(manager_.Get(*done)->state, MissionState::kSucceeded);  // an ended one is left be
+  EXPECT_EQ(manager_.StopAll("again", 1000), 0);
+}
+
 TEST_F(MissionManagerTest, ScansCarryRaysOnlyForABackendThatReadsThem) {
   for (const std::string backend : {"grid", "octomap"}) {
     map_.scans_with_rays = 0;

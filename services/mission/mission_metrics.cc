@@ -21,11 +21,11 @@ std::function<void(const std::string&, const MissionEvent&)> MissionMetrics(
                     .Add({});
   auto& explored = prometheus::BuildGauge()
                        .Name("helm_mission_explored_ratio")
-                       .Help("Explored share of the free area, per mission")
+                       .Help("Explored share of the free area, per running mission")
                        .Register(registry);
   auto& distance = prometheus::BuildGauge()
                        .Name("helm_mission_travel_distance_metres")
-                       .Help("Travel distance so far, per mission")
+                       .Help("Travel distance so far, per running mission")
                        .Register(registry);
   auto& ended = prometheus::BuildCounter()
                     .Name("helm_missions_ended_total")
@@ -70,11 +70,17 @@ std::function<void(const std::string&, const MissionEvent&)> MissionMetrics(
         llm_latency.Observe(x->decision.latency_ms / 1000.0);
       }
     }
-    explored.Add({{"mission_id", id}}).Set(e.explored_ratio);
-    distance.Add({{"mission_id", id}}).Set(e.travel_distance);
+    prometheus::Gauge& explored_now = explored.Add({{"mission_id", id}});
+    prometheus::Gauge& distance_now = distance.Add({{"mission_id", id}});
     if (e.kind == MissionEvent::Kind::kFinished) {
       ended.Add({{"state", MissionStateName(e.state)}}).Increment();
+      // Gauges of running missions only: a long-lived service would list every mission ever.
+      explored.Remove(&explored_now);
+      distance.Remove(&distance_now);
+      return;
     }
+    explored_now.Set(e.explored_ratio);
+    distance_now.Set(e.travel_distance);
   };
 }
 

@@ -1,11 +1,14 @@
 #include "services/mission/mission_service.h"
 
+#include <map>
 #include <mutex>
 
 #include "absl/strings/str_cat.h"
 #include "common/rpc/convert.h"
 #include "common/rpc/status.h"
 #include "common/rpc/unary.h"
+#include "common/utf8.h"
+#include "services/mission/mission_archive.h"
 #include "services/preference/preference_proto.h"
 #include "services/prompt/prompt_proto.h"
 
@@ -168,7 +171,8 @@ class WatchReactor final : public grpc::ServerWriteReactor<v1::MissionEvent> {
       return;
     }
     bool ended = false;
-    absl::StatusOr<std::vector<MissionEvent>> events = manager_->Events(id_, next_, &ended);
+    // One event at a time: copying all the rest for each write made a replay quadratic.
+    absl::StatusOr<std::vector<MissionEvent>> events = manager_->Events(id_, next_, &ended, 1);
     if (!events.ok()) {
       finished_ = true;
       Finish(rpc::ToGrpcStatus(events.status()));
@@ -356,12 +360,41 @@ grpc::ServerUnaryReactor* MissionService::GetMission(grpc::CallbackServerContext
 }
 
 grpc::ServerUnaryReactor* MissionService::ListMissions(grpc::CallbackServerContext* ctx,
-                                                       const v1::ListMissionsRequest*,
+                                                       const v1::ListMissionsRequest* req,
                                                        v1::ListMissionsReply* resp) {
   return Unary(ctx, "ListMissions", [&]() -> absl::Status {
-    for (const auto& [id, r] : archived_) *resp->add_missions() = r.status();
+    constexpr int kDefaultPage = 500, kMaxPage = 1000;
+    if (req->page_size() < 0 || req->page_size() > kMaxPage) {
+      return absl::InvalidArgumentError(absl::StrCat("page_size: must be in 0..", kMaxPage, " (0: ",
+                                                     kDefaultPage, "); got ", req->page_size()));
+    }
+    const size_t page = req->page_size() == 0 ? kDefaultPage : req->page_size();
+    // The token is the last id of the previous page ("m-0042"): the page starts after it.
+    int after = 0;
+    if (!req->page_token().empty()) {
+      after = MissionNumber(req->page_token());
+      if (after <= 0) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("page_token: '", Utf8Prefix(req->page_token(), 40),
+                         "' is not a token this service gave (pass next_page_token as it came)"));
+      }
+    }
+    // By number: the archived ones and those in memory (in memory wins: it is newer).
+    std::map<int, v1::MissionStatus> by_number;
+    for (const auto& [id, r] : archived_) {
+      if (MissionNumber(id) > after) by_number[MissionNumber(id)] = r.status();
+    }
     for (const MissionSnapshot& s : manager_->List()) {
-      if (!archived_.count(s.id)) ToProto(s, resp->add_missions());
+      if (MissionNumber(s.id) > after) ToProto(s, &by_number[MissionNumber(s.id)]);
+    }
+    for (auto it = by_number.begin(); it != by_number.end(); ++it) {
+      if (static_cast<size_t>(resp->missions_size()) == page) {
+        resp->set_next_page_token(resp->missions(resp->missions_size() - 1).mission_id());
+        break;
+      }
+      v1::MissionStatus* st = resp->add_missions();
+      *st = std::move(it->second);
+      st->mutable_last_decision()->clear_llm();  // the summary: prompts are kilobytes each
     }
     return absl::OkStatus();
   });

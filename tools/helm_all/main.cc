@@ -141,6 +141,11 @@ int main(int argc, char** argv) {
   spdlog::info("helm-all ready: mission {}:{}", host, servers.front()->port());
   const std::string sig = rpc::WaitForTerminationSignal();
   spdlog::info("{} received; shutting down", sig);
+  // The missions first, while every service still answers (their reports are kept whole, and
+  // their watchers see them end); then the servers.
+  if (const int n = manager->StopAll("stopped: the mission service is shutting down", 10000)) {
+    spdlog::info("stopped {} running mission(s)", n);
+  }
   for (auto& s : servers) s->Shutdown(5000);
   servers.clear();
   manager.reset();  // stops and joins the missions before the cores go

@@ -211,9 +211,17 @@ class MissionClient:
     def get(self, mission_id):
         return self._call(self._stub.GetMission, self._ref(mission_id))
 
-    def list(self):
-        """All missions' MissionStatus, as a list."""
-        return list(self._call(self._stub.ListMissions, mission_pb2.ListMissionsRequest()).missions)
+    def list(self, page_size=0):
+        """All missions' MissionStatus (summaries: no llm exchange), as a list, page by page."""
+        out, token = [], ""
+        while True:
+            reply = self._call(self._stub.ListMissions,
+                               mission_pb2.ListMissionsRequest(page_size=page_size,
+                                                               page_token=token))
+            out.extend(reply.missions)
+            token = reply.next_page_token
+            if not token:
+                return out
 
     def report(self, mission_id):
         return self._call(self._stub.GetReport, self._ref(mission_id))

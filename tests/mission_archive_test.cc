@@ -18,7 +18,7 @@ namespace helm {
 namespace {
 
 struct Stack {
-  explicit Stack(const std::string& dir) {
+  explicit Stack(const std::string& dir, int max_finished_kept = 200) {
     absl::StatusOr<MissionArchive> a = MissionArchive::Open(dir);
     EXPECT_TRUE(a.ok()) << a.status();
     archived = a->LoadAll();
@@ -29,10 +29,11 @@ struct Stack {
     local = std::make_unique<test_support::LocalStack>(MissionManagerOptions{
         .on_event = [this](const std::string& id,
                            const MissionEvent& e) { recorder->OnEvent(id, e); },
-        .first_mission_number = first});
+        .first_mission_number = first,
+        .max_finished_kept = max_finished_kept});
     manager = &local->manager;
     recorder->set_manager(manager);
-    service = std::make_unique<MissionService>(manager, archived);
+    service = std::make_unique<MissionService>(manager, archived, dir);
     server = std::move(*rpc::RpcServer::Start(
         {.name = "mission", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {service.get()},
         nullptr));
@@ -57,6 +58,54 @@ std::unique_ptr<grpc::ClientContext> Ctx() {
   auto c = std::make_unique<grpc::ClientContext>();
   c->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
   return c;
+}
+
+TEST(MissionArchiveTest, AMissionNoLongerKeptInMemoryIsServedFromItsRecord) {
+  const std::string dir = ::testing::TempDir() + "/helm_archive_kept_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  Stack a(dir, /*max_finished_kept=*/1);
+  std::vector<std::string> ids;
+  for (int seed = 2; seed < 6; ++seed) {
+    v1::StartMissionRequest req;
+    req.mutable_world()->set_generator_seed(seed);
+    req.set_planner("nearest");
+    req.mutable_limits()->set_max_moves(4);
+    v1::StartMissionReply reply;
+    ASSERT_TRUE(a.stub->StartMission(Ctx().get(), req, &reply).ok());
+    ASSERT_TRUE(a.manager->WaitUntilEnded(reply.mission_id(), 60000));
+    ids.push_back(reply.mission_id());
+  }
+  // A mission is forgotten at a later start or end, once its thread has left (after it kept its
+  // record): one more short mission makes sure the first four are counted.
+  for (int more = 0; more < 20 && !a.manager->Forgotten(ids[0]); ++more) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    v1::StartMissionRequest req;
+    req.mutable_world()->set_generator_seed(9);
+    req.set_planner("nearest");
+    req.mutable_limits()->set_max_moves(1);
+    v1::StartMissionReply reply;
+    ASSERT_TRUE(a.stub->StartMission(Ctx().get(), req, &reply).ok());
+    ASSERT_TRUE(a.manager->WaitUntilEnded(reply.mission_id(), 60000));
+  }
+  ASSERT_TRUE(a.manager->Forgotten(ids[0]));
+  v1::MissionRef ref;
+  ref.set_mission_id(ids[0]);
+  v1::MissionReport report;
+  ASSERT_TRUE(a.stub->GetReport(Ctx().get(), ref, &report).ok());  // from state_dir
+  EXPECT_EQ(report.status().mission_id(), ids[0]);
+  EXPECT_EQ(report.status().step(), 4);
+  EXPECT_EQ(report.png().substr(1, 3), "PNG");
+  v1::MissionStatus status;
+  ASSERT_TRUE(a.stub->GetMission(Ctx().get(), ref, &status).ok());  // the summary in memory
+  EXPECT_EQ(status.step(), 4);
+  EXPECT_EQ(a.stub->Stop(Ctx().get(), ref, &status).error_code(),
+            grpc::StatusCode::FAILED_PRECONDITION);
+  auto ctx = Ctx();
+  auto reader = a.stub->WatchMission(ctx.get(), ref);
+  v1::MissionEvent ev;
+  EXPECT_FALSE(reader->Read(&ev));
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(MissionArchiveTest, FinishedMissionsSurviveARestart) {

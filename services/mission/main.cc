@@ -22,7 +22,8 @@ int main(int argc, char** argv) {
                                     {"llm_compile_deadline_ms", "60000"},
                                     {"retry_ms", "1000"},
                                     {"state_dir", ""},
-                                    {"max_running_missions", "64"}},
+                                    {"max_running_missions", "64"},
+                                    {"max_finished_kept", "200"}},
                                    nullptr};
   def.build = [](const helm::Config& config,
                  helm::rpc::Metrics& metrics) -> absl::StatusOr<helm::rpc::ServiceBundle> {
@@ -32,6 +33,8 @@ int main(int argc, char** argv) {
     if (!retry.ok()) return retry.status();
     absl::StatusOr<int> max_running = config.GetInt("max_running_missions", 1, 4096);
     if (!max_running.ok()) return max_running.status();
+    absl::StatusOr<int> max_kept = config.GetInt("max_finished_kept", -1, 1000000);
+    if (!max_kept.ok()) return max_kept.status();
     absl::StatusOr<helm::MissionRecords> records =
         helm::OpenMissionRecords(config.Get("state_dir"));
     if (!records.ok()) return records.status();
@@ -67,9 +70,11 @@ int main(int argc, char** argv) {
                   sink->OnEvent(id, e);
                 },
             .first_mission_number = first,
-            .max_running = *max_running});
+            .max_running = *max_running,
+            .max_finished_kept = *max_kept});
     sink->set_manager(manager.get());
-    auto service = std::make_shared<helm::MissionService>(manager.get(), std::move(archived));
+    auto service = std::make_shared<helm::MissionService>(manager.get(), std::move(archived),
+                                                          config.Get("state_dir"));
     // Released in reverse: service, manager (joins missions), sink, then the ports.
     helm::rpc::ServiceBundle bundle{{sim, map, graph, prompt, llm, sink, manager, service},
                                     {service.get()}};

@@ -8,6 +8,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "services/mission/mission_service.h"
 #include "spdlog/spdlog.h"
 
@@ -48,6 +49,23 @@ absl::Status MissionArchive::Save(const v1::MissionReport& report) const {
         absl::StrCat("cannot write '", final_path.string(), "': ", ec.message()));
   }
   return absl::OkStatus();
+}
+
+absl::StatusOr<v1::MissionReport> MissionArchive::Load(const std::string& dir,
+                                                       const std::string& id) {
+  // Only our own ids name a file: nothing else reaches the file system.
+  if (MissionNumber(id) <= 0 ||
+      absl::StrCat("m-", absl::StrFormat("%04d", MissionNumber(id))) != id) {
+    return absl::NotFoundError(absl::StrCat("no record of mission '", id, "'"));
+  }
+  const fs::path path = fs::path(dir) / (id + kSuffix);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat("no record of mission '", id, "' in ", dir));
+  v1::MissionReport r;
+  if (!r.ParseFromIstream(&in) || r.status().mission_id() != id) {
+    return absl::DataLossError(absl::StrCat("the record '", path.string(), "' cannot be read"));
+  }
+  return r;
 }
 
 std::vector<v1::MissionReport> MissionArchive::LoadAll(std::vector<std::string>* skipped) const {

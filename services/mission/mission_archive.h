@@ -21,6 +21,9 @@ class MissionArchive {
 
   // UNAVAILABLE naming the file on a write error.
   absl::Status Save(const v1::MissionReport& report) const;
+  // The stored report of mission `id`: NOT_FOUND if there is none (or `id` is not of the form
+  // m-NNNN), DATA_LOSS if it cannot be read.
+  static absl::StatusOr<v1::MissionReport> Load(const std::string& dir, const std::string& id);
   // Every stored report; unreadable files are skipped with a warning in `skipped`.
   std::vector<v1::MissionReport> LoadAll(std::vector<std::string>* skipped = nullptr) const;
   const std::string& dir() const { return dir_; }

@@ -89,6 +89,7 @@ struct MissionManager::Mission {
   MissionSnapshot snap;
   bool stop_requested = false;
   std::string stop_reason = "stopped on request";
+  std::atomic<bool> exited{false};  // Run has returned all but: its thread may be joined
   bool pause_requested = false;
   bool retry_now = false;
   std::vector<MissionEvent> events;
@@ -189,10 +190,34 @@ absl::StatusOr<std::shared_ptr<MissionManager::Mission>> MissionManager::Find(
   std::lock_guard<std::mutex> lock(mu_);
   auto it = missions_.find(id);
   if (it == missions_.end()) {
+    if (forgotten_.count(id)) {
+      return absl::NotFoundError(absl::StrCat(
+          "mission '", id, "' ended and is no longer kept in memory (the last ",
+          options_.max_finished_kept,
+          " ended missions are: max_finished_kept); GetMission and ListMissions have its summary, "
+          "and with state_dir its whole record is on disk"));
+    }
     return absl::NotFoundError(
         absl::StrCat("unknown mission '", id, "' (ListMissions shows them)"));
   }
   return it->second;
+}
+
+absl::StatusOr<std::shared_ptr<MissionManager::Mission>> MissionManager::FindToChange(
+    const std::string& id) const {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (auto it = forgotten_.find(id); it != forgotten_.end()) {
+      return absl::FailedPreconditionError(absl::StrCat("mission '", id, "' has already ended (",
+                                                        MissionStateName(it->second.state), ")"));
+    }
+  }
+  return Find(id);
+}
+
+bool MissionManager::Forgotten(const std::string& id) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return forgotten_.count(id) > 0;
 }
 
 absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec,
@@ -268,20 +293,52 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec,
                        "stop one (Stop) or wait for one to end"));
     }
     ++running_;
+    // Everything set before the mission is visible to other calls (and to its thread).
     m->id = absl::StrFormat("m-%04d", next_id_++);
+    if (preference && preference->structured) m->preference = preference;
+    m->started_with = std::move(preference);
+    m->spec = spec;
+    m->on_event = options_.on_event;
+    m->snap.id = m->id;
+    m->snap.planner = spec.planner;
+    m->snap.preference = spec.preference;
+    m->snap.max_moves = spec.max_moves;
+    m->snap.world = spec.world.seed ? GeneratedWorldName(*spec.world.seed) : spec.world.map_path;
     missions_[m->id] = m;
+    m->thread = std::thread([this, m] { Run(m); });
   }
-  if (preference && preference->structured) m->preference = preference;
-  m->started_with = std::move(preference);
-  m->spec = spec;
-  m->on_event = options_.on_event;
-  m->snap.id = m->id;
-  m->snap.planner = spec.planner;
-  m->snap.preference = spec.preference;
-  m->snap.max_moves = spec.max_moves;
-  m->snap.world = spec.world.seed ? GeneratedWorldName(*spec.world.seed) : spec.world.map_path;
-  m->thread = std::thread([this, m] { Run(m); });
+  ReapExited();
   return m->id;
+}
+
+void MissionManager::ReapExited() {
+  std::vector<std::thread> exited;
+  std::vector<std::shared_ptr<Mission>> forgotten;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::vector<std::pair<int, std::string>> ended;  // (number, id), to forget the oldest first
+    for (auto& [id, m] : missions_) {
+      if (!m->exited.load()) continue;
+      if (m->thread.joinable()) exited.push_back(std::move(m->thread));
+      ended.emplace_back(std::atoi(id.c_str() + 2), id);
+    }
+    std::sort(ended.begin(), ended.end());
+    const int keep = options_.max_finished_kept;
+    for (size_t i = 0; keep >= 0 && ended.size() - i > static_cast<size_t>(keep); ++i) {
+      std::shared_ptr<Mission>& m = missions_[ended[i].second];
+      {
+        std::lock_guard<std::mutex> l(m->mu);
+        if (!m->listeners.empty()) continue;  // a watcher still reads it: later
+        MissionSnapshot summary = m->snap;
+        summary.last_decision.llm = nullptr;
+        forgotten_[m->id] = std::move(summary);
+      }
+      forgotten.push_back(std::move(m));
+      missions_.erase(ended[i].second);
+    }
+  }
+  // Threads that have left Run: joining them takes no time and frees their stacks.
+  for (std::thread& t : exited) t.join();
 }
 
 template <typename F>
@@ -358,6 +415,8 @@ void MissionManager::Run(std::shared_ptr<Mission> m) {
     --running_;
   }
   m->Notify();
+  ReapExited();      // the missions that ended before this one (never itself: still running)
+  m->exited = true;  // the last it does: from here its thread touches nothing
 }
 
 namespace {
@@ -777,7 +836,7 @@ absl::StatusOr<PreferenceAck> MissionManager::Compile(const std::string& text) c
 
 absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& id,
                                                             const std::string& text) {
-  absl::StatusOr<std::shared_ptr<Mission>> found = Find(id);
+  absl::StatusOr<std::shared_ptr<Mission>> found = FindToChange(id);
   if (!found.ok()) return found.status();
   Mission& m = **found;
   auto ended = [&]() -> absl::Status {
@@ -820,7 +879,7 @@ absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& i
 }
 
 absl::StatusOr<MissionSnapshot> MissionManager::Pause(const std::string& id) {
-  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
+  absl::StatusOr<std::shared_ptr<Mission>> m = FindToChange(id);
   if (!m.ok()) return m.status();
   std::lock_guard<std::mutex> l((*m)->mu);
   const MissionState st = (*m)->snap.state;
@@ -834,7 +893,7 @@ absl::StatusOr<MissionSnapshot> MissionManager::Pause(const std::string& id) {
 }
 
 absl::StatusOr<MissionSnapshot> MissionManager::Resume(const std::string& id) {
-  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
+  absl::StatusOr<std::shared_ptr<Mission>> m = FindToChange(id);
   if (!m.ok()) return m.status();
   std::lock_guard<std::mutex> l((*m)->mu);
   const MissionState st = (*m)->snap.state;
@@ -850,7 +909,7 @@ absl::StatusOr<MissionSnapshot> MissionManager::Resume(const std::string& id) {
 }
 
 absl::StatusOr<MissionSnapshot> MissionManager::Stop(const std::string& id) {
-  absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
+  absl::StatusOr<std::shared_ptr<Mission>> m = FindToChange(id);
   if (!m.ok()) return m.status();
   std::lock_guard<std::mutex> l((*m)->mu);
   if (IsFinal((*m)->snap.state)) {
@@ -889,18 +948,23 @@ int MissionManager::StopAll(const std::string& reason, int timeout_ms) {
 
 absl::StatusOr<MissionSnapshot> MissionManager::Get(const std::string& id) const {
   absl::StatusOr<std::shared_ptr<Mission>> m = Find(id);
-  if (!m.ok()) return m.status();
+  if (!m.ok()) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (auto it = forgotten_.find(id); it != forgotten_.end()) return it->second;
+    return m.status();
+  }
   std::lock_guard<std::mutex> l((*m)->mu);
   return (*m)->snap;
 }
 
 std::vector<MissionSnapshot> MissionManager::List() const {
   std::vector<std::shared_ptr<Mission>> all;
+  std::vector<MissionSnapshot> out;
   {
     std::lock_guard<std::mutex> lock(mu_);
     for (auto& [id, m] : missions_) all.push_back(m);
+    for (const auto& [id, summary] : forgotten_) out.push_back(summary);
   }
-  std::vector<MissionSnapshot> out;
   for (auto& m : all) {
     std::lock_guard<std::mutex> l(m->mu);
     out.push_back(m->snap);

@@ -120,6 +120,10 @@ struct MissionManagerOptions {
   // Missions not yet ended (each holds a thread and sessions in the other services); Start is
   // RESOURCE_EXHAUSTED beyond it.
   int max_running = 64;
+  // Ended missions kept whole in memory (events, trajectory, report, picture); older ones keep
+  // only their summary (Get, List), their record being on disk when the service has state_dir.
+  // -1: all.
+  int max_finished_kept = 200;
 };
 
 class MissionManager {
@@ -173,6 +177,8 @@ class MissionManager {
   // until each has kept its final report and released its sessions; for a service that is
   // shutting down, so that watchers see the missions end. Returns how many were stopped.
   int StopAll(const std::string& reason, int timeout_ms);
+  // Whether `id` ended and was forgotten beyond max_finished_kept (Get has its summary only).
+  bool Forgotten(const std::string& id) const;
 
  private:
   struct Mission;
@@ -191,6 +197,13 @@ class MissionManager {
   MissionManagerOptions options_;
   mutable std::mutex mu_;
   std::map<std::string, std::shared_ptr<Mission>> missions_;
+  // Ended missions forgotten beyond max_finished_kept: their summaries (no llm exchange).
+  std::map<std::string, MissionSnapshot> forgotten_;
+  // Find for the calls that change a mission: FAILED_PRECONDITION for a forgotten one.
+  absl::StatusOr<std::shared_ptr<Mission>> FindToChange(const std::string& id) const;
+  // Joins the threads of missions that have ended and forgets the oldest beyond
+  // max_finished_kept (not while a watcher reads one).
+  void ReapExited();
   int next_id_;
   int running_ = 0;                  // missions whose thread has not finished (guarded by mu_)
   std::atomic<uint64_t> probes_{0};  // numbers the sessions that try a map file in Start

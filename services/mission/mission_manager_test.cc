@@ -212,6 +212,47 @@ TEST_F(MissionManagerTest, StopAllStopsTheRunningMissionsAndWaitsForTheirEnd) {
   EXPECT_EQ(manager_.StopAll("again", 1000), 0);
 }
 
+TEST(MissionRetentionTest, EndedMissionsBeyondTheLimitKeepTheirSummaryOnly) {
+  test_support::LocalStack stack({.max_finished_kept = 2});
+  std::vector<std::string> ids;
+  auto run_one = [&](uint64_t seed) {
+    MissionSpec spec;
+    spec.world.seed = seed;
+    spec.planner = "nearest";
+    spec.max_moves = 3;
+    absl::StatusOr<std::string> id = stack.manager.Start(spec);
+    EXPECT_TRUE(id.ok()) << id.status();
+    EXPECT_TRUE(stack.manager.WaitUntilEnded(*id, 60000));
+    ids.push_back(*id);
+  };
+  for (uint64_t seed = 2; seed < 8; ++seed) run_one(seed);
+  // A mission is forgotten at a later start or end, once its thread has left: on a loaded
+  // machine that may take a mission more.
+  for (int more = 0; more < 20 && !stack.manager.Forgotten(ids[2]); ++more) run_one(9);
+  for (size_t i = 0; i < 3; ++i) {
+    const std::string& id = ids[i];
+    EXPECT_TRUE(stack.manager.Forgotten(id)) << id;
+    absl::StatusOr<MissionSnapshot> s = stack.manager.Get(id);  // the summary
+    ASSERT_TRUE(s.ok()) << s.status();
+    EXPECT_EQ(s->id, id);
+    EXPECT_EQ(s->state, MissionState::kFailed);  // the move cap of 3
+    EXPECT_EQ(s->step, 3);
+    absl::StatusOr<MissionReport> r = stack.manager.Report(id);
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kNotFound);
+    EXPECT_NE(r.status().message().find("no longer kept in memory"), std::string::npos)
+        << r.status();
+    EXPECT_EQ(stack.manager.Stop(id).status().code(), absl::StatusCode::kFailedPrecondition);
+    EXPECT_EQ(stack.manager.SetPreference(id, "the left half").status().code(),
+              absl::StatusCode::kFailedPrecondition);
+  }
+  EXPECT_FALSE(stack.manager.Forgotten(ids.back()));  // the last to end is kept whole
+  EXPECT_TRUE(stack.manager.Report(ids.back()).ok());
+  std::vector<std::string> listed;
+  for (const MissionSnapshot& s : stack.manager.List()) listed.push_back(s.id);
+  std::sort(listed.begin(), listed.end());
+  EXPECT_EQ(listed, ids);  // all of them, whole or summary
+}
+
 TEST_F(MissionManagerTest, ScansCarryRaysOnlyForABackendThatReadsThem) {
   for (const std::string backend : {"grid", "octomap"}) {
     map_.scans_with_rays = 0;

@@ -228,8 +228,9 @@ void ToProto(const MissionReport& r, v1::MissionReport* resp) {
   resp->set_llm_fallbacks(r.llm_fallbacks);
 }
 
-MissionService::MissionService(MissionManager* manager, std::vector<v1::MissionReport> archived)
-    : manager_(manager) {
+MissionService::MissionService(MissionManager* manager, std::vector<v1::MissionReport> archived,
+                               std::string state_dir)
+    : manager_(manager), state_dir_(std::move(state_dir)) {
   for (v1::MissionReport& r : archived) {
     const std::string id = r.status().mission_id();
     archived_[id] = std::move(r);
@@ -405,6 +406,12 @@ grpc::ServerWriteReactor<v1::MissionEvent>* MissionService::WatchMission(
   if (Archived(req->mission_id()) && !manager_->Get(req->mission_id()).ok()) {
     return new RefusedWatch(rpc::ToGrpcStatus(ArchivedRefusal(req->mission_id())));
   }
+  if (manager_->Forgotten(req->mission_id())) {
+    return new RefusedWatch(rpc::ToGrpcStatus(absl::FailedPreconditionError(absl::StrCat(
+        "mission '", req->mission_id(),
+        "' ended long ago and its events are no longer kept; GetMission and GetReport have "
+        "its record"))));
+  }
   return new WatchReactor(manager_, req->mission_id());
 }
 
@@ -418,6 +425,16 @@ grpc::ServerUnaryReactor* MissionService::GetReport(grpc::CallbackServerContext*
       if (const v1::MissionReport* a = Archived(req->mission_id())) {
         *resp = *a;
         return absl::OkStatus();
+      }
+      // Forgotten by the manager (beyond max_finished_kept): its record on disk.
+      if (!state_dir_.empty() && manager_->Forgotten(req->mission_id())) {
+        absl::StatusOr<v1::MissionReport> kept =
+            MissionArchive::Load(state_dir_, req->mission_id());
+        if (kept.ok()) {
+          *resp = std::move(*kept);
+          return absl::OkStatus();
+        }
+        return kept.status();
       }
     }
     if (!r.ok()) return r.status();

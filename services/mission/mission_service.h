@@ -20,7 +20,10 @@ class MissionService final : public v1::MissionService::CallbackService {
   // `manager` is not owned. `archived`: missions that ended before a restart (from
   // MissionArchive); Get/List/GetReport serve them, the state-changing calls refuse them with
   // FAILED_PRECONDITION.
-  explicit MissionService(MissionManager* manager, std::vector<v1::MissionReport> archived = {});
+  // `state_dir` (may be empty): where the records are, for missions the manager no longer keeps
+  // whole (GetReport reads them from there).
+  explicit MissionService(MissionManager* manager, std::vector<v1::MissionReport> archived = {},
+                          std::string state_dir = "");
 
   grpc::ServerUnaryReactor* StartMission(grpc::CallbackServerContext* ctx,
                                          const v1::StartMissionRequest* req,
@@ -55,6 +58,7 @@ class MissionService final : public v1::MissionService::CallbackService {
 
   MissionManager* manager_;
   std::map<std::string, v1::MissionReport> archived_;  // immutable after construction
+  std::string state_dir_;
   // The calls that may wait long (a preference compile waits for a model; a report for a mission
   // winding up) run here, not on gRPC's callback threads, which the status calls, the watches
   // and the mission loops' own client calls need.

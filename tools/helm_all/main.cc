@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
                                                  {"retry_ms", "1000"},
                                                  {"template_dir", "services/prompt/templates"},
                                                  {"state_dir", ""},
-                                                 {"max_running_missions", "64"}};
+                                                 {"max_running_missions", "64"},
+                                                 {"max_finished_kept", "200"}};
   defaults.merge(GatewayConfigDefaults("llm_"));  // llm_backend, llm_base_url, llm_model, ...
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
@@ -51,13 +52,18 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::map<std::string, int> ports;
-  for (const char* key :
-       {"mission_port", "simulation_port", "mapping_port", "graph_port", "prompt_port",
-        "llm_gateway_port", "metrics_port", "retry_ms", "max_running_missions"}) {
+  for (const char* key : {"mission_port", "simulation_port", "mapping_port", "graph_port",
+                          "prompt_port", "llm_gateway_port", "metrics_port", "retry_ms",
+                          "max_running_missions", "max_finished_kept"}) {
     const std::string k = key;
-    absl::StatusOr<int> v =
-        config->GetInt(key, k == "metrics_port" ? -1 : (k == "max_running_missions" ? 1 : 0),
-                       k == "retry_ms" ? 600000 : (k == "max_running_missions" ? 4096 : 65535));
+    const int lo = k == "metrics_port" || k == "max_finished_kept" ? -1
+                   : k == "max_running_missions"                   ? 1
+                                                                   : 0;
+    const int hi = k == "retry_ms"               ? 600000
+                   : k == "max_running_missions" ? 4096
+                   : k == "max_finished_kept"    ? 1000000
+                                                 : 65535;
+    absl::StatusOr<int> v = config->GetInt(key, lo, hi);
     if (!v.ok()) {
       spdlog::critical("{}", std::string(v.status().message()));
       return 2;
@@ -106,7 +112,8 @@ int main(int argc, char** argv) {
                 recorder->OnEvent(id, e);
               },
           .first_mission_number = records->first_mission_number,
-          .max_running = ports["max_running_missions"]});
+          .max_running = ports["max_running_missions"],
+          .max_finished_kept = ports["max_finished_kept"]});
   recorder->set_manager(manager.get());
   PromptService prompt_service(&*composer);
   LlmMetrics llm_metrics(metrics->registry());
@@ -114,7 +121,8 @@ int main(int argc, char** argv) {
   SimulationService sim_service(&sim_core);
   MappingService map_service(&map_core);
   GraphService graph_service(&graph_core);
-  MissionService mission_service(manager.get(), std::move(records->archived));
+  MissionService mission_service(manager.get(), std::move(records->archived),
+                                 config->Get("state_dir"));
 
   std::vector<std::unique_ptr<rpc::RpcServer>> servers;
   const std::string host = config->Get("host");

@@ -18,14 +18,15 @@ namespace helm {
 namespace {
 
 struct Stack {
-  explicit Stack(const std::string& dir, int max_finished_kept = 200) {
+  explicit Stack(const std::string& dir, int max_finished_kept = 200, int max_records = -1) {
     absl::StatusOr<MissionArchive> a = MissionArchive::Open(dir);
     EXPECT_TRUE(a.ok()) << a.status();
     archived = a->LoadAll();
     int first = 1;
     for (const auto& r : archived)
       first = std::max(first, MissionNumber(r.status().mission_id()) + 1);
-    recorder = std::make_unique<ReportRecorder>(std::make_unique<MissionArchive>(std::move(*a)));
+    recorder = std::make_unique<ReportRecorder>(std::make_unique<MissionArchive>(std::move(*a)),
+                                                max_records);
     local = std::make_unique<test_support::LocalStack>(MissionManagerOptions{
         .on_event = [this](const std::string& id,
                            const MissionEvent& e) { recorder->OnEvent(id, e); },
@@ -105,6 +106,44 @@ TEST(MissionArchiveTest, AMissionNoLongerKeptInMemoryIsServedFromItsRecord) {
   v1::MissionEvent ev;
   EXPECT_FALSE(reader->Read(&ev));
   EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(MissionArchiveTest, RecordsBeyondMaxRecordsAreDeletedOldestFirst) {
+  const std::string dir = ::testing::TempDir() + "/helm_archive_prune_" + std::to_string(getpid());
+  std::filesystem::remove_all(dir);
+  {
+    Stack a(dir, 200, /*max_records=*/2);
+    for (int seed = 2; seed < 6; ++seed) {
+      v1::StartMissionRequest req;
+      req.mutable_world()->set_generator_seed(seed);
+      req.set_planner("nearest");
+      req.mutable_limits()->set_max_moves(2);
+      v1::StartMissionReply reply;
+      ASSERT_TRUE(a.stub->StartMission(Ctx().get(), req, &reply).ok());
+      ASSERT_TRUE(a.manager->WaitUntilEnded(reply.mission_id(), 60000));
+    }
+    // The final record of the last is written just after its end: wait for it.
+    for (int i = 0; i < 500 && !std::filesystem::exists(dir + "/m-0004.report.pb"); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    files.push_back(e.path().filename().string());
+  }
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files, (std::vector<std::string>{"m-0003.report.pb", "m-0004.report.pb"}));
+  Stack b(dir);  // the numbering goes on from the newest kept
+  v1::StartMissionRequest req;
+  req.mutable_world()->set_generator_seed(2);
+  req.set_planner("nearest");
+  req.mutable_limits()->set_max_moves(1);
+  v1::StartMissionReply reply;
+  ASSERT_TRUE(b.stub->StartMission(Ctx().get(), req, &reply).ok());
+  EXPECT_EQ(reply.mission_id(), "m-0005");
+  ASSERT_TRUE(b.manager->WaitUntilEnded(reply.mission_id(), 60000));
+  EXPECT_FALSE(OpenMissionRecords(dir, 0).ok());  // 0 would lose the numbering
   std::filesystem::remove_all(dir);
 }
 

@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
                                     {"retry_ms", "1000"},
                                     {"state_dir", ""},
                                     {"max_running_missions", "64"},
-                                    {"max_finished_kept", "200"}},
+                                    {"max_finished_kept", "200"},
+                                    {"max_records", "1000"}},
                                    nullptr};
   def.build = [](const helm::Config& config,
                  helm::rpc::Metrics& metrics) -> absl::StatusOr<helm::rpc::ServiceBundle> {
@@ -35,8 +36,10 @@ int main(int argc, char** argv) {
     if (!max_running.ok()) return max_running.status();
     absl::StatusOr<int> max_kept = config.GetInt("max_finished_kept", -1, 1000000);
     if (!max_kept.ok()) return max_kept.status();
+    absl::StatusOr<int> max_records = config.GetInt("max_records", -1, 100000000);
+    if (!max_records.ok()) return max_records.status();
     absl::StatusOr<helm::MissionRecords> records =
-        helm::OpenMissionRecords(config.Get("state_dir"));
+        helm::OpenMissionRecords(config.Get("state_dir"), *max_records);
     if (!records.ok()) return records.status();
     std::shared_ptr<helm::ReportRecorder> sink = records->recorder;
     std::vector<helm::v1::MissionReport> archived = std::move(records->archived);

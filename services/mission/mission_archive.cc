@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -68,6 +69,26 @@ absl::StatusOr<v1::MissionReport> MissionArchive::Load(const std::string& dir,
   return r;
 }
 
+int MissionArchive::Prune(int keep, const std::function<bool(const std::string&)>& running) const {
+  std::vector<std::pair<int, fs::path>> records;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (!absl::EndsWith(name, kSuffix)) continue;
+    const int n = MissionNumber(name.substr(0, name.size() - std::strlen(kSuffix)));
+    if (n > 0) records.emplace_back(n, it->path());
+  }
+  if (keep < 0 || records.size() <= static_cast<size_t>(keep)) return 0;
+  std::sort(records.begin(), records.end());
+  int deleted = 0;
+  for (size_t i = 0; i + keep < records.size(); ++i) {
+    const std::string id = absl::StrFormat("m-%04d", records[i].first);
+    if (running && running(id)) continue;
+    if (fs::remove(records[i].second, ec)) ++deleted;
+  }
+  return deleted;
+}
+
 std::vector<v1::MissionReport> MissionArchive::LoadAll(std::vector<std::string>* skipped) const {
   std::vector<v1::MissionReport> out;
   std::error_code ec;
@@ -103,6 +124,16 @@ void ReportRecorder::OnEvent(const std::string& id, const MissionEvent& e) const
   v1::MissionReport proto;
   ToProto(*r, &proto);
   if (absl::Status s = archive_->Save(proto); !s.ok()) spdlog::warn("{}", s.ToString());
+  if (final && max_records_ >= 0) {
+    const int deleted = archive_->Prune(max_records_, [this](const std::string& other) {
+      absl::StatusOr<MissionSnapshot> s = manager_->Get(other);
+      return s.ok() && !IsFinal(s->state);
+    });
+    if (deleted > 0) {
+      spdlog::info("deleted the {} oldest mission record(s) beyond max_records ({})", deleted,
+                   max_records_);
+    }
+  }
 }
 
 int MarkInterrupted(const MissionArchive& archive, std::vector<v1::MissionReport>* records) {
@@ -124,7 +155,13 @@ int MarkInterrupted(const MissionArchive& archive, std::vector<v1::MissionReport
   return n;
 }
 
-absl::StatusOr<MissionRecords> OpenMissionRecords(const std::string& state_dir) {
+absl::StatusOr<MissionRecords> OpenMissionRecords(const std::string& state_dir, int max_records) {
+  if (max_records == 0 || max_records < -1) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "max_records: must be at least 1 (the newest record keeps the numbering) or -1 (keep "
+        "all); got ",
+        max_records));
+  }
   MissionRecords out;
   std::unique_ptr<MissionArchive> archive;
   if (!state_dir.empty()) {
@@ -142,7 +179,7 @@ absl::StatusOr<MissionRecords> OpenMissionRecords(const std::string& state_dir) 
                  a->dir(), interrupted);
     archive = std::make_unique<MissionArchive>(std::move(*a));
   }
-  out.recorder = std::make_shared<ReportRecorder>(std::move(archive));
+  out.recorder = std::make_shared<ReportRecorder>(std::move(archive), max_records);
   return out;
 }
 

@@ -4,6 +4,7 @@
 #ifndef HELM_SERVICES_MISSION_MISSION_ARCHIVE_H_
 #define HELM_SERVICES_MISSION_MISSION_ARCHIVE_H_
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,6 +27,9 @@ class MissionArchive {
   static absl::StatusOr<v1::MissionReport> Load(const std::string& dir, const std::string& id);
   // Every stored report; unreadable files are skipped with a warning in `skipped`.
   std::vector<v1::MissionReport> LoadAll(std::vector<std::string>* skipped = nullptr) const;
+  // Deletes the oldest records (by mission number) beyond the `keep` newest, skipping those
+  // `running` says are of running missions. Returns how many it deleted.
+  int Prune(int keep, const std::function<bool(const std::string& id)>& running) const;
   const std::string& dir() const { return dir_; }
 
  private:
@@ -43,7 +47,9 @@ struct MissionRecords {
   int first_mission_number = 1;
   std::shared_ptr<ReportRecorder> recorder;
 };
-absl::StatusOr<MissionRecords> OpenMissionRecords(const std::string& state_dir);
+// `max_records` as for ReportRecorder (at least 1: the newest record keeps the numbering).
+absl::StatusOr<MissionRecords> OpenMissionRecords(const std::string& state_dir,
+                                                  int max_records = -1);
 
 // The number in an id "m-0042" (42), or 0 if it has another form.
 int MissionNumber(const std::string& mission_id);
@@ -62,12 +68,16 @@ int MarkInterrupted(const MissionArchive& archive, std::vector<v1::MissionReport
 class ReportRecorder {
  public:
   static constexpr int kProgressSteps = 10;
-  explicit ReportRecorder(std::unique_ptr<MissionArchive> archive) : archive_(std::move(archive)) {}
+  // `max_records`: after each mission's final record, the oldest beyond this many are deleted
+  // (-1: none is).
+  explicit ReportRecorder(std::unique_ptr<MissionArchive> archive, int max_records = -1)
+      : archive_(std::move(archive)), max_records_(max_records) {}
   void set_manager(MissionManager* manager) { manager_ = manager; }
   void OnEvent(const std::string& id, const MissionEvent& event) const;
 
  private:
   std::unique_ptr<MissionArchive> archive_;
+  int max_records_;
   MissionManager* manager_ = nullptr;
 };
 

@@ -25,9 +25,20 @@ absl::Status RunBody(const char* method, Body& body) {
     spdlog::error("{}: unexpected exception: {}", method, e.what());
     status = absl::InternalError(std::string(method) + ": internal error: " + e.what());
   }
-  if (!status.ok() && status.code() != absl::StatusCode::kNotFound &&
-      status.code() != absl::StatusCode::kInvalidArgument) {
-    spdlog::warn("{}: {}", method, status.ToString());
+  // The caller's mistakes and refusals of its request are its news, not the operator's: debug.
+  // What went wrong on this side (or beyond it) is a warning.
+  switch (status.code()) {
+    case absl::StatusCode::kOk:
+      break;
+    case absl::StatusCode::kInternal:
+    case absl::StatusCode::kUnknown:
+    case absl::StatusCode::kUnavailable:
+    case absl::StatusCode::kDataLoss:
+    case absl::StatusCode::kDeadlineExceeded:
+      spdlog::warn("{}: {}", method, status.ToString());
+      break;
+    default:
+      spdlog::debug("{}: {}", method, status.ToString());
   }
   return status;
 }

@@ -251,6 +251,17 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec,
         "mapping_backend: unknown backend '", spec.mapping_backend, "'; known: grid, octomap"));
   }
   if (absl::Status s = CheckPreferenceText(spec.preference); !s.ok()) return s;
+  auto full = [this] {  // with mu_ held
+    return absl::ResourceExhaustedError(
+        absl::StrCat(running_,
+                     " missions are running, the most this service takes (max_running_missions); "
+                     "stop one (Stop) or wait for one to end"));
+  };
+  {
+    // Before the map is loaded or a model asked (checked again when the mission is added).
+    std::lock_guard<std::mutex> lock(mu_);
+    if (running_ >= options_.max_running) return full();
+  }
   // A map file that does not load is the caller's mistake: say so now, not as a failed mission.
   // (Only when the simulation answers; while it is unreachable the mission starts and retries.)
   if (!spec.world.map_path.empty()) {
@@ -286,12 +297,7 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec,
   auto m = std::make_shared<Mission>();
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (running_ >= options_.max_running) {
-      return absl::ResourceExhaustedError(
-          absl::StrCat(running_,
-                       " missions are running, the most this service takes (max_running_missions); "
-                       "stop one (Stop) or wait for one to end"));
-    }
+    if (running_ >= options_.max_running) return full();
     ++running_;
     // Everything set before the mission is visible to other calls (and to its thread).
     m->id = absl::StrFormat("m-%04d", next_id_++);

@@ -233,11 +233,12 @@ MissionService::MissionService(MissionManager* manager, std::vector<v1::MissionR
     : manager_(manager), state_dir_(std::move(state_dir)) {
   for (v1::MissionReport& r : archived) {
     const std::string id = r.status().mission_id();
-    archived_[id] = std::move(r);
+    v1::MissionStatus& status = archived_[id] = std::move(*r.mutable_status());
+    status.mutable_last_decision()->clear_llm();
   }
 }
 
-const v1::MissionReport* MissionService::Archived(const std::string& id) const {
+const v1::MissionStatus* MissionService::Archived(const std::string& id) const {
   auto it = archived_.find(id);
   return it == archived_.end() ? nullptr : &it->second;
 }
@@ -324,9 +325,9 @@ grpc::ServerUnaryReactor* MissionService::StatusCall(
   return Unary(ctx, name, [&]() -> absl::Status {
     absl::StatusOr<MissionSnapshot> s = call(req->mission_id());
     if (!s.ok() && s.status().code() == absl::StatusCode::kNotFound) {
-      if (const v1::MissionReport* a = Archived(req->mission_id())) {
+      if (const v1::MissionStatus* a = Archived(req->mission_id())) {
         if (!read_only) return ArchivedRefusal(req->mission_id());
-        *resp = a->status();
+        *resp = *a;
         return absl::OkStatus();
       }
     }
@@ -382,8 +383,8 @@ grpc::ServerUnaryReactor* MissionService::ListMissions(grpc::CallbackServerConte
     }
     // By number: the archived ones and those in memory (in memory wins: it is newer).
     std::map<int, v1::MissionStatus> by_number;
-    for (const auto& [id, r] : archived_) {
-      if (MissionNumber(id) > after) by_number[MissionNumber(id)] = r.status();
+    for (const auto& [id, status] : archived_) {
+      if (MissionNumber(id) > after) by_number[MissionNumber(id)] = status;
     }
     for (const MissionSnapshot& s : manager_->List()) {
       if (MissionNumber(s.id) > after) ToProto(s, &by_number[MissionNumber(s.id)]);
@@ -422,12 +423,14 @@ grpc::ServerUnaryReactor* MissionService::GetReport(grpc::CallbackServerContext*
   return BlockingUnary(ctx, "GetReport", &blocking_, [this, req, resp]() -> absl::Status {
     absl::StatusOr<MissionReport> r = manager_->Report(req->mission_id());
     if (!r.ok() && r.status().code() == absl::StatusCode::kNotFound) {
-      if (const v1::MissionReport* a = Archived(req->mission_id())) {
-        *resp = *a;
+      if (const v1::MissionStatus* a = Archived(req->mission_id()); a && state_dir_.empty()) {
+        *resp->mutable_status() = *a;  // no folder to read the rest from
         return absl::OkStatus();
       }
-      // Forgotten by the manager (beyond max_finished_kept): its record on disk.
-      if (!state_dir_.empty() && manager_->Forgotten(req->mission_id())) {
+      // Ended before the restart, or forgotten by the manager (beyond max_finished_kept): the
+      // record on disk.
+      if (!state_dir_.empty() &&
+          (Archived(req->mission_id()) || manager_->Forgotten(req->mission_id()))) {
         absl::StatusOr<v1::MissionReport> kept =
             MissionArchive::Load(state_dir_, req->mission_id());
         if (kept.ok()) {

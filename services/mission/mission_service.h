@@ -53,11 +53,13 @@ class MissionService final : public v1::MissionService::CallbackService {
       v1::MissionStatus* resp, bool read_only,
       const std::function<absl::StatusOr<MissionSnapshot>(const std::string&)>& call);
   // The archived record of `id`, or null.
-  const v1::MissionReport* Archived(const std::string& id) const;
+  const v1::MissionStatus* Archived(const std::string& id) const;
   absl::Status ArchivedRefusal(const std::string& id) const;
 
   MissionManager* manager_;
-  std::map<std::string, v1::MissionReport> archived_;  // immutable after construction
+  // The statuses of the archived missions (their reports are read from state_dir when asked
+  // for: a thousand llm missions' reports are hundreds of MB). Immutable after construction.
+  std::map<std::string, v1::MissionStatus> archived_;
   std::string state_dir_;
   // The calls that may wait long (a preference compile waits for a model; a report for a mission
   // winding up) run here, not on gRPC's callback threads, which the status calls, the watches

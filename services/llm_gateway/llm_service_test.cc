@@ -322,6 +322,8 @@ TEST(LlmGatewayServiceTest, CallsWaitingForAModelDoNotHoldUpTheOthers) {
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(2));
   EXPECT_EQ(served.stub->Decide(&ctx, bad, &reply).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
+  // Each of the eight ran out of the caller's deadline (the client's timer or the gateway's
+  // answer saying so, whichever comes first).
   for (auto& w : waiting) EXPECT_EQ(w.get(), grpc::StatusCode::DEADLINE_EXCEEDED);
 }
 

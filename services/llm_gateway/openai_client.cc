@@ -339,6 +339,9 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
                                         " ms the caller's deadline left")
                          : absl::StrCat("no reply within timeout_ms (", o.timeout_ms, " ms)");
       wait_ms = 0;
+      // Cut short by the caller's deadline: that deadline ended it, not the endpoint (so it is
+      // DEADLINE_EXCEEDED, and no sign of a dead endpoint for the breaker).
+      if (cut && ex.curl == CURLE_OPERATION_TIMEDOUT) return out_of_time(attempt + 1);
     } else if (ex.http == 200) {
       absl::StatusOr<ChatReply> r = ParseCompletion(ex.body, redact);
       if (retries_out) *retries_out = retries;

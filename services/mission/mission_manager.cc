@@ -180,7 +180,13 @@ MissionManager::~MissionManager() {
     m->llm_cancel.Cancel();
   }
   for (auto& m : all) {
-    if (m->thread.joinable()) m->thread.join();
+    // Taken out under the lock: a mission's own wind-up (ReapExited) may take it meanwhile.
+    std::thread t;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      t = std::move(m->thread);
+    }
+    if (t.joinable()) t.join();
   }
 }
 

@@ -64,6 +64,33 @@ std::unique_ptr<rpc::RpcServer> Serve(const std::string& name, grpc::Service* se
   return s.ok() ? std::move(*s) : nullptr;
 }
 
+// The five services an llm mission uses, each on its own gRPC server, and a mission manager
+// reaching them through gRPC ports (Decide gets `decide_deadline_ms`).
+struct GrpcLlmStack {
+  GrpcLlmStack(const PromptComposer* composer, const LlmGateway* gateway, int decide_deadline_ms)
+      : ps(composer), ls(gateway), llm(GrpcLlm(Channel(*s5), decide_deadline_ms, 10000)) {}
+  static std::shared_ptr<grpc::Channel> Channel(const rpc::RpcServer& s) {
+    return grpc::CreateChannel(s.address(), grpc::InsecureChannelCredentials());
+  }
+  SimulationCore sc;
+  MappingCore mc;
+  GraphCore gc;
+  SimulationService ss{&sc};
+  MappingService ms{&mc};
+  GraphService gs{&gc};
+  PromptService ps;
+  LlmGatewayService ls;
+  std::unique_ptr<rpc::RpcServer> s1 = Serve("simulation", &ss), s2 = Serve("mapping", &ms),
+                                  s3 = Serve("graph", &gs), s4 = Serve("prompt", &ps),
+                                  s5 = Serve("llm_gateway", &ls);
+  std::unique_ptr<SimulationPort> sim = GrpcSimulation(Channel(*s1), 5000);
+  std::unique_ptr<MappingPort> map = GrpcMapping(Channel(*s2), 5000);
+  std::unique_ptr<GraphPort> graph = GrpcGraph(Channel(*s3), 5000);
+  std::unique_ptr<PromptPort> prompt = GrpcPrompt(Channel(*s4), 5000);
+  std::unique_ptr<LlmPort> llm;
+  MissionManager manager{{sim.get(), map.get(), graph.get(), prompt.get(), llm.get()}};
+};
+
 class LlmMissionGrpcTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -91,28 +118,11 @@ class LlmMissionGrpcTest : public ::testing::Test {
     o.openai.backoff_ms = 1;
     absl::StatusOr<LlmGateway> gateway = LlmGateway::Create(o);
     EXPECT_TRUE(gateway.ok()) << gateway.status();
-    SimulationCore sc;
-    MappingCore mc;
-    GraphCore gc;
-    SimulationService ss(&sc);
-    MappingService ms(&mc);
-    GraphService gs(&gc);
-    PromptService ps(&*composer);
-    LlmGatewayService ls(&*gateway);
-    auto s1 = Serve("simulation", &ss), s2 = Serve("mapping", &ms), s3 = Serve("graph", &gs),
-         s4 = Serve("prompt", &ps), s5 = Serve("llm_gateway", &ls);
-    auto ch = [](const rpc::RpcServer& s) {
-      return grpc::CreateChannel(s.address(), grpc::InsecureChannelCredentials());
-    };
-    auto sim = GrpcSimulation(ch(*s1), 5000);
-    auto map = GrpcMapping(ch(*s2), 5000);
-    auto graph = GrpcGraph(ch(*s3), 5000);
-    auto prompt = GrpcPrompt(ch(*s4), 5000);
-    auto llm = GrpcLlm(ch(*s5), 60000, 10000);
-    MissionManager manager({sim.get(), map.get(), graph.get(), prompt.get(), llm.get()});
+    GrpcLlmStack stack(&*composer, &*gateway, 60000);
+    MissionManager& manager = stack.manager;
     MissionService mission(&manager);
     auto s6 = Serve("mission", &mission);
-    auto stub = v1::MissionService::NewStub(ch(*s6));
+    auto stub = v1::MissionService::NewStub(GrpcLlmStack::Channel(*s6));
 
     v1::StartMissionRequest req;
     req.mutable_world()->set_generator_seed(seed);
@@ -243,25 +253,8 @@ TEST_F(LlmMissionGrpcTest, StopWhileTheModelDecidesEndsTheMissionWithoutWaitingF
   o.openai.retries = 0;
   absl::StatusOr<LlmGateway> gateway = LlmGateway::Create(o);
   ASSERT_TRUE(gateway.ok()) << gateway.status();
-  SimulationCore sc;
-  MappingCore mc;
-  GraphCore gc;
-  SimulationService ss(&sc);
-  MappingService ms(&mc);
-  GraphService gs(&gc);
-  PromptService ps(&*composer);
-  LlmGatewayService ls(&*gateway);
-  auto s1 = Serve("simulation", &ss), s2 = Serve("mapping", &ms), s3 = Serve("graph", &gs),
-       s4 = Serve("prompt", &ps), s5 = Serve("llm_gateway", &ls);
-  auto ch = [](const rpc::RpcServer& s) {
-    return grpc::CreateChannel(s.address(), grpc::InsecureChannelCredentials());
-  };
-  auto sim = GrpcSimulation(ch(*s1), 5000);
-  auto map = GrpcMapping(ch(*s2), 5000);
-  auto graph = GrpcGraph(ch(*s3), 5000);
-  auto prompt = GrpcPrompt(ch(*s4), 5000);
-  auto llm = GrpcLlm(ch(*s5), 600000, 10000);
-  MissionManager manager({sim.get(), map.get(), graph.get(), prompt.get(), llm.get()});
+  GrpcLlmStack stack(&*composer, &*gateway, 600000);
+  MissionManager& manager = stack.manager;
   MissionSpec spec;
   spec.world.seed = 5;
   spec.planner = "llm";

@@ -46,6 +46,19 @@ struct Stack {
     service.reset();
     local.reset();
   }
+  // A short nearest-planner mission on dungeon `seed`, over gRPC, run to its end; its id.
+  std::string RunShort(int seed, int max_moves) {
+    v1::StartMissionRequest req;
+    req.mutable_world()->set_generator_seed(seed);
+    req.set_planner("nearest");
+    req.mutable_limits()->set_max_moves(max_moves);
+    v1::StartMissionReply reply;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    EXPECT_TRUE(stub->StartMission(&ctx, req, &reply).ok());
+    EXPECT_TRUE(manager->WaitUntilEnded(reply.mission_id(), 60000));
+    return reply.mission_id();
+  }
   std::vector<v1::MissionReport> archived;
   std::unique_ptr<ReportRecorder> recorder;
   std::unique_ptr<test_support::LocalStack> local;
@@ -66,27 +79,12 @@ TEST(MissionArchiveTest, AMissionNoLongerKeptInMemoryIsServedFromItsRecord) {
   std::filesystem::remove_all(dir);
   Stack a(dir, /*max_finished_kept=*/1);
   std::vector<std::string> ids;
-  for (int seed = 2; seed < 6; ++seed) {
-    v1::StartMissionRequest req;
-    req.mutable_world()->set_generator_seed(seed);
-    req.set_planner("nearest");
-    req.mutable_limits()->set_max_moves(4);
-    v1::StartMissionReply reply;
-    ASSERT_TRUE(a.stub->StartMission(Ctx().get(), req, &reply).ok());
-    ASSERT_TRUE(a.manager->WaitUntilEnded(reply.mission_id(), 60000));
-    ids.push_back(reply.mission_id());
-  }
+  for (int seed = 2; seed < 6; ++seed) ids.push_back(a.RunShort(seed, 4));
   // A mission is forgotten at a later start or end, once its thread has left (after it kept its
   // record): one more short mission makes sure the first four are counted.
   for (int more = 0; more < 20 && !a.manager->Forgotten(ids[0]); ++more) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    v1::StartMissionRequest req;
-    req.mutable_world()->set_generator_seed(9);
-    req.set_planner("nearest");
-    req.mutable_limits()->set_max_moves(1);
-    v1::StartMissionReply reply;
-    ASSERT_TRUE(a.stub->StartMission(Ctx().get(), req, &reply).ok());
-    ASSERT_TRUE(a.manager->WaitUntilEnded(reply.mission_id(), 60000));
+    a.RunShort(9, 1);
   }
   ASSERT_TRUE(a.manager->Forgotten(ids[0]));
   v1::MissionRef ref;
@@ -114,20 +112,8 @@ TEST(MissionArchiveTest, RecordsBeyondMaxRecordsAreDeletedOldestFirst) {
   std::filesystem::remove_all(dir);
   {
     Stack a(dir, 200, /*max_records=*/2);
-    for (int seed = 2; seed < 6; ++seed) {
-      v1::StartMissionRequest req;
-      req.mutable_world()->set_generator_seed(seed);
-      req.set_planner("nearest");
-      req.mutable_limits()->set_max_moves(2);
-      v1::StartMissionReply reply;
-      ASSERT_TRUE(a.stub->StartMission(Ctx().get(), req, &reply).ok());
-      ASSERT_TRUE(a.manager->WaitUntilEnded(reply.mission_id(), 60000));
-    }
-    // The final record of the last is written just after its end: wait for it.
-    for (int i = 0; i < 500 && !std::filesystem::exists(dir + "/m-0004.report.pb"); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-  }
+    for (int seed = 2; seed < 6; ++seed) a.RunShort(seed, 2);
+  }  // the last final record (and its pruning) is written before the manager is gone
   std::vector<std::string> files;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     files.push_back(e.path().filename().string());
@@ -135,14 +121,7 @@ TEST(MissionArchiveTest, RecordsBeyondMaxRecordsAreDeletedOldestFirst) {
   std::sort(files.begin(), files.end());
   EXPECT_EQ(files, (std::vector<std::string>{"m-0003.report.pb", "m-0004.report.pb"}));
   Stack b(dir);  // the numbering goes on from the newest kept
-  v1::StartMissionRequest req;
-  req.mutable_world()->set_generator_seed(2);
-  req.set_planner("nearest");
-  req.mutable_limits()->set_max_moves(1);
-  v1::StartMissionReply reply;
-  ASSERT_TRUE(b.stub->StartMission(Ctx().get(), req, &reply).ok());
-  EXPECT_EQ(reply.mission_id(), "m-0005");
-  ASSERT_TRUE(b.manager->WaitUntilEnded(reply.mission_id(), 60000));
+  EXPECT_EQ(b.RunShort(2, 1), "m-0005");
   EXPECT_FALSE(OpenMissionRecords(dir, 0).ok());  // 0 would lose the numbering
   std::filesystem::remove_all(dir);
 }

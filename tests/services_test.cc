@@ -6,11 +6,13 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <future>
 #include <limits>
 #include <memory>
 
 #include "common/rpc/convert.h"
 #include "common/rpc/server.h"
+#include "grpcpp/generic/generic_stub.h"
 #include "gtest/gtest.h"
 #include "helm/v1/graph.grpc.pb.h"
 #include "helm/v1/mapping.grpc.pb.h"
@@ -473,6 +475,49 @@ TEST(ServerTest, APortInUseIsUnavailableNotShared) {
   ASSERT_FALSE(second.ok()) << "a second server on the same port would share its connections";
   EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable);
   EXPECT_NE(second.status().message().find("in use"), std::string::npos) << second.status();
+}
+
+// grpc.health.v1.Health/Check for `service`, by hand (no health stubs in Debian's packages): the
+// status, and the reply's serving status (1 SERVING, 2 NOT_SERVING) when OK.
+std::pair<grpc::Status, int> HealthCheck(const std::string& address, const std::string& service) {
+  std::string request;
+  if (!service.empty()) request = std::string("\x0a") + static_cast<char>(service.size()) + service;
+  grpc::Slice slice(request);
+  grpc::ByteBuffer req(&slice, 1), resp;
+  grpc::GenericStub stub(grpc::CreateChannel(address, grpc::InsecureChannelCredentials()));
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  std::promise<grpc::Status> done;
+  stub.UnaryCall(&ctx, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &req, &resp,
+                 [&done](grpc::Status s) { done.set_value(std::move(s)); });
+  grpc::Status status = done.get_future().get();
+  int serving = 0;
+  std::vector<grpc::Slice> slices;
+  if (status.ok() && resp.Dump(&slices).ok()) {
+    std::string bytes;
+    for (const grpc::Slice& s : slices)
+      bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
+    if (bytes.size() == 2 && bytes[0] == 0x08) serving = bytes[1];
+  }
+  return {status, serving};
+}
+
+TEST(ServerTest, HealthAnswersForTheServerAndEachServiceByName) {
+  SimulationCore sim_core;
+  MappingCore map_core;
+  SimulationService sim(&sim_core);
+  MappingService map(&map_core);
+  absl::StatusOr<std::unique_ptr<rpc::RpcServer>> server = rpc::RpcServer::Start(
+      {.name = "two", .host = "127.0.0.1", .port = 0, .metrics_port = -1}, {&sim, &map}, nullptr);
+  ASSERT_TRUE(server.ok()) << server.status();
+  const std::string address = (*server)->address();
+  for (const std::string name : {"", "helm.v1.SimulationService", "helm.v1.MappingService"}) {
+    auto [status, serving] = HealthCheck(address, name);
+    EXPECT_TRUE(status.ok()) << "'" << name << "': " << status.error_message();
+    EXPECT_EQ(serving, 1) << "'" << name << "' is not SERVING";
+  }
+  // A service this server does not hold is NOT_FOUND (the health protocol's answer).
+  EXPECT_EQ(HealthCheck(address, "helm.v1.GraphService").first.error_code(), StatusCode::NOT_FOUND);
 }
 
 }  // namespace

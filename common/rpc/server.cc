@@ -6,6 +6,9 @@
 #include "absl/strings/str_cat.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
+#include "grpcpp/impl/server_builder_option.h"
+#include "grpcpp/impl/server_builder_plugin.h"
+#include "grpcpp/impl/server_initializer.h"
 #include "grpcpp/support/server_interceptor.h"
 #include "spdlog/sinks/stdout_color_sinks.h"
 #include "spdlog/spdlog.h"
@@ -50,6 +53,37 @@ class MetricsInterceptorFactory final
 
  private:
   std::shared_ptr<Metrics> metrics_;
+};
+
+// Reads the names of the services the built server holds (the only public way to them), so the
+// health service can answer for each by name — a probe naming its service (Kubernetes' grpc probe
+// with `service:`, grpc_health_probe -service) gets SERVING rather than NOT_FOUND.
+class ServiceNamesPlugin final : public grpc::ServerBuilderPlugin {
+ public:
+  explicit ServiceNamesPlugin(std::shared_ptr<std::vector<std::string>> names)
+      : names_(std::move(names)) {}
+  std::string name() override { return "helm_service_names"; }
+  void InitServer(grpc::ServerInitializer*) override {}
+  void Finish(grpc::ServerInitializer* si) override {
+    if (const std::vector<std::string>* list = si->GetServiceList()) *names_ = *list;
+  }
+  void ChangeArguments(const std::string&, void*) override {}
+
+ private:
+  std::shared_ptr<std::vector<std::string>> names_;
+};
+
+class ServiceNamesOption final : public grpc::ServerBuilderOption {
+ public:
+  explicit ServiceNamesOption(std::shared_ptr<std::vector<std::string>> names)
+      : names_(std::move(names)) {}
+  void UpdateArguments(grpc::ChannelArguments*) override {}
+  void UpdatePlugins(std::vector<std::unique_ptr<grpc::ServerBuilderPlugin>>* plugins) override {
+    plugins->push_back(std::make_unique<ServiceNamesPlugin>(names_));
+  }
+
+ private:
+  std::shared_ptr<std::vector<std::string>> names_;
 };
 
 }  // namespace
@@ -113,6 +147,8 @@ absl::StatusOr<std::unique_ptr<RpcServer>> RpcServer::Start(
   // share the connections (two mission services handing out the same ids). One owner per port.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   for (grpc::Service* service : services) builder.RegisterService(service);
+  auto names = std::make_shared<std::vector<std::string>>();
+  builder.SetOption(std::make_unique<ServiceNamesOption>(names));
   if (metrics) {
     std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> f;
     f.push_back(std::make_unique<MetricsInterceptorFactory>(metrics));
@@ -136,7 +172,10 @@ absl::StatusOr<std::unique_ptr<RpcServer>> RpcServer::Start(
     const std::vector<int> ports = s->exposer_->GetListeningPorts();
     s->metrics_port_ = ports.empty() ? options.metrics_port : ports.front();
   }
-  s->server_->GetHealthCheckService()->SetServingStatus(true);
+  // "" (the whole server) and each service by its full name, e.g. helm.mission.v1.MissionService.
+  grpc::HealthCheckServiceInterface* health = s->server_->GetHealthCheckService();
+  for (const std::string& name : *names) health->SetServingStatus(name, true);
+  health->SetServingStatus(true);
   spdlog::info("{} listening on {}:{} (metrics: {})", options.name, options.host, s->port_,
                s->metrics_port_ >= 0
                    ? absl::StrCat("http://", options.host, ":", s->metrics_port_, "/metrics")

@@ -331,6 +331,66 @@ TEST_F(ServicesTest, TheGraphFollowsAStructuredPreferenceAndChecksIt) {
       << s.error_message();
 }
 
+// A numbered Integrate whose reply was lost is answered again, not integrated twice (the octomap
+// backend would count the same rays twice).
+TEST_F(ServicesTest, ANumberedIntegrateRepeatedIsAnsweredNotAppliedAgain) {
+  v1::WorldInfo info;
+  ASSERT_TRUE(CreateWorld("q", 3, &info).ok());
+  v1::CreateMapRequest cm;
+  cm.set_session_id("q");
+  cm.set_backend("octomap");
+  cm.set_width(info.width());
+  cm.set_height(info.height());
+  cm.set_origin_x(info.origin_x());
+  cm.set_origin_y(info.origin_y());
+  v1::MapInfo mi;
+  ASSERT_TRUE(map_->CreateMap(Ctx().get(), cm, &mi).ok());
+  v1::SessionRequest sr;
+  sr.set_session_id("q");
+  v1::SenseReply sense;
+  ASSERT_TRUE(sim_->Sense(Ctx().get(), sr, &sense).ok());
+  v1::MapRequest mr;
+  mr.set_session_id("q");
+  auto belief = [&] {
+    v1::Grid g;
+    EXPECT_TRUE(map_->GetBelief(Ctx().get(), mr, &g).ok());
+    return g.cells();
+  };
+  v1::IntegrateRequest in;
+  in.set_session_id("q");
+  *in.add_scans() = sense.scan();
+  in.set_return_changes(true);
+  in.set_sequence(1);
+  v1::IntegrateReply first, again;
+  ASSERT_TRUE(map_->Integrate(Ctx().get(), in, &first).ok());
+  ASSERT_GT(first.changed_cells(), 0);
+  const std::string after_first = belief();
+  ASSERT_TRUE(map_->Integrate(Ctx().get(), in, &again).ok());
+  EXPECT_EQ(again.SerializeAsString(), first.SerializeAsString()) << "the first try's reply";
+  EXPECT_EQ(belief(), after_first);
+  // Without asking for the changes the first time, a retry that asks still gets them.
+  in.set_sequence(2);
+  in.set_return_changes(false);
+  v1::IntegrateReply second;
+  ASSERT_TRUE(map_->Integrate(Ctx().get(), in, &second).ok());
+  EXPECT_EQ(second.changed_cells(), 0);  // applied: the same scan shows nothing new
+  in.set_return_changes(true);
+  ASSERT_TRUE(map_->Integrate(Ctx().get(), in, &again).ok());
+  EXPECT_EQ(again.changed_cells(), 0);
+  EXPECT_EQ(again.changes().cell_index_size(), 0);
+  // An older number is a stale retry.
+  in.set_sequence(1);
+  grpc::Status s = map_->Integrate(Ctx().get(), in, &again);
+  EXPECT_EQ(s.error_code(), StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(s.error_message().find("sequence 1 is older than the last call applied (2)"),
+            std::string::npos)
+      << s.error_message();
+  // Unnumbered calls are applied every time.
+  in.set_sequence(0);
+  ASSERT_TRUE(map_->Integrate(Ctx().get(), in, &again).ok());
+  EXPECT_EQ(again.changed_cells(), 0);
+}
+
 // Drives `moves` decisions of `planner` through the three services and returns the poses.
 TEST_F(ServicesTest, ExplorationOverGrpcMatchesInProcess) {
   const uint64_t seed = 11;

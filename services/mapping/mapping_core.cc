@@ -44,11 +44,20 @@ absl::Status MappingCore::CreateMap(const std::string& session, const std::strin
 
 absl::StatusOr<MapCounts> MappingCore::Integrate(const std::string& session,
                                                  const std::vector<Scan>& scans,
-                                                 BeliefDelta* changes) {
+                                                 BeliefDelta* changes, uint64_t sequence) {
   auto entry = sessions_.Find(session);
   if (!entry.ok()) return entry.status();
   std::lock_guard<std::mutex> lock((*entry)->mu);
   Session& s = (*entry)->value;
+  if (auto repeat = s.last_integrate.Repeat(sequence, "integrate")) {
+    if (!repeat->ok()) return repeat->status();
+    if (changes) {
+      const BeliefDelta& d = (*repeat)->changes;
+      changes->index.insert(changes->index.end(), d.index.begin(), d.index.end());
+      changes->value.insert(changes->value.end(), d.value.begin(), d.value.end());
+    }
+    return (*repeat)->counts;
+  }
   for (size_t i = 0; i < scans.size(); ++i) {
     if (absl::Status v = CheckCellValues(scans[i].values.data(), scans[i].values.size(),
                                          absl::StrCat("scans[", i, "].values"));
@@ -64,9 +73,19 @@ absl::StatusOr<MapCounts> MappingCore::Integrate(const std::string& session,
     }
   }
   MapCounts out;
-  for (const Scan& scan : scans) out.changed_cells += s.backend->Integrate(scan, changes);
+  // A numbered call keeps its changes for a retry (whether or not this try asked for them).
+  BeliefDelta kept;
+  BeliefDelta* collect = sequence != 0 ? &kept : changes;
+  for (const Scan& scan : scans) out.changed_cells += s.backend->Integrate(scan, collect);
   out.free_cells = s.backend->free_cells();
   out.occupied_cells = s.backend->occupied_cells();
+  if (sequence != 0) {
+    if (changes) {
+      changes->index.insert(changes->index.end(), kept.index.begin(), kept.index.end());
+      changes->value.insert(changes->value.end(), kept.value.begin(), kept.value.end());
+    }
+    s.last_integrate.Record(sequence, Integrated{out, std::move(kept)});
+  }
   return out;
 }
 

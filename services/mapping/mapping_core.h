@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "common/sequenced.h"
 #include "common/session_map.h"
 #include "services/mapping/belief_backend.h"
 
@@ -28,19 +29,25 @@ class MappingCore {
                          int height, double origin_x, double origin_y,
                          const Grid* initial = nullptr);
   // INVALID_ARGUMENT if a scan cell lies outside the map (nothing is integrated then). With
-  // `changes`, the changed cells are appended to it.
+  // `changes`, the changed cells are appended to it. `sequence` (common/sequenced.h): a repeat of
+  // the last number applied answers that call's counts and changes again and integrates nothing.
   absl::StatusOr<MapCounts> Integrate(const std::string& session, const std::vector<Scan>& scans,
-                                      BeliefDelta* changes = nullptr);
+                                      BeliefDelta* changes = nullptr, uint64_t sequence = 0);
   absl::StatusOr<Grid> Belief(const std::string& session);
   // Width and height of the session's map.
   absl::StatusOr<Cell> Size(const std::string& session);
   bool DropMap(const std::string& session);
 
  private:
+  struct Integrated {
+    MapCounts counts;
+    BeliefDelta changes;
+  };
   struct Session {
     std::unique_ptr<BeliefBackend> backend;
     int width = 0;
     int height = 0;
+    LastSequenced<Integrated> last_integrate;
   };
   SessionMap<Session> sessions_{"map", "MappingService.CreateMap"};
 };

@@ -48,7 +48,8 @@ grpc::ServerUnaryReactor* MappingService::Integrate(grpc::CallbackServerContext*
     }
     BeliefDelta changes;
     absl::StatusOr<MapCounts> c =
-        core_->Integrate(req->session_id(), scans, req->return_changes() ? &changes : nullptr);
+        core_->Integrate(req->session_id(), scans, req->return_changes() ? &changes : nullptr,
+                         req->sequence());
     if (!c.ok()) return c.status();
     if (req->return_changes()) {
       v1::BeliefDelta* d = resp->mutable_changes();

@@ -184,8 +184,8 @@ class RemoteMapping final : public MappingPort {
   }
 
   absl::StatusOr<MapCounts> Integrate(const std::string& session, const std::vector<Scan>& scans,
-                                      BeliefDelta* changes) override {
-    v1::IntegrateRequest req = IntegrateRequest(session, scans, changes != nullptr);
+                                      BeliefDelta* changes, uint64_t sequence) override {
+    v1::IntegrateRequest req = IntegrateRequest(session, scans, changes != nullptr, sequence);
     v1::IntegrateReply reply;
     Deadline d(deadline_ms_);
     return IntegrateResult(stub_->Integrate(d.get(), req, &reply), reply, changes);
@@ -194,7 +194,8 @@ class RemoteMapping final : public MappingPort {
   // The call goes out on gRPC's own threads; the reply completes the future there.
   std::future<absl::StatusOr<MapCounts>> StartIntegrate(const std::string& session,
                                                         const std::vector<Scan>& scans,
-                                                        BeliefDelta* changes) override {
+                                                        BeliefDelta* changes,
+                                                        uint64_t sequence) override {
     struct Call {
       grpc::ClientContext ctx;
       v1::IntegrateRequest req;
@@ -202,7 +203,7 @@ class RemoteMapping final : public MappingPort {
       std::promise<absl::StatusOr<MapCounts>> done;
     };
     auto call = std::make_shared<Call>();
-    call->req = IntegrateRequest(session, scans, changes != nullptr);
+    call->req = IntegrateRequest(session, scans, changes != nullptr, sequence);
     call->ctx.set_deadline(std::chrono::system_clock::now() +
                            std::chrono::milliseconds(deadline_ms_));
     std::future<absl::StatusOr<MapCounts>> result = call->done.get_future();
@@ -214,10 +215,11 @@ class RemoteMapping final : public MappingPort {
   }
 
   v1::IntegrateRequest IntegrateRequest(const std::string& session, const std::vector<Scan>& scans,
-                                        bool return_changes) {
+                                        bool return_changes, uint64_t sequence) {
     v1::IntegrateRequest req;
     req.set_session_id(session);
     req.set_return_changes(return_changes);
+    req.set_sequence(sequence);
     const Cell size = sizes_.Get(session);
     for (const Scan& s : scans) rpc::ToProto(s, size.c, req.add_scans(), !s.ray_aims.empty());
     return req;

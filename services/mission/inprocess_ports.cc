@@ -47,8 +47,8 @@ class LocalMapping final : public MappingPort {
     return core_->CreateMap(session, backend, width, height, origin_x, origin_y, initial);
   }
   absl::StatusOr<MapCounts> Integrate(const std::string& session, const std::vector<Scan>& scans,
-                                      BeliefDelta* changes) override {
-    return core_->Integrate(session, scans, changes);
+                                      BeliefDelta* changes, uint64_t sequence) override {
+    return core_->Integrate(session, scans, changes, sequence);
   }
   absl::StatusOr<Grid> Belief(const std::string& session) override {
     return core_->Belief(session);

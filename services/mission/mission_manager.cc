@@ -571,7 +571,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   if (!sense.ok()) return sense.status();
   // The original applies the start scan twice; harmless, kept so trajectories match the benchmark.
   absl::StatusOr<MapCounts> counts = Retry(m, "mapping", [&] {
-    return ports_.mapping->Integrate(id, {sense->scan, sense->scan}, nullptr);
+    return ports_.mapping->Integrate(id, {sense->scan, sense->scan}, nullptr, 1);
   });
   if (!counts.ok()) return counts.status();
   Point2 pose = sense->pose;
@@ -701,8 +701,9 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       if (!plan.ok()) return plan.status();
     }
     plan_preference_version = version;
-    // Moves and graph updates are numbered (a retry repeats the number: applied once however
-    // often it is sent); the replays that rebuild a session are not.
+    // Moves, integrations and graph updates are numbered (a retry repeats the number: applied
+    // once however often it is sent; the start's integration and update are number 1); the
+    // replays that rebuild a session are not.
     const uint64_t move_number = h.paths.size() + 1;
     absl::StatusOr<FollowResult> follow = call("simulation", [&] {
       return ports_.simulation->Follow(id, plan->path, backend->needs_rays, move_number);
@@ -717,18 +718,19 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       for (const Scan& scan : follow->scans) IntegrateFirstSeen(scan, &h.belief, &changes);
       BeliefDelta confirmed;
       std::future<absl::StatusOr<MapCounts>> integrating =
-          ports_.mapping->StartIntegrate(id, follow->scans, &confirmed);
+          ports_.mapping->StartIntegrate(id, follow->scans, &confirmed, move_number + 1);
       update = call("graph", [&] {
         return ports_.graph->UpdateDelta(id, changes, pose, !llm, move_number + 1);
       });
       counts = integrating.get();
       if (!counts.ok() || confirmed.index != changes.index || confirmed.value != changes.value) {
         // The first try failed (the service is down or lost the session) or its reply was lost:
-        // integrate again (applied twice, the scans change nothing more) and compare the whole
-        // belief with the copy.
+        // integrate again (the same number: not applied twice) and compare the whole belief with
+        // the copy.
         if (!counts.ok()) {
-          counts = call("mapping",
-                        [&] { return ports_.mapping->Integrate(id, follow->scans, nullptr); });
+          counts = call("mapping", [&] {
+            return ports_.mapping->Integrate(id, follow->scans, nullptr, move_number + 1);
+          });
           if (!counts.ok()) return counts.status();
         }
         absl::StatusOr<Grid> belief = call("mapping", [&] { return ports_.mapping->Belief(id); });
@@ -744,12 +746,13 @@ absl::Status MissionManager::RunLoop(Mission& m) {
       counts = call("mapping", [&] {
         ++attempts;
         changes = {};
-        return ports_.mapping->Integrate(id, follow->scans, &changes);
+        return ports_.mapping->Integrate(id, follow->scans, &changes, move_number + 1);
       });
       if (!counts.ok()) return counts.status();
       if (attempts > 1) {
-        // A retried Integrate may have been applied before its reply was lost: read the belief
-        // back and send the graph exactly what changed since the copy.
+        // A retry answers the first try's changes if that was applied (numbered), but the
+        // session may have been rebuilt in between (a restarted service): read the belief back
+        // and send the graph exactly what changed since the copy.
         absl::StatusOr<Grid> belief = call("mapping", [&] { return ports_.mapping->Belief(id); });
         if (!belief.ok()) return belief.status();
         changes = Diff(h.belief, *belief);

@@ -24,13 +24,13 @@ class FlakyMapping final : public MappingPort {
     return inner_->CreateMap(s, b, w, h, x, y, initial);
   }
   absl::StatusOr<MapCounts> Integrate(const std::string& s, const std::vector<Scan>& scans,
-                                      BeliefDelta* changes) override {
+                                      BeliefDelta* changes, uint64_t seq) override {
     if (down_calls > 0) {
       --down_calls;
       return absl::UnavailableError("connection refused (test)");
     }
     for (const Scan& scan : scans) ++(scan.ray_aims.empty() ? scans_without_rays : scans_with_rays);
-    return inner_->Integrate(s, scans, changes);
+    return inner_->Integrate(s, scans, changes, seq);
   }
   absl::StatusOr<Grid> Belief(const std::string& s) override {
     if (hold_final_belief) {
@@ -465,9 +465,9 @@ class RestartingPorts {
       return inner_->CreateMap(s, b, w, h, x, y, initial);
     }
     absl::StatusOr<MapCounts> Integrate(const std::string& s, const std::vector<Scan>& scans,
-                                        BeliefDelta* changes) override {
+                                        BeliefDelta* changes, uint64_t seq) override {
       if (o_->Trigger("mapping")) c_->DropMap(s);
-      return inner_->Integrate(s, scans, changes);
+      return inner_->Integrate(s, scans, changes, seq);
     }
     absl::StatusOr<Grid> Belief(const std::string& s) override { return inner_->Belief(s); }
     absl::Status DropMap(const std::string& s) override { return inner_->DropMap(s); }
@@ -550,8 +550,9 @@ TEST_P(SessionRecoveryTest, ALostSessionIsRebuiltByReplayAndTheMissionIsUnchange
 INSTANTIATE_TEST_SUITE_P(EachService, SessionRecoveryTest,
                          ::testing::Values("simulation", "mapping", "graph"));
 
-// Ports that apply every third move and graph update but lose its reply (DEADLINE_EXCEEDED, as
-// when a reply comes after the caller's deadline): the mission retries a call that was applied.
+// Ports that apply every third move, integration and graph update but lose its reply
+// (DEADLINE_EXCEEDED, as when a reply comes after the caller's deadline): the mission retries a
+// call that was applied.
 class LostReplies {
  public:
   class SimulationService final : public SimulationPort {
@@ -580,6 +581,32 @@ class LostReplies {
 
    private:
     std::unique_ptr<SimulationPort> inner_;
+    uint64_t lost_ = 0;
+  };
+  class MappingService final : public MappingPort {
+   public:
+    explicit MappingService(MappingCore* c) : inner_(InProcessMapping(c)) {}
+    absl::Status CreateMap(const std::string& s, const std::string& b, int w, int h, double x,
+                           double y, const Grid* initial) override {
+      return inner_->CreateMap(s, b, w, h, x, y, initial);
+    }
+    absl::StatusOr<MapCounts> Integrate(const std::string& s, const std::vector<Scan>& scans,
+                                        BeliefDelta* changes, uint64_t seq) override {
+      absl::StatusOr<MapCounts> r = inner_->Integrate(s, scans, changes, seq);
+      if (r.ok() && seq % 3 == 0 && seq != lost_) {
+        lost_ = seq;
+        ++lost;
+        if (changes) *changes = {};  // nothing of the reply arrived
+        return absl::DeadlineExceededError("mapping.Integrate: the reply came too late (test)");
+      }
+      return r;
+    }
+    absl::StatusOr<Grid> Belief(const std::string& s) override { return inner_->Belief(s); }
+    absl::Status DropMap(const std::string& s) override { return inner_->DropMap(s); }
+    int lost = 0;
+
+   private:
+    std::unique_ptr<MappingPort> inner_;
     uint64_t lost_ = 0;
   };
   class GraphService final : public GraphPort {
@@ -621,10 +648,15 @@ class LostReplies {
   };
 };
 
-TEST(LostReplyTest, AMoveOrUpdateAppliedButNotAnsweredIsNotAppliedAgain) {
-  // Driven motion (a move applied twice would drive back and out again) and a randomised planner
-  // (an update applied twice would decide twice): the retries must leave no trace.
+class LostReplyTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(LostReplyTest, AMoveIntegrationOrUpdateAppliedButNotAnsweredIsNotAppliedAgain) {
+  // Driven motion (a move applied twice would drive back and out again), a randomised planner
+  // (an update applied twice would decide twice) and each mapping backend (an integration applied
+  // twice: octomap's tree counts its rays twice, and the mission re-reads the belief after a
+  // retry): the retries must leave no trace.
   MissionSpec spec;
+  spec.mapping_backend = GetParam();
   spec.world.seed = 8;
   spec.planner = "tare_local";
   spec.seed = 5;
@@ -636,20 +668,27 @@ TEST(LostReplyTest, AMoveOrUpdateAppliedButNotAnsweredIsNotAppliedAgain) {
   MappingCore mc;
   GraphCore gc;
   LostReplies::SimulationService sim(&sc);
-  std::unique_ptr<MappingPort> map = InProcessMapping(&mc);
+  LostReplies::MappingService map(&mc);
   LostReplies::GraphService graph(&gc);
-  MissionManager manager({&sim, map.get(), &graph}, {.retry_ms = 1});
+  MissionManager manager({&sim, &map, &graph}, {.retry_ms = 1});
   absl::StatusOr<std::string> id = manager.Start(spec);
   ASSERT_TRUE(id.ok()) << id.status();
   ASSERT_TRUE(manager.WaitUntilEnded(*id, 60000));
   const MissionSnapshot done = *manager.Get(*id);
   EXPECT_EQ(done.state, MissionState::kSucceeded) << done.message;
   EXPECT_GT(sim.lost, 5);
+  EXPECT_GT(map.lost, 5);
   EXPECT_GT(graph.lost, 5);
   EXPECT_EQ(manager.Report(*id)->trajectory, reference.report.trajectory);
   EXPECT_EQ(done.travel_distance, reference.status.travel_distance);
   EXPECT_EQ(done.mission_time_s, reference.status.mission_time_s);
+  EXPECT_EQ(done.remaining_free_cells, reference.status.remaining_free_cells);
+  absl::StatusOr<Grid> belief = manager.FinalBelief(*id);
+  ASSERT_TRUE(belief.ok()) << belief.status();
+  EXPECT_TRUE(belief->cells() == reference.final_belief.cells()) << "the final beliefs differ";
 }
+
+INSTANTIATE_TEST_SUITE_P(EachMappingBackend, LostReplyTest, ::testing::Values("grid", "octomap"));
 
 // A gateway whose model puts the kitchen in the bottom-right corner.
 class KitchenModel final : public LlmPort {

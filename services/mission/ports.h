@@ -75,17 +75,19 @@ class MappingPort {
   virtual absl::Status CreateMap(const std::string& session, const std::string& backend, int width,
                                  int height, double origin_x, double origin_y,
                                  const Grid* initial) = 0;
-  // With `changes`, the cells of the belief that changed are appended to it.
+  // With `changes`, the cells of the belief that changed are appended to it. `sequence` numbers
+  // the session's integrations for safe retries (common/sequenced.h; 0: not numbered).
   virtual absl::StatusOr<MapCounts> Integrate(const std::string& session,
-                                              const std::vector<Scan>& scans,
-                                              BeliefDelta* changes) = 0;
+                                              const std::vector<Scan>& scans, BeliefDelta* changes,
+                                              uint64_t sequence) = 0;
   // Integrate without waiting: the caller may do other work and then get() the result. `changes`
   // (if given) must stay alive until then. By default the call runs before this returns.
   virtual std::future<absl::StatusOr<MapCounts>> StartIntegrate(const std::string& session,
                                                                 const std::vector<Scan>& scans,
-                                                                BeliefDelta* changes) {
+                                                                BeliefDelta* changes,
+                                                                uint64_t sequence) {
     std::promise<absl::StatusOr<MapCounts>> done;
-    done.set_value(Integrate(session, scans, changes));
+    done.set_value(Integrate(session, scans, changes, sequence));
     return done.get_future();
   }
   virtual absl::StatusOr<Grid> Belief(const std::string& session) = 0;

@@ -17,6 +17,15 @@
 namespace helm {
 namespace {
 
+// The reply to Pause, Resume or Stop: the status when the request was taken (the change comes
+// between steps), its message saying what was asked and when it acts (a degraded mission's
+// reason kept after it).
+MissionSnapshot Requested(MissionSnapshot snap, const std::string& what) {
+  const bool keep = snap.state == MissionState::kDegraded && !snap.message.empty();
+  snap.message = keep ? absl::StrCat(what, "; ", snap.message) : what;
+  return snap;
+}
+
 const absl::Status& StatusOf(const absl::Status& s) { return s; }
 template <typename T>
 const absl::Status& StatusOf(const absl::StatusOr<T>& s) {
@@ -904,7 +913,7 @@ absl::StatusOr<MissionSnapshot> MissionManager::Pause(const std::string& id) {
         "mission '", id, "' is ", MissionStateName(st), "; only a running mission can be paused"));
   }
   (*m)->pause_requested = true;
-  return (*m)->snap;
+  return Requested((*m)->snap, "pause requested: the mission pauses before its next step");
 }
 
 absl::StatusOr<MissionSnapshot> MissionManager::Resume(const std::string& id) {
@@ -920,7 +929,9 @@ absl::StatusOr<MissionSnapshot> MissionManager::Resume(const std::string& id) {
   (*m)->pause_requested = false;
   (*m)->retry_now = true;
   (*m)->cv.notify_all();
-  return (*m)->snap;
+  return Requested((*m)->snap, st == MissionState::kDegraded
+                                   ? "retry requested: the mission tries the service again now"
+                                   : "resume requested: the mission goes on with its next step");
 }
 
 absl::StatusOr<MissionSnapshot> MissionManager::Stop(const std::string& id) {
@@ -934,7 +945,7 @@ absl::StatusOr<MissionSnapshot> MissionManager::Stop(const std::string& id) {
   (*m)->stop_requested = true;
   (*m)->cv.notify_all();
   (*m)->llm_cancel.Cancel();  // a model deciding now is not waited for
-  return (*m)->snap;
+  return Requested((*m)->snap, "stop requested: the mission ends before its next step");
 }
 
 int MissionManager::StopAll(const std::string& reason, int timeout_ms) {

@@ -292,18 +292,25 @@ TEST_F(MissionManagerTest, ValidatesInputAndState) {
   paced.step_interval_ms = 10;  // slow enough that Pause lands mid-mission even under load
   id = manager_.Start(paced);
   ASSERT_TRUE(id.ok());
-  ASSERT_TRUE(manager_.Pause(*id).ok());
+  absl::StatusOr<MissionSnapshot> taken = manager_.Pause(*id);
+  ASSERT_TRUE(taken.ok());
+  EXPECT_EQ(taken->message, "pause requested: the mission pauses before its next step");
   // Wait until it is actually paused, then check the transitions.
   ASSERT_TRUE(Eventually([&] { return manager_.Get(*id)->state == MissionState::kPaused; }));
   const int paused_at = manager_.Get(*id)->step;
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   EXPECT_EQ(manager_.Get(*id)->step, paused_at);
   EXPECT_EQ(manager_.Pause(*id).status().code(), absl::StatusCode::kFailedPrecondition);
-  ASSERT_TRUE(manager_.Resume(*id).ok());
+  taken = manager_.Resume(*id);
+  ASSERT_TRUE(taken.ok());
+  EXPECT_EQ(taken->state, MissionState::kPaused);  // as when the request was taken
+  EXPECT_EQ(taken->message, "resume requested: the mission goes on with its next step");
   absl::StatusOr<PreferenceAck> ack = manager_.SetPreference(*id, "explore the left half first");
   ASSERT_TRUE(ack.ok());
   EXPECT_GT(ack->applies_from_step, paused_at);
-  ASSERT_TRUE(manager_.Stop(*id).ok());
+  taken = manager_.Stop(*id);
+  ASSERT_TRUE(taken.ok());
+  EXPECT_EQ(taken->message, "stop requested: the mission ends before its next step");
   ASSERT_TRUE(manager_.WaitUntilEnded(*id, 10000));
   EXPECT_EQ(manager_.Get(*id)->state, MissionState::kStopped);
   EXPECT_EQ(manager_.Stop(*id).status().code(), absl::StatusCode::kFailedPrecondition);
@@ -390,6 +397,24 @@ TEST_F(MissionManagerTest, UnreachableServiceDegradesThenContinues) {
     }
   }
   EXPECT_TRUE(degraded);
+}
+
+TEST_F(MissionManagerTest, ResumingADegradedMissionSaysItRetriesAndKeepsTheReason) {
+  map_.down_calls = 1 << 30;  // down until the test brings it back
+  absl::StatusOr<std::string> id = manager_.Start(Spec(4, "nearest"));
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE(Eventually([&] { return manager_.Get(*id)->state == MissionState::kDegraded; }));
+  absl::StatusOr<MissionSnapshot> taken = manager_.Resume(*id);
+  ASSERT_TRUE(taken.ok()) << taken.status();
+  EXPECT_EQ(taken->message.rfind("retry requested: the mission tries the service again now; ", 0),
+            0u)
+      << taken->message;
+  EXPECT_NE(taken->message.find("mapping unreachable"), std::string::npos) << taken->message;
+  EXPECT_EQ(manager_.Get(*id)->message.find("retry requested"), std::string::npos)
+      << "the request's note is the reply's, not the mission's";
+  map_.down_calls = 0;
+  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 60000));
+  EXPECT_EQ(manager_.Get(*id)->state, MissionState::kSucceeded) << manager_.Get(*id)->message;
 }
 
 TEST_F(MissionManagerTest, AMapThatDoesNotLoadIsInvalidArgumentAtStart) {

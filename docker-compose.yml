@@ -34,6 +34,7 @@ services:
       HELM_METRICS_PORT: "9102"
       HELM_LOG_LEVEL: ${HELM_LOG_LEVEL:-info}
       HELM_MAPS_DIR: /data/maps
+      HELM_MAPS_ONLY: "true"
     volumes:
       - ${HELM_MAPS_HOST_DIR:-../shared/maps}:/data/maps:ro
     ports:

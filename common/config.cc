@@ -158,6 +158,14 @@ absl::StatusOr<double> Config::GetDouble(const std::string& key) const {
   return v;
 }
 
+absl::StatusOr<bool> Config::GetBool(const std::string& key) const {
+  const std::string v = absl::AsciiStrToLower(Get(key));
+  if (v == "true" || v == "yes" || v == "on" || v == "1") return true;
+  if (v == "false" || v == "no" || v == "off" || v == "0") return false;
+  return absl::InvalidArgumentError(absl::StrCat("setting '", key, "' (", SourceOf(key),
+                                                 ") must be true or false, got '", Get(key), "'"));
+}
+
 const std::string& Config::SourceOf(const std::string& key) const {
   auto it = sources_.find(key);
   return it == sources_.end() ? kEmpty : it->second;

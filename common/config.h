@@ -30,6 +30,8 @@ class Config {
   // INVALID_ARGUMENT naming the key if the value is not an integer in [lo, hi].
   absl::StatusOr<int> GetInt(const std::string& key, int lo, int hi) const;
   absl::StatusOr<double> GetDouble(const std::string& key) const;
+  // true/false, yes/no, on/off, 1/0 (any case); INVALID_ARGUMENT naming the key otherwise.
+  absl::StatusOr<bool> GetBool(const std::string& key) const;
   // Where each value came from: "default", "file", "env" or "flag".
   const std::string& SourceOf(const std::string& key) const;
   // "key=value (source)" lines; values of keys that look secret (a snake_case word key, apikey,

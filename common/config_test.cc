@@ -41,6 +41,19 @@ TEST(ConfigTest, UnknownKeysAndBadNumbersAreErrorsNamingThem) {
   EXPECT_NE(c->GetInt("retries", 0, 10).status().message().find("retries"), std::string::npos);
 }
 
+TEST(ConfigTest, BooleansReadTheUsualWordsAndRefuseOthers) {
+  const char* argv[] = {"prog", "--a=TRUE", "--b=off", "--c=1", "--d=maybe"};
+  absl::StatusOr<Config> c =
+      Config::Load("prog", {{"a", "false"}, {"b", "true"}, {"c", "0"}, {"d", "no"}}, 5, argv);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(*c->GetBool("a"), true);
+  EXPECT_EQ(*c->GetBool("b"), false);
+  EXPECT_EQ(*c->GetBool("c"), true);
+  absl::StatusOr<bool> d = c->GetBool("d");
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.status().message(), "setting 'd' (flag) must be true or false, got 'maybe'");
+}
+
 TEST(ConfigTest, AConfigPathThatIsAFolderIsAnErrorNotAnAbort) {
   const std::string dir = ::testing::TempDir();
   const std::string flag = "--config=" + dir;

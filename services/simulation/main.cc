@@ -3,11 +3,13 @@
 #include "services/simulation/simulation_service.h"
 
 int main(int argc, char** argv) {
-  helm::rpc::ServiceDefinition def{"simulation", 50052, 9102, {{"maps_dir", ""}}, nullptr};
+  helm::rpc::ServiceDefinition def{
+      "simulation", 50052, 9102, {{"maps_dir", ""}, {"maps_only", "false"}}, nullptr};
   def.build = [](const helm::Config& config,
                  helm::rpc::Metrics&) -> absl::StatusOr<helm::rpc::ServiceBundle> {
-    auto core = std::make_shared<helm::SimulationCore>(
-        helm::SimulationOptions{.maps_dir = config.Get("maps_dir"), .robot = {}});
+    absl::StatusOr<helm::SimulationOptions> options = helm::SimulationOptionsFrom(config);
+    if (!options.ok()) return options.status();
+    auto core = std::make_shared<helm::SimulationCore>(*std::move(options));
     auto service = std::make_shared<helm::SimulationService>(core.get());
     return helm::rpc::ServiceBundle{{core, service}, {service.get()}};
   };

@@ -1,9 +1,11 @@
 #include "services/simulation/simulation_core.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
+#include "common/utf8.h"
 #include "services/simulation/lidar.h"
 
 namespace helm {
@@ -19,6 +21,27 @@ double WrapAngle(double a) {
 
 SimulationCore::SimulationCore(SimulationOptions options) : options_(std::move(options)) {}
 
+absl::Status SimulationCore::InsideMapsDir(const std::filesystem::path& p,
+                                           const std::string& given) const {
+  // Where the path really leads (links and ".." resolved; a missing file is resolved as far as it
+  // exists), against the folder's real place.
+  std::error_code ec;
+  const std::filesystem::path dir = std::filesystem::canonical(options_.maps_dir, ec);
+  if (ec) {
+    return absl::FailedPreconditionError(
+        "the simulation's maps folder (maps_dir) cannot be read; no map can be loaded");
+  }
+  const std::filesystem::path real = std::filesystem::weakly_canonical(p, ec);
+  const auto [end, _] = std::mismatch(dir.begin(), dir.end(), real.begin(), real.end());
+  if (ec || end != dir.end() || real == dir) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("'", Utf8Prefix(given, 200),
+                     "' is outside the simulation's maps folder (maps_only): give a map "
+                     "file's path inside it, such as '1.png' or 'dare_train/1.png'"));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<WorldSummary> SimulationCore::CreateWorld(const std::string& session,
                                                          const WorldSpec& spec, MotionMode motion) {
   absl::StatusOr<World> world;
@@ -28,6 +51,9 @@ absl::StatusOr<WorldSummary> SimulationCore::CreateWorld(const std::string& sess
     std::filesystem::path p(spec.map_path);
     if (p.is_relative() && !options_.maps_dir.empty())
       p = std::filesystem::path(options_.maps_dir) / p;
+    if (options_.maps_only) {
+      if (absl::Status inside = InsideMapsDir(p, spec.map_path); !inside.ok()) return inside;
+    }
     world = LoadDareMap(p.string());
   } else {
     return absl::InvalidArgumentError("world: give a map_path or a generator_seed");

@@ -3,6 +3,7 @@
 #define HELM_SERVICES_SIMULATION_SIMULATION_CORE_H_
 
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,13 +30,16 @@ struct RobotModel {
 
 // A world comes from a map file or the generator.
 struct WorldSpec {
-  std::string map_path;          // absolute, or relative to SimulationOptions::maps_dir
+  std::string map_path;  // absolute, or relative to SimulationOptions::maps_dir (see maps_only)
   std::optional<uint64_t> seed;  // set for a generated dungeon
 };
 
 struct SimulationOptions {
   std::string maps_dir;  // base for relative map paths; empty = the working directory
   RobotModel robot;
+  // Read map files inside maps_dir only (a path that leads out of it, by "..", an absolute path
+  // or a symbolic link, is INVALID_ARGUMENT): for a service others can reach. Needs maps_dir.
+  bool maps_only = false;
 };
 
 struct WorldSummary {
@@ -102,6 +106,8 @@ class SimulationCore {
     LastSequenced<FollowResult> last_follow;
   };
   Scan SenseLocked(Session& s, const Point2& at);
+  // maps_only: OK if `p` (the path `given`, joined to maps_dir) leads to a file inside maps_dir.
+  absl::Status InsideMapsDir(const std::filesystem::path& p, const std::string& given) const;
 
   SimulationOptions options_;
   SessionMap<Session> sessions_{"world", "SimulationService.CreateWorld"};

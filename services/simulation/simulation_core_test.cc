@@ -1,7 +1,10 @@
 #include "services/simulation/simulation_core.h"
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
+#include "common/image.h"
 #include "gtest/gtest.h"
 
 namespace helm {
@@ -121,6 +124,63 @@ TEST(SimulationCoreTest, RejectsBadInput) {
   EXPECT_EQ(*core.Pose("x"), (Point2{0, 0}));  // nothing moved
   EXPECT_TRUE(core.DropWorld("x"));
   EXPECT_FALSE(core.DropWorld("x"));
+}
+
+// A 60 × 60 px DARE map: one free room with the start marker.
+void WriteRoomMap(const std::filesystem::path& path) {
+  GrayImage image{60, 60, std::vector<uint8_t>(60 * 60, kDareWall)};
+  for (int y = 10; y < 50; ++y) {
+    for (int x = 10; x < 50; ++x)
+      image.pixels[y * 60 + x] =
+          y >= 14 && y < 39 && x >= 14 && x < 39 ? kDareStartMarker : kDareFree;
+  }
+  ASSERT_TRUE(WriteGrayPng(path.string(), image).ok());
+}
+
+TEST(SimulationCoreTest, MapsOnlyReadsMapsInsideTheMapsFolderOnly) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::path(::testing::TempDir()) / "simulation_core_maps_only";
+  fs::remove_all(root);
+  fs::create_directories(root / "maps" / "dare_train");
+  WriteRoomMap(root / "maps" / "1.png");
+  WriteRoomMap(root / "maps" / "dare_train" / "2.png");
+  WriteRoomMap(root / "outside.png");
+  fs::create_symlink(root / "outside.png", root / "maps" / "link.png");
+  auto load = [](SimulationCore& core, const std::string& path) {
+    WorldSpec w;
+    w.map_path = path;
+    absl::StatusOr<WorldSummary> s = core.CreateWorld(path, w, MotionMode::kGraphJump);
+    return s.status();
+  };
+  SimulationCore open({.maps_dir = (root / "maps").string(), .robot = {}});
+  EXPECT_TRUE(load(open, "../outside.png").ok()) << "without maps_only any path is read";
+  EXPECT_TRUE(load(open, (root / "outside.png").string()).ok());
+
+  SimulationCore only({.maps_dir = (root / "maps").string(), .robot = {}, .maps_only = true});
+  for (const std::string& inside :
+       std::vector<std::string>{"1.png", "dare_train/2.png", "./dare_train/../1.png",
+                                (root / "maps" / "1.png").string()}) {
+    EXPECT_TRUE(load(only, inside).ok()) << inside << ": " << load(only, inside);
+  }
+  for (const std::string& outside :
+       std::vector<std::string>{"../outside.png", (root / "outside.png").string(), "link.png",
+                                "dare_train/../../outside.png", "/etc/hostname", ".", ""}) {
+    const absl::Status s = load(only, outside);
+    if (outside.empty()) {  // no map at all: the usual error
+      EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+      continue;
+    }
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << outside << ": " << s;
+    EXPECT_NE(s.message().find("outside the simulation's maps folder (maps_only)"),
+              std::string::npos)
+        << s;
+    EXPECT_EQ(s.message().find(root.string() + "/maps'"), std::string::npos)
+        << "the folder's own place is not told: " << s;
+  }
+  // A missing file inside is the usual NOT_FOUND; one that would be outside is refused first.
+  EXPECT_EQ(load(only, "nope.png").code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(load(only, "../nope.png").code(), absl::StatusCode::kInvalidArgument);
+  fs::remove_all(root);
 }
 
 }  // namespace

@@ -1,9 +1,33 @@
 #include "services/simulation/simulation_service.h"
 
+#include <filesystem>
+
 #include "common/rpc/convert.h"
 #include "common/rpc/unary.h"
 
 namespace helm {
+
+absl::StatusOr<SimulationOptions> SimulationOptionsFrom(const Config& config) {
+  SimulationOptions o;
+  o.maps_dir = config.Get("maps_dir");
+  absl::StatusOr<bool> only = config.GetBool("maps_only");
+  if (!only.ok()) return only.status();
+  o.maps_only = *only;
+  if (o.maps_only) {
+    std::error_code ec;
+    if (o.maps_dir.empty()) {
+      return absl::InvalidArgumentError(
+          "setting 'maps_only' needs 'maps_dir': the folder map files are read from");
+    }
+    if (!std::filesystem::is_directory(o.maps_dir, ec)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("setting 'maps_dir' (", config.SourceOf("maps_dir"), "): '", o.maps_dir,
+                       "' is not a folder (maps_only reads maps "
+                       "from it only)"));
+    }
+  }
+  return o;
+}
 
 using rpc::Unary;
 

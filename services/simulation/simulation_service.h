@@ -2,10 +2,15 @@
 #ifndef HELM_SERVICES_SIMULATION_SIMULATION_SERVICE_H_
 #define HELM_SERVICES_SIMULATION_SIMULATION_SERVICE_H_
 
+#include "common/config.h"
 #include "helm/v1/simulation.grpc.pb.h"
 #include "services/simulation/simulation_core.h"
 
 namespace helm {
+
+// The core's options from the settings maps_dir and maps_only (INVALID_ARGUMENT for a maps_only
+// that is not a boolean, or set without a maps_dir that is a readable folder).
+absl::StatusOr<SimulationOptions> SimulationOptionsFrom(const Config& config);
 
 class SimulationService final : public v1::SimulationService::CallbackService {
  public:

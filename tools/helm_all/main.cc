@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
                                                  {"metrics_port", "9100"},
                                                  {"log_level", "info"},
                                                  {"maps_dir", ""},
+                                                 {"maps_only", "false"},
                                                  {"retry_ms", "1000"},
                                                  {"template_dir", "services/prompt/templates"},
                                                  {"state_dir", ""},
@@ -72,7 +73,12 @@ int main(int argc, char** argv) {
     }
     ports[key] = *v;
   }
-  SimulationCore sim_core(SimulationOptions{.maps_dir = config->Get("maps_dir"), .robot = {}});
+  absl::StatusOr<SimulationOptions> sim_options = SimulationOptionsFrom(*config);
+  if (!sim_options.ok()) {
+    spdlog::critical("{}", std::string(sim_options.status().message()));
+    return 2;
+  }
+  SimulationCore sim_core(*std::move(sim_options));
   MappingCore map_core;
   GraphCore graph_core;
   std::unique_ptr<SimulationPort> sim = InProcessSimulation(&sim_core);

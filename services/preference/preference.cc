@@ -22,10 +22,88 @@ namespace {
 
 using Region = PreferenceRegion;
 
-// 12, -3.5, .5, 1e3, 2.5E-1.
-const char kNumber[] = R"(([-+]?(?:\d+(?:\.\d+)?|\.\d+)(?:[eE][-+]?\d+)?))";
+// 12, -3.5, .5, 1e3, 2.5E-1, "- 10".
+// Repetitions are bounded throughout: std::regex recurses once per repetition, and a long run
+// of digits or words must not exhaust a thread's stack.
+const char kNumber[] = R"(([-+]?\s?(?:\d{1,24}(?:\.\d{1,24})?|\.\d{1,24})(?:[eE][-+]?\d{1,4})?))";
 
-double Num(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
+double Num(const std::string& s) {
+  std::string t;
+  for (char c : s) {
+    if (c != ' ') t += c;
+  }
+  return std::strtod(t.c_str(), nullptr);
+}
+
+bool IsNumberWord(const std::string& w) {
+  if (w.empty()) return false;
+  char* end = nullptr;
+  std::strtod(w.c_str(), &end);
+  return end == w.c_str() + w.size();
+}
+
+// Words that change what the rest means — a negation, a quantity, an order — when the compiler
+// could not place them: it refuses rather than act on a reading the person did not mean. The
+// hint says how to put it instead; none for other words.
+std::string GuardHint(const std::string& w) {
+  static const std::set<std::string> kNegation = {
+      "no",        "not",    "never",    "none",    "nothing", "nowhere", "without",
+      "unless",    "except", "leave",    "leaving", "off",     "limits",  "forbidden",
+      "dangerous", "forget", "anywhere", "nor",     "neither", "ever"};
+  static const std::set<std::string> kQuantity = {
+      "percent", "quarter", "quarters", "third", "thirds", "fifth", "tenth", "fraction", "radius",
+      "m",       "metre",   "metres",   "meter", "meters", "km",    "x",     "y"};
+  static const std::set<std::string> kOrder = {"step", "stage", "phase", "only"};
+  if (kNegation.count(w)) {
+    return absl::StrCat("\"", w,
+                        "\" may turn a part of it around, and I cannot tell which part; "
+                        "say what to keep out of, e.g. \"avoid the east side\"");
+  }
+  if (IsNumberWord(w) || kQuantity.count(w)) {
+    return absl::StrCat("\"", w,
+                        "\" is a number or measure I could not place; give a region "
+                        "with coordinates, e.g. \"within 15 m of (20, -10)\", \"the box from "
+                        "(0, 0) to (20, 10)\", or name a half, a corner or the centre");
+  }
+  if (kOrder.count(w)) {
+    return absl::StrCat("\"", w,
+                        "\" limits or orders something I could not tell; say e.g. "
+                        "\"the left half first, then the right half\" or \"stay in the left "
+                        "half\"");
+  }
+  return "";
+}
+
+// Levenshtein distance, for the words a region is named with.
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The region word `w` is probably a misspelling of ("botom": "bottom"), or "".
+std::string NearRegionWord(const std::string& w) {
+  static const char* const kWords[] = {
+      "bottom", "top",      "left", "right",    "upper",    "lower",   "north",
+      "south",  "east",     "west", "centre",   "center",   "middle",  "corner",
+      "half",   "quadrant", "side", "northern", "southern", "eastern", "western"};
+  if (w.size() < 3 || IsNumberWord(w)) return "";
+  for (const char* k : kWords) {
+    const std::string word = k;
+    const size_t allowed = word.size() <= 4 ? 1 : 2;
+    if (w != word && EditDistance(w, word) <= allowed) return word;
+  }
+  return "";
+}
 
 std::string Fmt(double v) { return absl::StrFormat("%g", v); }
 
@@ -79,6 +157,47 @@ Dir DirectionOf(const std::string& w) {
   if (kRight.count(w)) return {'h', +1};
   if (w == "centre" || w == "center" || w == "middle" || w == "central") return {'c', 0};
   return {};
+}
+
+// "centre-left", "bottom centre": the middle of one side (half the map's width or height, the
+// centre half of the other).
+Region EdgeCentre(Dir d) {
+  if (d.axis == 'h') {
+    return ExtentBox(d.sign < 0 ? "centre-left" : "centre-right", d.sign < 0 ? 0.0 : 0.5, 0.25,
+                     d.sign < 0 ? 0.5 : 1.0, 0.75);
+  }
+  return ExtentBox(d.sign < 0 ? "bottom centre" : "top centre", 0.25, d.sign < 0 ? 0.0 : 0.5, 0.75,
+                   d.sign < 0 ? 0.5 : 1.0);
+}
+
+std::string TheRegionName(const Region& r) {
+  return absl::StrCat(r.shape == Region::Shape::kDisc ? "the area " : "the ", r.name);
+}
+
+// "the left half of the top half": the part of `whole` that `part` (a box of the extent's
+// fractions) names, in `whole`'s frame. INVALID_ARGUMENT for a part of a disc, or a part that is
+// not named by fractions.
+absl::StatusOr<Region> PartOf(const Region& part, const Region& whole) {
+  if (part.frame != Region::Frame::kExtent || part.shape != Region::Shape::kBox) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "\"", part.name, " of ", whole.name,
+        "\": only a half, a corner or the centre can be a "
+        "part of a region; give the region itself, e.g. \"the box from (0, 0) to (20, 10)\""));
+  }
+  if (whole.shape != Region::Shape::kBox) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("\"", part.name, " of ", TheRegionName(whole),
+                     "\": a part of a disc is not a region I "
+                     "can name; give a box, e.g. \"the box from (0, 0) to (20, 10)\""));
+  }
+  Region g = whole;
+  const double w = whole.x1 - whole.x0, h = whole.y1 - whole.y0;
+  g.x0 = whole.x0 + part.x0 * w;
+  g.x1 = whole.x0 + part.x1 * w;
+  g.y0 = whole.y0 + part.y0 * h;
+  g.y1 = whole.y0 + part.y1 * h;
+  g.name = absl::StrCat(part.name, " of the ", whole.name);
+  return g;
 }
 
 bool IsFiller(const std::string& w) {
@@ -214,7 +333,15 @@ bool IsStopword(const std::string& w) {
                                           "efficiently",
                                           "thoroughly",
                                           "carefully",
-                                          "quickly"};
+                                          "quickly",
+                                          "preferably",
+                                          "ideally",
+                                          "possibly",
+                                          "perhaps",
+                                          "maybe",
+                                          "kindly",
+                                          "just",
+                                          "simply"};
   return k.count(w) > 0;
 }
 
@@ -262,7 +389,8 @@ std::vector<std::string> Tokenise(const std::string& s) {
         cur.append(s, i, len);
       }
       i += len - 1;
-    } else if (absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '@' || c == '\'') {
+    } else if (absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '@' || c == '\'' ||
+               c == '_') {
       cur += c;
     } else if (c == '.' && i + 1 < s.size() && absl::ascii_isdigit(s[i + 1]) && !cur.empty() &&
                absl::ascii_isdigit(cur.back())) {
@@ -274,17 +402,28 @@ std::vector<std::string> Tokenise(const std::string& s) {
     }
   }
   flush();
-  // Compass compounds read as their two halves ("southwest" = "south west").
+  // Compass compounds read as their two halves ("southwest" = "south west", "bottomleft" =
+  // "bottom left"); the abbreviations too where they name a part ("the SW corner", "NE").
   std::vector<std::string> split;
-  for (std::string& w : out) {
+  for (size_t k = 0; k < out.size(); ++k) {
+    std::string& w = out[k];
     bool done = false;
-    for (const char* v : {"south", "north"}) {
-      for (const char* h : {"west", "east"}) {
+    for (const char* v : {"south", "north", "bottom", "top", "upper", "lower"}) {
+      for (const char* h : {"west", "east", "left", "right"}) {
         if (w == absl::StrCat(v, h) || w == absl::StrCat(v, h, "ern")) {
           split.push_back(v);
           split.push_back(h);
           done = true;
         }
+      }
+    }
+    if (!done && w.size() == 2 && (w[0] == 's' || w[0] == 'n') && (w[1] == 'w' || w[1] == 'e')) {
+      const bool names_a_part = out.size() == 1 || (k + 1 < out.size() && IsFiller(out[k + 1])) ||
+                                (k > 0 && out[k - 1] == "the");
+      if (names_a_part) {
+        split.push_back(w[0] == 's' ? "south" : "north");
+        split.push_back(w[1] == 'w' ? "west" : "east");
+        done = true;
       }
     }
     if (!done) split.push_back(std::move(w));
@@ -338,6 +477,108 @@ absl::StatusOr<PreferenceStage> RestOfTheMap(const PreferenceStage& stage) {
   return rest;
 }
 
+const std::regex& NegatedAvoid() {
+  static const std::regex re(
+      "\\b(?:no\\s+need\\s+to|needn'?t|(?:don'?t|do\\s+not|doesn'?t|does\\s+not)\\s+(?:need|have)"
+      "\\s+to|"
+      "don'?t|do'nt|do\\s+not|never|not)\\s+(?:avoid|exclude)\\w{0,12}");
+  return re;
+}
+
+// Rewrites applied in order (ECMAScript syntax; $1 is the first group).
+const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
+  static const std::vector<std::pair<std::regex, std::string>> k = [] {
+    std::vector<std::pair<std::string, std::string>> rules = {
+        // Spelling.
+        {"\\bdo'nt\\b|\\bdon t\\b", "don't"},
+        // Points written other ways: [20, -10], (20; -10), x=20 y=-10.
+        {"\\[\\s*([-+]?\\s?[\\d.]{1,40})\\s*[,;]\\s*([-+]?\\s?[\\d.]{1,40})\\s*\\]", "($1, $2)"},
+        {"\\(\\s*([-+]?\\s?[\\d.]{1,40})\\s*;\\s*([-+]?\\s?[\\d.]{1,40})\\s*\\)", "($1, $2)"},
+        {"\\(?\\s*\\bx\\s*=\\s*([-+]?\\s?[\\d.]{1,40})\\s*[,;]?\\s*(?:and\\s+)?y\\s*=\\s*([-+]?\\s?"
+         "[\\d.]{1,40})\\s*\\)?",
+         " ($1, $2) "},
+        // Not a negation.
+        {"\\bnot\\s+(?:only|just)\\b", " "},
+        {"\\bbut\\s+also\\b", " and "},
+        // Negated skip-verbs ask for the place: "don't skip the centre".
+        {"\\b(?:don'?t|do\\s+not|never|not)\\s+(?:skip|ignore|miss|forget|neglect|overlook)\\w{0,"
+         "12}"
+         "(?:\\s+about)?\\b",
+         " "},
+        // Everywhere but there: avoid it.
+        {"\\b(?:anywhere|everywhere|anything|everything|all)\\s+(?:but|except|apart\\s+from)\\b",
+         " except "},
+        // Stay inside: "stay in", "don't leave", "only".
+        {"\\b(?:stay|remain|keep|stick)\\s+(?:only\\s+)?(?:in|within|inside|to)\\b", " confine "},
+        {"\\b(?:don'?t|do\\s+not|never)\\s+(?:leave|exit|go\\s+outside(?:\\s+of)?|go\\s+out\\s+of)"
+         "\\b",
+         " confine "},
+        {"\\bconfined?\\s+to\\b", " confine "},
+        {"\\bonly\\s+(after|once|when|then|later)\\b", " $1 "},
+        {"\\b(?:only|solely|exclusively)\\b", " confine "},
+        // A region that is no place to go: "the left half is off-limits".
+        {"\\b(?:is|are|seems?|looks?)\\s+(?:a\\s+|an\\s+)?(?:off[\\s-]*limits|forbidden|dangerous|"
+         "unsafe|"
+         "hazardous|blocked|closed|out\\s+of\\s+bounds|no[\\s-]*go(?:\\s+(?:area|zone))?|not\\s+"
+         "safe|"
+         "not\\s+(?:interesting|important|relevant|needed|necessary|worth\\s+\\w+)|boring|"
+         "irrelevant|"
+         "unimportant|uninteresting)\\b",
+         " avoid_previous "},
+        {"\\bforget\\s+(?:about\\s+)?", " avoid "},
+        {"\\bwithout\\s+(?:entering|visiting|going\\s+(?:in)?to|touching|crossing)\\b", " avoid "},
+        // Not yet: "don't explore the left half first", "avoid the left half at first",
+        // "first avoid the left half, then explore it" — there later, the rest first.
+        {"\\bfirst\\s+(?:avoid|skip)\\s+((?:(?!\\\\b(?:explore|cover|visit|go|head|start|begin|"
+         "then|and\\\\s+then)\\\\b)[^,.;!?]){1,160}?)\\s*,?\\s+(?:and\\s+)?(?:then|later|"
+         "afterwards)\\s+"
+         "(?:explore|cover|visit|do)\\s+(?:it|them|there|that)\\b",
+         " $1 later "},
+        {"\\b(?:don'?t|do\\s+not|never)\\s+(?:explore|cover|visit|go\\s+to|do|start\\s+with|"
+         "begin\\s+with)\\s+"
+         "((?:(?!\\\\b(?:explore|cover|visit|go|head|start|begin|then|and\\\\s+then)\\\\b)[^,.;!?])"
+         "{1,160}?)\\s+(?:first|initially|at\\s+first|yet|for\\s+now)\\b",
+         " $1 later "},
+        {"\\b(?:don'?t|do\\s+not|never)\\s+(?:start|begin)\\s+(?:with|in|at|by)\\s+([^,.;!?]{1,160}"
+         ")",
+         " $1 later "},
+        {"\\b(?:avoid|skip)\\s+(?:going\\s+(?:in)?to\\s+|entering\\s+|visiting\\s+)?((?:(?!\\\\b(?:"
+         "explore|cover|visit|go|head|start|begin|then|and\\\\s+then)\\\\b)[^,.;!?]){1,160}?)\\s+"
+         "(?:at\\s+first|initially|first|for\\s+now|for\\s+the\\s+moment)\\b",
+         " $1 later "},
+        // Order phrases.
+        {"\\b(?:leave|save|keep)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then)\\b)"
+         "[^,.;!?]){1,160}?)\\s+(?:for|till|until|to)\\s+(?:the\\s+)?(?:very\\s+)?(?:last|later|"
+         "end)\\b",
+         " $1 last "},
+        {"\\b(?:for|at|until|till)\\s+the\\s+(?:very\\s+)?end\\b", " last "},
+        {"\\b(?:finish|end)(?:ing)?\\s+(?:in|with|at|by|on)\\b", " finally "},
+        // Soft words: an avoided region is a cost, not a wall, already.
+        {"\\bunless\\s+(?:it\\s+is\\s+|it's\\s+)?(?:necessary|needed|required|unavoidable)\\b",
+         " "},
+        {"\\b(?:if|where|when|whenever)\\s+(?:at\\s+all\\s+)?(?:possible|needed|necessary)\\b",
+         " "},
+        {"\\bif\\s+you\\s+can\\b", " "},
+        // "right", "left", "top", "bottom" that name no place.
+        {",\\s*right\\s*\\?", " . "},
+        {"\\bright\\s+(now|away|then|here|there|after|before|afterwards)\\b", " $1 "},
+        {"\\bstraight\\s+away\\b", " now "},
+        {"\\btop\\s+priority\\b", " priority "},
+        {"\\bbottom\\s+line\\b", " bottom_line "},
+        {"\\bleft[\\s-]*overs?\\b", " left_over "},
+        {"\\bturn(?:ing|s)?\\s+(left|right|around)\\b", " turn_$1 "},
+        {"\\b(the|a)\\s+right\\s+(way|thing|choice|order|direction|place|time)\\b", " right_$2 "},
+        {"\\b(i|we|you|he|she|they|it|robot)\\s+left\\b", " $1_left "},
+        {"\\b(?:from\\s+)?(left|right|top|bottom)\\s+to\\s+(left|right|top|bottom)\\b",
+         " from_$1_to_$2 "},
+    };
+    std::vector<std::pair<std::regex, std::string>> out;
+    for (auto& [re, with] : rules) out.emplace_back(std::regex(re), with);
+    return out;
+  }();
+  return k;
+}
+
 }  // namespace
 
 absl::Status CheckPreferenceText(std::string_view text) {
@@ -389,22 +630,76 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         "\"avoid the east side\", \"don't revisit\"");
   }
 
+  // 0. Phrases whose words mean something else together. Idioms that name no place keep their
+  // words joined ("bottom_line": reported unused as "bottom line"); negated avoid-verbs, "only"
+  // and "stay in", avoid-predicates after a region, deferrals and order phrases become the words
+  // the loop below reads.
+  if (std::regex_search(s, NegatedAvoid())) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "preference ", QuotedPreference(text),
+        ": a negated avoid (\"don't avoid\", \"no need to avoid\") asks for nothing I can act "
+        "on; say what to explore first, e.g. \"explore the left half first\" (with no "
+        "preference the robot explores everywhere)"));
+  }
+  std::replace(s.begin(), s.end(), '_', ' ');  // "bottom_left"; "_" joins idioms below
+  // One space for every run of white space (the patterns below then never scan a long run from
+  // each of its positions).
+  {
+    std::string one;
+    for (char c : s) {
+      const bool space = c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
+      if (space && !one.empty() && one.back() == ' ') continue;
+      one += space ? ' ' : c;
+    }
+    s = std::move(one);
+  }
+  for (const auto& [re, with] : Rewrites()) s = std::regex_replace(s, re, with);
+
   // 1. Regions given with coordinates become placeholder tokens "@r<k>".
   std::vector<Region> world;
-  auto replace_all = [&](const std::regex& re, auto make) {
+  auto replace_all = [&](const std::regex& re, auto make, const char* before = "") {
     std::string out;
     auto begin = std::sregex_iterator(s.begin(), s.end(), re);
     size_t last = 0;
     for (auto it = begin; it != std::sregex_iterator(); ++it) {
       out.append(s, last, it->position() - last);
       world.push_back(make(*it));
-      absl::StrAppend(&out, " @r", world.size() - 1, " ");
+      absl::StrAppend(&out, " ", before, " @r", world.size() - 1, " ");
       last = it->position() + it->length();
     }
     out.append(s, last, std::string::npos);
     s = out;
   };
   const std::string n = kNumber;
+  const std::string point = "\\(\\s*" + n + "\\s*,\\s*" + n + "\\s*\\)";
+  const std::string unit = "(?:m|metres|meters|metre|meter)\\b";
+  // "a radius of 5 m around (2, 3)", "within a radius of 5 m of (2, 3)".
+  replace_all(std::regex("(?:within\\s+)?(?:a\\s+)?radius\\s+(?:of\\s+)?" + n + "\\s*(?:" + unit +
+                         ")?\\s*(?:of|from|around|about)\\s+(?:the\\s+point\\s+)?" + point),
+              [](const std::smatch& m) {
+                return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
+              });
+  // "around (20, -10) with radius 5", "near (2, 3), radius 4 m".
+  replace_all(std::regex("(?:near|around|close\\s+to|about|at)\\s+" + point +
+                         "\\s*,?\\s*(?:with\\s+|in\\s+)?(?:a\\s+)?radius\\s*(?:of\\s+)?" + n +
+                         "\\s*(?:" + unit + ")?"),
+              [](const std::smatch& m) {
+                return WorldDisc(Num(m[1].str()), Num(m[2].str()), Num(m[3].str()));
+              });
+  // "stay at least 5 m away from (10, 10)": a disc to keep out of.
+  replace_all(
+      std::regex("(?:at\\s+least\\s+)?" + n + "\\s*" + unit +
+                 "\\s+away\\s+from\\s+(?:the\\s+point\\s+)?" + point),
+      [](const std::smatch& m) {
+        return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
+      },
+      "away");
+  // "15 m around (20, -10)".
+  replace_all(std::regex("(?:within\\s+)?" + n + "\\s*" + unit +
+                         "\\s+(?:around|of|from|about)\\s+(?:the\\s+point\\s+)?" + point),
+              [](const std::smatch& m) {
+                return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
+              });
   replace_all(std::regex("within\\s+" + n + "\\s*(?:m|metres|meters|metre|meter)?\\s+" +
                          "(?:of|from|around)\\s+(?:the\\s+point\\s+)?\\(?\\s*" + n + "\\s*,\\s*" +
                          n + "\\s*\\)?"),
@@ -423,16 +718,33 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       [](const std::smatch& m) {
         return WorldDisc(Num(m[1].str()), Num(m[2].str()), 10.0);  // "near": 10 m
       });
-  replace_all(std::regex("(?:from|between)\\s+\\(\\s*" + n + "\\s*,\\s*" + n +
-                         "\\s*\\)\\s+(?:to|and)\\s+\\(\\s*" + n + "\\s*,\\s*" + n + "\\s*\\)"),
-              [](const std::smatch& m) {
-                return WorldBox(Num(m[1].str()), Num(m[2].str()), Num(m[3].str()), Num(m[4].str()));
-              });
+  replace_all(
+      std::regex("(?:from|between|(?:box|rectangle|square)\\s+)\\s*\\(\\s*" + n + "\\s*,\\s*" + n +
+                 "\\s*\\)\\s+(?:to|and)\\s+\\(\\s*" + n + "\\s*,\\s*" + n + "\\s*\\)"),
+      [](const std::smatch& m) {
+        return WorldBox(Num(m[1].str()), Num(m[2].str()), Num(m[3].str()), Num(m[4].str()));
+      });
+
+  // A point with no extent around it.
+  static const std::regex kBarePoint(
+      "\\(\\s*[-+]?\\s?[\\d.]{1,40}(?:e[-+]?\\d{1,4})?\\s*,\\s*[-+]?\\s?[\\d.]{1,40}"
+      "(?:e[-+]?\\d{1,4})?\\s*\\)");
+  if (std::smatch m; std::regex_search(s, m, kBarePoint)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("preference ", QuotedPreference(text), ": ", Utf8Prefix(m.str(), 60),
+                     " is a point, not a region; say how far around it, e.g. \"within 10 m of ",
+                     Utf8Prefix(m.str(), 60), "\""));
+  }
 
   // 2. Behaviours.
   static const std::regex kRevisit(
-      "(?:(?:don'?t|do\\s+not|never|avoid|no|without|not|minimi[sz]e)\\s+"
-      "(?:re-?visit\\w*|going\\s+back|go\\s+back|backtrack\\w*|return\\w*)"
+      "(?:(?:don'?t|do\\s+not|never(?:\\s+ever)?|avoid|no|without|not|minimi[sz]e)\\s+"
+      "(?:re-?visit\\w{0,12}|going\\s+back|go\\s+back|backtrack\\w{0,12}|return\\w{0,12}|"
+      "retrac\\w{0,12}(?:\\s+(?:your|its|my|our|the)\\s+(?:steps|path|route))?|"
+      "repeat\\w{0,12}(?:\\s+(?:visits?|passes|trips))?|"
+      "(?:go\\w{0,6}\\s+)?(?:over|through|to)\\s+the\\s+same\\s+(?:place|area|ground|spot|route|"
+      "path|room)s?"
+      "(?:\\s+(?:twice|again))?)"
       "(?:\\s+to\\s+(?:visited|explored|old)\\s+\\w+)?)|(?:no\\s+re-?visits?)");
   if (std::regex_search(s, kRevisit)) {
     p.avoid_revisit = true;
@@ -441,7 +753,24 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   static const std::regex kUnknown(
       "\\b(?:unexplored|unknown|unseen|uncharted|unvisited|new)\\s+"
       "(?:regions?|areas?|parts?|space|places?|territory|ground|spaces)\\b|"
-      "\\b(?:unexplored|unknown|unseen|uncharted)\\b");
+      "\\b(?:unexplored|unknown|unseen|uncharted|frontiers?)\\b|"
+      "\\bwhere\\s+(?:you|it|we|the\\s+robot)\\s+(?:haven'?t|hasn'?t|have\\s+not|has\\s+not|never|"
+      "did\\s+not|didn'?t)\\s+(?:been|gone|explored|visited|looked)\\b");
+  // "don't prioritize unknown space", "ignore unexplored regions": not a behaviour to act on.
+  static const std::regex kNegatedClause(
+      "\\b(?:don'?t|do\\s+not|not|never|no|ignore|avoid|skip|stop|without|less)\\b"
+      "(?:\\s+(?!and\\b|but\\b|then\\b)[\\w']{1,40}){0,3}\\s*$");
+  for (auto it = std::sregex_iterator(s.begin(), s.end(), kUnknown); it != std::sregex_iterator();
+       ++it) {
+    const std::string before = s.substr(0, static_cast<size_t>(it->position()));
+    if (std::regex_search(before, kNegatedClause)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "preference ", QuotedPreference(text), ": \"", Utf8Prefix(it->str(), 60),
+          "\" comes with a negation; not favouring unexplored space needs no preference (the "
+          "robot explores everywhere), and avoiding it is not something I can do; say what to "
+          "explore first or what to keep out of, e.g. \"avoid the east side\""));
+    }
+  }
   if (std::regex_search(s, kUnknown)) {
     p.prioritize_unknown = true;
     s = std::regex_replace(s, kUnknown, " ");
@@ -454,21 +783,78 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   size_t clause_start = 0;  // regions of the current stage added before this clause
   size_t last_trigger = 0;  // token index of the last avoid word
   std::vector<std::string> unused;
+  std::string refusal;  // set: the words cannot be acted on as read (the reason)
   auto add = [&](Region g) {
     std::vector<Region>& into = avoiding ? p.avoid : stages.back().regions;
     if (std::none_of(into.begin(), into.end(), [&](const Region& r) { return r.name == g.name; })) {
       into.push_back(std::move(g));
     }
   };
-  auto note_unused = [&](const std::string& w) {
-    if (std::find(unused.begin(), unused.end(), w) == unused.end()) unused.push_back(w);
+  auto note_unused = [&](const std::string& w, size_t at) {
+    const std::string shown = absl::StrReplaceAll(w, {{"_", " "}});
+    if (std::find(unused.begin(), unused.end(), shown) == unused.end()) unused.push_back(shown);
+    if (!refusal.empty()) return;
+    if (std::string hint = GuardHint(w); !hint.empty()) {
+      refusal = hint;
+      return;
+    }
+    // A misspelt region word beside another one ("botom left corner"): said, not guessed.
+    const bool beside_region =
+        (at > 0 && (DirectionOf(t[at - 1]).axis != 0 || IsFiller(t[at - 1]))) ||
+        (at + 1 < t.size() && (DirectionOf(t[at + 1]).axis != 0 || IsFiller(t[at + 1])));
+    if (std::string near = NearRegionWord(w); !near.empty() && beside_region) {
+      refusal = absl::StrCat("\"", w, "\" is not a word I know; did you mean \"", near, "\"?");
+    }
   };
   // "the left half last" (nothing before it): the rest of the map first — set below.
   std::string rest_first_word;
   // "the right half after the left half": the regions from after_split on come first; "after the
-  // left half, the right half": the clause after "after" is the first stage (after_leads).
+  // left half, the right half": the clause after "after" is the first stage (after_leads);
+  // "before the left half, the right half": that clause's regions come second (before_leads).
   std::optional<size_t> after_split;
   bool after_leads = false;
+  bool before_leads = false;
+  std::vector<Region> before_later;
+  // Per clause: "first" after other regions (the clause's regions go first), "only"/"stay in"
+  // (they are all there is), "X is off-limits" (avoid them), a "not" after a region.
+  bool clause_front = false, clause_confine = false;
+  std::string post_negation;
+  size_t post_negation_avoid = 0;
+  std::vector<Region> confined;
+  // "the left half of the top half": the index of the first region in its list, and the list.
+  std::optional<size_t> part_of;
+  bool part_of_avoiding = false;
+  int last_step = 0;  // "1. …  2. …", "step 1: … step 2: …"
+  auto end_clause = [&] {
+    std::vector<Region>& cur = stages.back().regions;
+    const bool added = cur.size() > clause_start;
+    if (!post_negation.empty() && p.avoid.size() == post_negation_avoid && refusal.empty()) {
+      refusal = absl::StrCat("\"", post_negation,
+                             "\" comes after the region it would negate, and I cannot tell what it "
+                             "turns around; to keep out of a region say e.g. \"avoid the bottom "
+                             "half\"");
+    }
+    post_negation.clear();
+    if (clause_confine && added) {
+      confined.insert(confined.end(), cur.begin() + static_cast<long>(clause_start), cur.end());
+    }
+    clause_confine = false;
+    if (before_leads && added) {
+      before_later.insert(before_later.end(), cur.begin() + static_cast<long>(clause_start),
+                          cur.end());
+      cur.resize(clause_start);
+    }
+    before_leads = false;
+    if (clause_front && added && (stages.size() > 1 || clause_start > 0)) {
+      PreferenceStage front;
+      front.regions.assign(cur.begin() + static_cast<long>(clause_start), cur.end());
+      cur.resize(clause_start);
+      stages.insert(stages.begin(), std::move(front));
+      rest_first_word.clear();
+    }
+    clause_front = false;
+    part_of.reset();
+  };
   auto close_after = [&] {
     std::vector<Region>& cur = stages.back().regions;
     if (after_split && stages.size() == 1 && *after_split < cur.size()) {
@@ -478,7 +864,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       stages = {std::move(earlier), std::move(later)};
       clause_start = stages.back().regions.size();
     } else if (after_split) {
-      note_unused("after");
+      note_unused("after", 0);
     }
     after_split.reset();
     if (after_leads && !stages.back().regions.empty()) {
@@ -490,8 +876,30 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   for (size_t i = 0; i < t.size(); ++i) {
     const std::string& w = t[i];
     const std::string next = i + 1 < t.size() ? t[i + 1] : "";
-    const bool clause_ends = next.empty() || next == "," || IsClauseBreak(next);
-    if ((IsTrailingStageMark(w) || w == "after") && clause_ends) {
+    const std::string prev = i > 0 ? t[i - 1] : "";
+    const bool clause_ends = next.empty() || next == "," || next == "and" || IsClauseBreak(next);
+    const bool leads_clause = i == 0 || prev == "," || prev == "and" || IsClauseBreak(prev);
+    // Numbered steps: "1. the left half 2. the right half", "step 1: …".
+    const bool step_word = (w == "step" || w == "stage" || w == "phase") && IsNumberWord(next);
+    const bool step_number =
+        IsNumberWord(w) && next == "." && w.find_first_not_of("0123456789") == std::string::npos &&
+        (leads_clause || (last_step > 0 && std::atoi(w.c_str()) == last_step + 1));
+    if (step_word || step_number) {
+      const int n = std::atoi((step_word ? next : w).c_str());
+      if (n != last_step + 1 && refusal.empty()) {
+        refusal = absl::StrCat("step ", n, " comes after step ", last_step,
+                               "; number the steps 1, 2, 3, … in the order they are to be done");
+      }
+      last_step = n;
+      end_clause();
+      close_after();
+      if (!stages.back().regions.empty()) stages.emplace_back();
+      avoiding = false;
+      clause_start = 0;
+      ++i;  // the number, or the "." after it
+      continue;
+    }
+    if ((IsTrailingStageMark(w) || w == "after") && clause_ends && !leads_clause) {
       // "the left half first, the right half next": this clause's regions form the next stage.
       std::vector<Region>& cur = stages.back().regions;
       if (clause_start > 0 && clause_start < cur.size()) {
@@ -502,6 +910,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       } else if (clause_start == 0 && stages.size() == 1 && !cur.empty() && !avoiding) {
         rest_first_word = w;  // nothing came before: the rest of the map does
       }
+      end_clause();
       clause_start = stages.back().regions.size();
       continue;
     }
@@ -511,12 +920,17 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       } else if (stages.size() == 1 && stages.back().regions.empty()) {
         after_leads = true;
       } else {
-        note_unused("after");
+        note_unused("after", i);
       }
+      continue;
+    }
+    if (w == "before" && stages.size() == 1 && stages.back().regions.empty() && !avoiding) {
+      before_leads = true;  // "before the left half, the right half"
       continue;
     }
     if (IsStageBreak(w) || (w == "after" && (next == "that" || next == "this")) ||
         (w == "followed" && next == "by") || (w == "and" && next == "then")) {
+      end_clause();
       close_after();
       if (w == "after" || w == "followed") ++i;
       if (!stages.back().regions.empty()) stages.emplace_back();
@@ -525,13 +939,35 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       continue;
     }
     if (w == "first" || w == "firstly" || w == "initially") {
-      clause_start = stages.back().regions.size();  // what came before is the first stage
+      if (stages.size() > 1 || clause_start > 0 || !rest_first_word.empty()) {
+        clause_front = true;  // "…, but first the right half": this clause goes first
+      } else {
+        clause_start = stages.back().regions.size();  // what came before is the first stage
+      }
       continue;
     }
     if (IsClauseBreak(w) || w == ",") {
+      end_clause();
       close_after();
       if (w != ",") avoiding = false;
       clause_start = stages.back().regions.size();
+      continue;
+    }
+    if (w == "confine") {
+      clause_confine = true;
+      avoiding = false;
+      continue;
+    }
+    if (w == "avoid_previous") {
+      // "the left half is off-limits": what this clause named is to be kept out of.
+      std::vector<Region>& cur = stages.back().regions;
+      for (size_t k = clause_start; k < cur.size(); ++k) {
+        if (std::none_of(p.avoid.begin(), p.avoid.end(),
+                         [&](const Region& r) { return r.name == cur[k].name; })) {
+          p.avoid.push_back(cur[k]);
+        }
+      }
+      cur.resize(clause_start);
       continue;
     }
     if (w == "avoid" || w == "skip" || w == "ignore" || w == "except" || w == "excluding" ||
@@ -539,6 +975,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         w == "dont" || (w == "stay" && next == "out") || (w == "keep" && next == "out") ||
         (w == "steer" && next == "clear")) {
       // "stay away from", "keep out of", "do not go to", "don't enter", "never visit", "not the"
+      if ((w == "not" || w == "never" || w == "don't" || w == "dont") &&
+          stages.back().regions.size() > clause_start && !avoiding) {
+        post_negation = w;  // "the bottom half is not …": a region must follow for an avoid
+        post_negation_avoid = p.avoid.size();
+      }
       avoiding = true;
       last_trigger = i;
       if (w == "stay" || w == "keep" || w == "steer") ++i;
@@ -555,42 +996,101 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         w == "enter" || w == "entering" || w == "visit" || w == "visiting" || w == "apart") {
       continue;  // verbs around an avoid trigger ("do not enter", "keep out of")
     }
+    // A region: added, then combined with the one before it if that was "… of".
+    std::optional<Region> region;
+    bool named_part = false;  // with its noun ("half", "corner"): "the left half of …"
     if (w.rfind("@r", 0) == 0) {
-      add(world[std::strtoul(w.c_str() + 2, nullptr, 10)]);
-      continue;
-    }
-    const Dir d = DirectionOf(w);
-    if (d.axis == 'c') {
-      add(ExtentBox("centre", 0.25, 0.25, 0.75, 0.75));
-      while (i + 1 < t.size() && IsFiller(t[i + 1])) ++i;
-      continue;
-    }
-    if (d.axis != 0) {
+      region = world[std::strtoul(w.c_str() + 2, nullptr, 10)];
+    } else if (const Dir d = DirectionOf(w); d.axis == 'c') {
+      const Dir e = DirectionOf(next);
+      if (e.axis == 'h' || e.axis == 'v') {
+        ++i;  // "centre-left", "middle left"
+        region = EdgeCentre(e);
+      } else {
+        region = ExtentBox("centre", 0.25, 0.25, 0.75, 0.75);
+      }
+    } else if (d.axis != 0) {
       const Dir e = DirectionOf(next);
       const bool pair = (d.axis == 'v' && e.axis == 'h') || (d.axis == 'h' && e.axis == 'v');
       if (pair) {
         const int v = d.axis == 'v' ? d.sign : e.sign;
         const int h = d.axis == 'h' ? d.sign : e.sign;
         ++i;
-        add(ExtentBox(
+        region = ExtentBox(
             absl::StrCat(v < 0 ? "bottom" : "top", "-", h < 0 ? "left" : "right", " corner"),
-            h < 0 ? 0.0 : 0.5, v < 0 ? 0.0 : 0.5, h < 0 ? 0.5 : 1.0, v < 0 ? 0.5 : 1.0));
+            h < 0 ? 0.0 : 0.5, v < 0 ? 0.0 : 0.5, h < 0 ? 0.5 : 1.0, v < 0 ? 0.5 : 1.0);
+      } else if (e.axis == 'c') {
+        ++i;  // "bottom centre", "left-middle"
+        region = EdgeCentre(d);
       } else if (d.axis == 'v') {
-        add(ExtentBox(d.sign < 0 ? "bottom half" : "top half", 0.0, d.sign < 0 ? 0.0 : 0.5, 1.0,
-                      d.sign < 0 ? 0.5 : 1.0));
+        region = ExtentBox(d.sign < 0 ? "bottom half" : "top half", 0.0, d.sign < 0 ? 0.0 : 0.5,
+                           1.0, d.sign < 0 ? 0.5 : 1.0);
       } else {
-        add(ExtentBox(d.sign < 0 ? "left half" : "right half", d.sign < 0 ? 0.0 : 0.5, 0.0,
-                      d.sign < 0 ? 0.5 : 1.0, 1.0));
+        region = ExtentBox(d.sign < 0 ? "left half" : "right half", d.sign < 0 ? 0.0 : 0.5, 0.0,
+                           d.sign < 0 ? 0.5 : 1.0, 1.0);
       }
-      while (i + 1 < t.size() && IsFiller(t[i + 1])) ++i;
+    }
+    if (region) {
+      while (i + 1 < t.size() && IsFiller(t[i + 1])) {
+        ++i;
+        named_part = true;
+      }
+      (void)named_part;
+      std::vector<Region>& into = avoiding ? p.avoid : stages.back().regions;
+      if (part_of && part_of_avoiding == avoiding && *part_of < into.size()) {
+        // "the left half of the top half": the part of the second that the first names.
+        absl::StatusOr<Region> sub = PartOf(into[*part_of], *region);
+        if (!sub.ok()) {
+          if (refusal.empty()) refusal = std::string(sub.status().message());
+        } else {
+          into.erase(into.begin() + static_cast<long>(*part_of));
+          region = *sub;
+        }
+      }
+      part_of.reset();
+      add(*region);
+      // "… of [the] <region>" next: remember where this one is.
+      size_t k = i + 1;
+      if (k < t.size() && t[k] == "of") {
+        ++k;
+        while (k < t.size() && (t[k] == "the" || t[k] == "a")) ++k;
+        if (k < t.size() && (DirectionOf(t[k]).axis != 0 || t[k].rfind("@r", 0) == 0)) {
+          std::vector<Region>& list = avoiding ? p.avoid : stages.back().regions;
+          for (size_t j = 0; j < list.size(); ++j) {
+            if (list[j].name == region->name) part_of = j;
+          }
+          part_of_avoiding = avoiding;
+          i = k - 1;
+        }
+      }
       continue;
     }
     if (w == "," || IsStopword(w) || IsFiller(w)) continue;
-    note_unused(w);
+    note_unused(w, i);
   }
+  end_clause();
   close_after();
+  if (!before_later.empty()) {
+    // "before the left half, explore the right half": the left half after what followed.
+    PreferenceStage later;
+    later.regions = std::move(before_later);
+    const bool any = std::any_of(stages.begin(), stages.end(),
+                                 [](const PreferenceStage& st) { return !st.regions.empty(); });
+    if (!any) {
+      stages = {std::move(later)};
+      rest_first_word = "before";
+    } else {
+      auto first = std::find_if(stages.begin(), stages.end(),
+                                [](const PreferenceStage& st) { return !st.regions.empty(); });
+      stages.insert(first + 1, std::move(later));
+    }
+  }
   for (PreferenceStage& st : stages) {
     if (!st.regions.empty()) p.stages.push_back(std::move(st));
+  }
+  if (!refusal.empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("preference ", QuotedPreference(text), ": ", refusal));
   }
   if (!rest_first_word.empty() && p.stages.size() == 1) {
     absl::StatusOr<PreferenceStage> rest = RestOfTheMap(p.stages[0]);
@@ -603,6 +1103,49 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
                        "left half\""));
     }
     p.stages.insert(p.stages.begin(), std::move(*rest));
+  }
+  if (!confined.empty()) {
+    // "stay in the left half": explore it, and keep out of the rest of the map.
+    PreferenceStage inside;
+    inside.regions = confined;
+    absl::StatusOr<PreferenceStage> rest = RestOfTheMap(inside);
+    if (!rest.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "preference ", QuotedPreference(text), ": to stay in ", TheRegionName(confined[0]),
+          " I would keep out of the rest of the map, but ", rest.status().message(),
+          "; say what to keep out of, e.g. \"avoid the right half\""));
+    }
+    for (Region& r : rest->regions) {
+      if (std::none_of(p.avoid.begin(), p.avoid.end(),
+                       [&](const Region& a) { return a.name == r.name; })) {
+        p.avoid.push_back(std::move(r));
+      }
+    }
+  }
+  // A region named in two stages, or avoids that leave nothing: said, not acted on.
+  for (size_t i = 0; i < p.stages.size(); ++i) {
+    for (size_t j = i + 1; j < p.stages.size(); ++j) {
+      for (const Region& r : p.stages[j].regions) {
+        for (const Region& q : p.stages[i].regions) {
+          if (r.name == q.name) {
+            return absl::InvalidArgumentError(absl::StrCat(
+                "preference ", QuotedPreference(text), ": ", TheRegionName(r), " is in stage ",
+                i + 1, " and in stage ", j + 1, "; name each region in one stage only"));
+          }
+        }
+      }
+    }
+  }
+  if (!p.avoid.empty()) {
+    PreferenceStage avoided;
+    avoided.regions = p.avoid;
+    absl::StatusOr<PreferenceStage> left = RestOfTheMap(avoided);
+    if (!left.ok() && left.status().message() == "that is the whole map") {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "preference ", QuotedPreference(text),
+          ": the regions to keep out of cover the whole map, which leaves nothing to explore; "
+          "avoid a part of it, e.g. \"avoid the east side\""));
+    }
   }
   p.unused = std::move(unused);
   if (p.stages.empty() && p.avoid.empty() && !p.avoid_revisit && !p.prioritize_unknown) {

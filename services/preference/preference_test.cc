@@ -1,7 +1,10 @@
 #include "services/preference/preference.h"
 
+#include <pthread.h>
+
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "gtest/gtest.h"
 
@@ -13,6 +16,8 @@ struct Case {
   const char* summary;  // StructuredPreference::Summary()
   const char* unused;   // the unused words, joined by ","
 };
+
+void PrintTo(const Case& c, std::ostream* os) { *os << '"' << c.text << '"'; }
 
 std::string Unused(const StructuredPreference& p) {
   std::string out;
@@ -77,7 +82,8 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"explore the left half last", "stages: [right half] then [left half]", ""},
         Case{"the bottom-left corner second",
              "stages: [right half + top-left corner] then [bottom-left corner]", ""},
-        Case{"save the top half for later", "stages: [bottom half] then [top half]", "save"},
+        Case{"save the top half for later", "stages: [bottom half] then [top half]", ""},
+        Case{"leave the left half for last", "stages: [right half] then [left half]", ""},
         // "after" names what comes first.
         Case{"explore the right half after the left half", "stages: [left half] then [right half]",
              ""},
@@ -118,6 +124,85 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"the bottom-left corner near the kitchen", kBL, "near,kitchen"},
         Case{"go to the left half quickly and carefully, by the blue door", "stages: [left half]",
              "blue,door"},
+        // Order given other ways: "but first", "before …,", ranks out of order, numbered steps.
+        Case{"explore the left half last and the right half first",
+             "stages: [right half] then [left half]", ""},
+        Case{"explore the top half second and the bottom half first",
+             "stages: [bottom half] then [top half]", ""},
+        Case{"explore the left half, but first the right half",
+             "stages: [right half] then [left half]", ""},
+        Case{"before the left half, explore the right half",
+             "stages: [right half] then [left half]", ""},
+        Case{"finally the top half, but first the bottom half",
+             "stages: [bottom half] then [top half]", ""},
+        Case{"secondly the bottom half, firstly the top half",
+             "stages: [top half] then [bottom half]", ""},
+        Case{"explore the top half; next, the bottom half", "stages: [top half] then [bottom half]",
+             ""},
+        Case{"explore the top half. Later, the bottom half.",
+             "stages: [top half] then [bottom half]", ""},
+        Case{"begin in the top-left corner and finish in the bottom-right corner",
+             "stages: [top-left corner] then [bottom-right corner]", ""},
+        Case{"1. bottom-left corner 2. top-right corner 3. centre",
+             "stages: [bottom-left corner] then [top-right corner] then [centre]", ""},
+        Case{"Step 1: explore the left half. Step 2: explore the right half.",
+             "stages: [left half] then [right half]", ""},
+        Case{"the left half only after the right half", "stages: [right half] then [left half]",
+             ""},
+        // Not yet: the rest first.
+        Case{"don't explore the left half first", "stages: [right half] then [left half]", ""},
+        Case{"do not start with the left half", "stages: [right half] then [left half]", ""},
+        Case{"avoid going to the left half at first", "stages: [right half] then [left half]", ""},
+        Case{"first avoid the left half, then explore it", "stages: [right half] then [left half]",
+             ""},
+        // Negations in their other places; staying inside.
+        Case{"don't skip the centre", "stages: [centre]", ""},
+        Case{"not only the left half but also the right", "stages: [left half + right half]", ""},
+        Case{"explore anywhere but the top half", "avoid: [top half]", ""},
+        Case{"explore the left half without entering the top-left corner",
+             "stages: [left half]; avoid: [top-left corner]", ""},
+        Case{"the left half is off-limits", "avoid: [left half]", ""},
+        Case{"the bottom half is not interesting", "avoid: [bottom half]", ""},
+        Case{"forget about the top half", "avoid: [top half]", ""},
+        Case{"do'nt go to the left half", "avoid: [left half]", ""},
+        Case{"the left half, not the right half", "stages: [left half]; avoid: [right half]", ""},
+        Case{"don't leave the left half", "stages: [left half]; avoid: [right half]", ""},
+        Case{"stay in the left half", "stages: [left half]; avoid: [right half]", ""},
+        Case{"explore only the bottom-left corner",
+             "stages: [bottom-left corner]; avoid: [right half + top-left corner]", ""},
+        Case{"preferably avoid the centre", "avoid: [centre]", ""},
+        Case{"avoid the left half unless necessary", "avoid: [left half]", ""},
+        // "right", "top", "left", "bottom" that name no place.
+        Case{"right now explore the top", "stages: [top half]", ""},
+        Case{"the top priority is the bottom half", "stages: [bottom half]", ""},
+        Case{"explore the left half, right?", "stages: [left half]", ""},
+        Case{"right after the left half, explore the top half",
+             "stages: [left half] then [top half]", ""},
+        Case{"turn right and explore the top half", "stages: [top half]", "turn right"},
+        Case{"the bottom line: explore the top half", "stages: [top half]", "bottom line"},
+        Case{"I left the door open, explore the top half", "stages: [top half]",
+             "i left,door,open"},
+        Case{"explore the top-right corner, going from left to right", kTR, "from left to right"},
+        // Parts of regions; abbreviations; compounds.
+        Case{"centre-left", "stages: [centre-left]", ""},
+        Case{"bottom centre", "stages: [bottom centre]", ""},
+        Case{"left half of the top half", "stages: [left half of the top half]", ""},
+        Case{"middle of the left half", "stages: [centre of the left half]", ""},
+        Case{"SW corner", kBL, ""}, Case{"NE quadrant", kTR, ""}, Case{"bottomleft", kBL, ""},
+        // Coordinates written other ways, radii around a point, a disc to keep out of.
+        Case{"around (20, -10) with radius 5", "stages: [within 5 m of (20, -10)]", ""},
+        Case{"a radius of 5 m around (2, 3)", "stages: [within 5 m of (2, 3)]", ""},
+        Case{"explore 15 m around (20, -10)", "stages: [within 15 m of (20, -10)]", ""},
+        Case{"within 15 m of x=20 y=-10", "stages: [within 15 m of (20, -10)]", ""},
+        Case{"within 15 m of [20; - 10]", "stages: [within 15 m of (20, -10)]", ""},
+        Case{"stay at least 5 m away from (10, 10)", "avoid: [within 5 m of (10, 10)]", ""},
+        Case{"the rectangle (10, 10) to (0, 0)", "stages: [box (0, 0)–(10, 10)]", ""},
+        // Behaviours phrased otherwise.
+        Case{"prioritise frontiers", "prioritize_unknown", ""},
+        Case{"go where you haven't been", "prioritize_unknown", ""},
+        Case{"don't retrace your steps", "avoid_revisit", ""},
+        Case{"avoid going over the same place twice", "avoid_revisit", ""},
+        Case{"never ever revisit", "avoid_revisit", ""},
         // Words beyond ASCII are words (reported whole); Unicode punctuation separates.
         Case{"die linke Hälfte — the left half 🚀", "stages: [left half]", "die,linke,hälfte,🚀"},
         Case{"\u00abthe left half\u00bb first\u2026", "stages: [left half]", ""}));
@@ -131,6 +216,69 @@ TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   }
   absl::StatusOr<StructuredPreference> p = CompilePreference("explore the kitchen first");
   EXPECT_NE(p.status().message().find("could not use: kitchen"), std::string::npos) << p.status();
+}
+
+// Words the compiler cannot place that would change the meaning — a negation, a number, an
+// order, a misspelt region word — are refused with what to say instead, never acted on.
+TEST(CompilerTest, WordsThatWouldTurnTheMeaningAroundAreRefusedNotIgnored) {
+  const std::pair<const char*, const char*> kCases[] = {
+      {"don't avoid the left half", "a negated avoid"},
+      {"no need to avoid the centre", "a negated avoid"},
+      {"don't prioritize unknown space", "comes with a negation"},
+      {"ignore unexplored regions", "comes with a negation"},
+      {"left half? no", "\"no\" may turn a part of it around"},
+      {"the left half should not be explored before the right half",
+       "\"not\" comes after the region"},
+      {"top 30% of the map", "\"30\" is a number or measure"},
+      {"leftmost quarter", "\"quarter\" is a number or measure"},
+      {"east of x=5", "is a number or measure"},
+      {"go to (20, -10)", "(20, -10) is a point, not a region"},
+      {"botom left corner", "did you mean \"bottom\"?"},
+      {"top-rigth corner", "did you mean \"right\"?"},
+      {"Step 1: the left half. Step 3: the right half.", "step 3 comes after step 1"},
+      {"explore the top half first, then the top half", "in stage 1 and in stage 2"},
+      {"avoid the left half and the right half", "cover the whole map"},
+      {"stay in the centre", "to stay in the centre"},
+      {"save the centre for the end", "rest of the map"},
+  };
+  for (const auto& [text, why] : kCases) {
+    absl::StatusOr<StructuredPreference> p = CompilePreference(text);
+    ASSERT_FALSE(p.ok()) << text << " -> " << p->Summary();
+    EXPECT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument) << text;
+    EXPECT_NE(p.status().message().find(why), std::string::npos) << text << ": " << p.status();
+    EXPECT_NE(p.status().message().find("preference"), std::string::npos) << p.status();
+  }
+}
+
+// std::regex recurses once per repetition: long runs of digits, words or one clause must not
+// exhaust a thread's stack (the compiler runs on service threads). 256 KB here; 8 MB is usual.
+TEST(CompilerTest, LongRunsCompileOnASmallStack) {
+  static std::vector<std::string> texts;
+  texts = {"don't explore " + std::string(3900, 't') + " left half first",
+           "first avoid the " + std::string(3900, 'x') + " left half, then explore it",
+           "(" + std::string(3900, '1') + ", 2)",
+           "within 5 m of (" + std::string(1900, '1') + ", " + std::string(1900, '2') + ")",
+           "x=" + std::string(3900, '1') + " y=2",
+           "revisit" + std::string(3900, 't'),
+           "do not start with " + std::string(3900, 'q'),
+           std::string(3990, ' ') + "left half"};
+  static int compiled = 0;
+  compiled = 0;
+  auto run = [](void*) -> void* {
+    for (const std::string& t : texts) {
+      absl::StatusOr<StructuredPreference> p = CompilePreference(t);
+      compiled += p.ok() || p.status().code() == absl::StatusCode::kInvalidArgument;
+    }
+    return nullptr;
+  };
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  pthread_attr_setstacksize(&attr, 256 * 1024);
+  pthread_t thread;
+  ASSERT_EQ(pthread_create(&thread, &attr, run, nullptr), 0);
+  pthread_join(thread, nullptr);
+  pthread_attr_destroy(&attr);
+  EXPECT_EQ(compiled, static_cast<int>(texts.size()));
 }
 
 TEST(CompilerTest, TextThatCannotBeAPreferenceIsRefusedAndQuotedShort) {

@@ -373,7 +373,8 @@ TEST(LlmGatewayCompilePreferenceTest, TheRpcAnswersTheStructuredFormItsSourceAnd
   EXPECT_TRUE(reply.fallback());
   EXPECT_EQ(reply.fallback_reason(),
             "the answer does not fit the schema: answer: \"avoid\" is missing");
-  EXPECT_EQ(reply.understood(), "first the bottom-left corner");
+  EXPECT_EQ(reply.understood(),
+            "first the bottom-left corner; then the right half and the top-left corner");
   EXPECT_EQ(reply.structured().stages(0).regions(0).name(), "bottom-left corner");
 
   // Words nothing can use: INVALID_ARGUMENT with what is accepted.

@@ -90,6 +90,35 @@ size_t EditDistance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
+// Like EditDistance, with a swap of two neighbours as one edit ("thne": "then").
+size_t SwapEditDistance(const std::string& a, const std::string& b) {
+  const size_t n = a.size(), m = b.size();
+  std::vector<std::vector<size_t>> d(n + 1, std::vector<size_t>(m + 1));
+  for (size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (size_t i = 1; i <= n; ++i) {
+    for (size_t j = 1; j <= m; ++j) {
+      d[i][j] = std::min(
+          {d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
+    }
+  }
+  return d[n][m];
+}
+
+// The word that orders or negates that `w` is probably a misspelling of ("avoud": "avoid",
+// "revist": "revisit", "thne": "then"), or "".
+std::string NearOrderWord(const std::string& w) {
+  if (w.size() < 4 || w.size() > 12) return "";
+  for (const char* k : {"avoid", "revisit", "explore", "except", "first", "then"}) {
+    const std::string word = k;
+    if (w != word && w[0] == word[0] && SwapEditDistance(w, word) <= 1) return word;
+  }
+  return "";
+}
+
 // The region word `w` is probably a misspelling of ("botom": "bottom"), or "".
 std::string NearRegionWord(const std::string& w) {
   static const char* const kWords[] = {
@@ -100,7 +129,8 @@ std::string NearRegionWord(const std::string& w) {
   for (const char* k : kWords) {
     const std::string word = k;
     const size_t allowed = word.size() <= 4 ? 1 : 2;
-    if (w != word && EditDistance(w, word) <= allowed) return word;
+    const size_t d = EditDistance(w, word);
+    if (w != word && d <= allowed && (d == 1 || w[0] == word[0])) return word;
   }
   return "";
 }
@@ -198,6 +228,66 @@ absl::StatusOr<Region> PartOf(const Region& part, const Region& whole) {
   g.y1 = whole.y0 + part.y1 * h;
   g.name = absl::StrCat(part.name, " of the ", whole.name);
   return g;
+}
+
+// `avoid` without `exceptions`, where each exception is a quadrant of an avoided half or corner
+// of the extent: "avoid the left half except the top-left corner" keeps out of the bottom-left
+// corner only. INVALID_ARGUMENT where that cannot be said in quadrants.
+absl::StatusOr<std::vector<Region>> AvoidExcept(const std::vector<Region>& avoid,
+                                                const std::vector<Region>& exceptions) {
+  auto quadrant = [](const Region& r, int c, int row) {
+    return r.frame == Region::Frame::kExtent && r.shape == Region::Shape::kBox && r.x0 <= 0.5 * c &&
+           r.x1 >= 0.5 * (c + 1) && r.y0 <= 0.5 * row && r.y1 >= 0.5 * (row + 1);
+  };
+  auto on_grid = [](const Region& r) {
+    auto g = [](double v) { return v == 0.0 || v == 0.5 || v == 1.0; };
+    return r.frame == Region::Frame::kExtent && r.shape == Region::Shape::kBox && g(r.x0) &&
+           g(r.x1) && g(r.y0) && g(r.y1);
+  };
+  std::vector<Region> out;
+  for (const Region& a : avoid) {
+    bool cut = false;
+    for (const Region& e : exceptions) {
+      if (!on_grid(e) || (e.x1 - e.x0) != 0.5 || (e.y1 - e.y0) != 0.5) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "an exception to an avoid must be a corner (\"except the top-left corner\"); ",
+            TheRegionName(e), " is not one"));
+      }
+      const int c = e.x0 == 0.0 ? 0 : 1, row = e.y0 == 0.0 ? 0 : 1;
+      cut |= quadrant(a, c, row);
+    }
+    if (!cut) {
+      out.push_back(a);
+      continue;
+    }
+    if (!on_grid(a)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "I cannot take a corner out of ", TheRegionName(a), "; name what to avoid instead"));
+    }
+    for (int row = 0; row < 2; ++row) {
+      for (int c = 0; c < 2; ++c) {
+        if (!quadrant(a, c, row)) continue;
+        bool excepted = false;
+        for (const Region& e : exceptions) {
+          excepted |= (e.x0 == 0.0 ? 0 : 1) == c && (e.y0 == 0.0 ? 0 : 1) == row;
+        }
+        if (excepted) continue;
+        out.push_back(ExtentBox(
+            absl::StrCat(row == 0 ? "bottom" : "top", "-", c == 0 ? "left" : "right", " corner"),
+            0.5 * c, 0.5 * row, 0.5 * (c + 1), 0.5 * (row + 1)));
+      }
+    }
+  }
+  for (const Region& e : exceptions) {
+    const bool inside_one = std::any_of(avoid.begin(), avoid.end(), [&](const Region& a) {
+      return a.frame == e.frame && a.x0 <= e.x0 && a.x1 >= e.x1 && a.y0 <= e.y0 && a.y1 >= e.y1;
+    });
+    if (!inside_one) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          TheRegionName(e), " is excepted from an avoid it is not part of; say what to avoid"));
+    }
+  }
+  return out;
 }
 
 bool IsFiller(const std::string& w) {
@@ -341,7 +431,11 @@ bool IsStopword(const std::string& w) {
                                           "maybe",
                                           "kindly",
                                           "just",
-                                          "simply"};
+                                          "simply",
+                                          "finished",
+                                          "prefer",
+                                          "preferred",
+                                          "both"};
   return k.count(w) > 0;
 }
 
@@ -396,7 +490,10 @@ std::vector<std::string> Tokenise(const std::string& s) {
                absl::ascii_isdigit(cur.back())) {
       cur += c;  // a decimal point
     } else {
+      const bool step_mark =
+          c == ')' && !cur.empty() && cur.find_first_not_of("0123456789") == std::string::npos;
       flush();
+      if (step_mark) out.push_back(".");  // "1) the left half 2) the right half"
       if (c == ',') out.push_back(",");
       if (c == '.' || c == ';' || c == '!' || c == '?') out.push_back(".");
     }
@@ -418,8 +515,13 @@ std::vector<std::string> Tokenise(const std::string& s) {
       }
     }
     if (!done && w.size() == 2 && (w[0] == 's' || w[0] == 'n') && (w[1] == 'w' || w[1] == 'e')) {
-      const bool names_a_part = out.size() == 1 || (k + 1 < out.size() && IsFiller(out[k + 1])) ||
-                                (k > 0 && out[k - 1] == "the");
+      static const std::set<std::string> kBefore = {"the", "explore", "visit", "cover", "go",
+                                                    "to",  "in",      "at",    "head",  "start"};
+      static const std::set<std::string> kAfter = {"first", "then", "next", "last", ","};
+      const bool names_a_part =
+          out.size() == 1 ||
+          (k + 1 < out.size() && (IsFiller(out[k + 1]) || kAfter.count(out[k + 1]))) ||
+          (k > 0 && kBefore.count(out[k - 1]));
       if (names_a_part) {
         split.push_back(w[0] == 's' ? "south" : "north");
         split.push_back(w[1] == 'w' ? "west" : "east");
@@ -441,8 +543,8 @@ absl::StatusOr<PreferenceStage> RestOfTheMap(const PreferenceStage& stage) {
   for (const Region& r : stage.regions) {
     if (r.frame != Region::Frame::kExtent || r.shape != Region::Shape::kBox || !on_grid(r.x0) ||
         !on_grid(r.x1) || !on_grid(r.y0) || !on_grid(r.y1)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("the rest of the map beside the ", r.name, " is not a region I can name"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "the rest of the map beside ", TheRegionName(r), " is not a region I can name"));
     }
     for (int c = 0; c < 2; ++c) {
       for (int row = 0; row < 2; ++row) {
@@ -481,7 +583,7 @@ const std::regex& NegatedAvoid() {
   static const std::regex re(
       "\\b(?:no\\s+need\\s+to|needn'?t|(?:don'?t|do\\s+not|doesn'?t|does\\s+not)\\s+(?:need|have)"
       "\\s+to|"
-      "don'?t|do'nt|do\\s+not|never|not)\\s+(?:avoid|exclude)\\w{0,12}");
+      "don'?t|do'nt|do\\s+not|never|not|stop|quit)\\s+(?:avoid|exclude)\\w{0,12}");
   return re;
 }
 
@@ -489,6 +591,87 @@ const std::regex& NegatedAvoid() {
 const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
   static const std::vector<std::pair<std::regex, std::string>> k = [] {
     std::vector<std::pair<std::string, std::string>> rules = {
+        // A leading "no," answers something said before: not a negation.
+        {"^\\s*no\\s*[,.!]{1,10}", " "},
+        // Idioms with "no", "not", "step" that negate or order nothing.
+        {"\\bno\\s+(?:rush|hurry|problem|problems|worries|matter\\s+what|exceptions?|pressure)\\b",
+         " "},
+        {"\\b(?:i\\s+am\\s+|i'm\\s+)?not\\s+sure\\b", " "},
+        {"\\bstep\\s+by\\s+step\\b|\\bone\\s+step\\s+at\\s+a\\s+time\\b|\\bstep\\s+back\\b|"
+         "\\bwatch\\s+your\\s+step\\b|\\btake\\s+it\\b",
+         " "},
+        {"\\bkick\\s+off\\b", " start "},
+        // Ordinals as words; "both left corners" is the left half.
+        {"\\b1st\\b", " first "},
+        {"\\b2nd\\b", " second "},
+        {"\\b3rd\\b|\\bthirdly\\b", " next "},
+        {"\\b(?:both|the\\s+two|2)\\s+(left|right|top|bottom|upper|lower)\\s+corners\\b",
+         " $1 half "},
+        // Avoid, said other ways.
+        {"\\b(?:there\\s+is\\s+)?no\\s+need\\s+to\\s+(?:explore|go\\s+to|go\\s+into|visit|cover)"
+         "\\b",
+         " avoid "},
+        {"\\bneither\\b", " avoid "},
+        {"\\bnever\\s+mind\\b", " skip "},
+        {"\\bswitch\\s+to\\b", " "},
+        {"\\b(?:don't|dont|do\\s+not|never)\\s+(?:go\\s+(?:there|to\\s+it)|explore\\s+it|visit\\s+"
+         "it|do\\s+it)\\s+"
+         "(?:before|until)\\b",
+         " after "},
+        {"\\bno[\\s-]{0,3}go(?:\\s+(?:zone|area))?\\s*:", " avoid "},
+        {"\\bapart\\s+from\\b|\\bexcept\\s+for\\b|,?\\s*but\\s+without\\b", " except "},
+        {"\\b(?:has|have|gets?)\\s+(?:the\\s+)?(?:top\\s+|highest\\s+)?priority\\b", " priority "},
+        {"\\bnor\\b", " and "},
+        {"\\b(?:stop|quit|cease)\\s+(?:exploring|going\\s+(?:in)?to|visiting|covering)\\b",
+         " avoid "},
+        {"\\bbeware\\s+of\\b|\\bwatch\\s+out\\s+for\\b|\\bsteer\\s+clear\\s+of\\b|\\bstay\\s+"
+         "clear\\s+of\\b",
+         " avoid "},
+        {"\\bde-?prioriti[sz]e\\b|\\bspend\\s+less\\s+time\\s+(?:in|on|at)\\b", " avoid "},
+        {"\\bleave\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,"
+         ".;!?]){1,160}?)\\s+alone\\b",
+         " avoid $1 "},
+        // A region that needs no visit: "the top half is restricted", "… was already mapped".
+        {"\\b(?:is|are|was|were|has\\s+been|have\\s+been)\\s+(?:restricted|unreachable|"
+         "inaccessible|private(?:\\s+property)?|a\\s+dead\\s+end|flooded|on\\s+fire|less\\s+"
+         "important|not\\s+a\\s+priority|a\\s+waste\\s+of\\s+time)\\b",
+         " avoid_previous "},
+        {"\\b(?:is|are|was|were|has|have)\\s+(?:been\\s+)?already\\s+(?:been\\s+)?(?:explored|"
+         "mapped|covered|seen|visited|done)\\b",
+         " avoid_previous "},
+        {"\\b(?:is|are|was|were|has\\s+been|have\\s+been)\\s+(?:explored|mapped|covered|seen|"
+         "visited)\\s+already\\b",
+         " avoid_previous "},
+        {"\\balready\\s+(?:explored|mapped|covered|visited|saw|seen|did|done)\\b", " avoid "},
+        {"\\b(?:isn't|aren't|wasn't)\\s+(?:important|interesting|relevant|needed|necessary|a\\s+"
+         "priority)\\b|\\b(?:doesn't|does\\s+not|don't|do\\s+not)\\s+matter\\b",
+         " avoid_previous "},
+        {"\\bhas\\s+(?:a\\s+|an\\s+)?(?:fire|gas\\s+leak|leak|flood|hazard)\\b",
+         " avoid_previous "},
+        // Stay inside, said other ways.
+        {"\\bavoid\\s+(?:everything|all|anything|everywhere|the\\s+rest)\\s+(?:but|except|other\\s+"
+         "than|apart\\s+from|outside(?:\\s+of)?)\\b",
+         " confine "},
+        {"\\bavoid\\s+(?:the\\s+area\\s+|the\\s+space\\s+|anything\\s+|everything\\s+)?outside(?:"
+         "\\s+of)?\\b",
+         " confine "},
+        {"\\b(?:everything|anything|all|everywhere)\\s+(?:other\\s+than|outside(?:\\s+of)?)\\b",
+         " except "},
+        {"\\bexplore\\s+outside(?:\\s+of)?\\b", " explore except "},
+        {"\\b(?:no|nothing|nowhere)\\s+(?:but|except|other\\s+than|else\\s+than)\\b", " confine "},
+        {"\\b(?:explore\\s+)?no\\s+more\\s+than\\b", " confine "},
+        {"\\b(?:and\\s+)?(?:no\\s+others?(?:\\s+(?:place|part|region|area|half)s?)?|nothing\\s+(?:"
+         "else|more))\\b",
+         " confine_previous "},
+        {"\\bstay\\s+(?:there|in\\s+it|inside\\s+it|within\\s+it)\\b", " confine_previous "},
+        {"\\b(?:limit|restrict|confine)\\w{0,4}\\s+(?:\\w{1,20}\\s+){0,2}?to\\b", " confine "},
+        {"\\b(?:don't|dont|do\\s+not|never)\\s+go\\s+(?:any\\s+)?(?:further|farther|more)\\s+"
+         "than\\b",
+         " confine "},
+        {"\\balone\\b", " confine_previous "},
+        {"\\bpurely\\b", " confine "},
+        {"\\bnot\\s+to\\s+(?:skip|ignore|miss|forget|neglect|overlook)\\w{0,12}(?:\\s+about)?\\b",
+         " "},
         // Spelling.
         {"\\bdo'nt\\b|\\bdon t\\b", "don't"},
         // Points written other ways: [20, -10], (20; -10), x=20 y=-10.
@@ -514,7 +697,11 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "\\b",
          " confine "},
         {"\\bconfined?\\s+to\\b", " confine "},
-        {"\\bonly\\s+(after|once|when|then|later)\\b", " $1 "},
+        {"\\bleave\\s+(?:it|them|there|that)\\b", " "},
+        {"\\bonly\\s+(?=(?:after|once|when|then|later|at\\s+the\\s+(?:very\\s+)?end|at\\s+last|"
+         "eventually|"
+         "afterwards)\\b)",
+         " "},
         {"\\b(?:only|solely|exclusively)\\b", " confine "},
         // A region that is no place to go: "the left half is off-limits".
         {"\\b(?:is|are|seems?|looks?)\\s+(?:a\\s+|an\\s+)?(?:off[\\s-]*limits|forbidden|dangerous|"
@@ -529,24 +716,68 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\bwithout\\s+(?:entering|visiting|going\\s+(?:in)?to|touching|crossing)\\b", " avoid "},
         // Not yet: "don't explore the left half first", "avoid the left half at first",
         // "first avoid the left half, then explore it" — there later, the rest first.
-        {"\\bfirst\\s+(?:avoid|skip)\\s+((?:(?!\\\\b(?:explore|cover|visit|go|head|start|begin|"
-         "then|and\\\\s+then)\\\\b)[^,.;!?]){1,160}?)\\s*,?\\s+(?:and\\s+)?(?:then|later|"
+        {"\\bfirst\\s+(?:avoid|skip)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|"
+         "then|and\\s+then)\\b)[^,.;!?]){1,160}?)\\s*,?\\s+(?:and\\s+)?(?:then|later|"
          "afterwards)\\s+"
          "(?:explore|cover|visit|do)\\s+(?:it|them|there|that)\\b",
          " $1 later "},
         {"\\b(?:don'?t|do\\s+not|never)\\s+(?:explore|cover|visit|go\\s+to|do|start\\s+with|"
          "begin\\s+with)\\s+"
-         "((?:(?!\\\\b(?:explore|cover|visit|go|head|start|begin|then|and\\\\s+then)\\\\b)[^,.;!?])"
+         "((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?])"
          "{1,160}?)\\s+(?:first|initially|at\\s+first|yet|for\\s+now)\\b",
          " $1 later "},
         {"\\b(?:don'?t|do\\s+not|never)\\s+(?:start|begin)\\s+(?:with|in|at|by)\\s+([^,.;!?]{1,160}"
          ")",
          " $1 later "},
-        {"\\b(?:avoid|skip)\\s+(?:going\\s+(?:in)?to\\s+|entering\\s+|visiting\\s+)?((?:(?!\\\\b(?:"
-         "explore|cover|visit|go|head|start|begin|then|and\\\\s+then)\\\\b)[^,.;!?]){1,160}?)\\s+"
+        {"\\b(?:avoid|skip)\\s+(?:going\\s+(?:in)?to\\s+|entering\\s+|visiting\\s+)?((?:(?!\\b(?:"
+         "explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)\\s+"
          "(?:at\\s+first|initially|first|for\\s+now|for\\s+the\\s+moment)\\b",
          " $1 later "},
         // Order phrases.
+        {"\\bto\\s+finish\\b", " finally "},
+        {"\\bis\\s+the\\s+last\\s+(?:thing|one|part|place|region|area)\\b(?:\\s+to\\s+\\w{1,20})?",
+         " last "},
+        {"\\bafter\\s+(?:everything|all|anything)\\s+else\\b", " last "},
+        {"\\bcan\\s+wait\\b", " later "},
+        {"\\b(?:postpone|defer|delay)\\s+([^,.;!?]{1,160})", " $1 later "},
+        {"\\beventually\\b", " later "},
+        {",?\\s*but\\s+(?:only\\s+)?(?:at\\s+the\\s+(?:very\\s+)?end|last|later|afterwards|not\\s+"
+         "first|not\\s+yet|not\\s+now)\\b",
+         " later "},
+        {",?\\s*not\\s+(?:first|yet|now)\\b", " later "},
+        {"\\bnot\\s+(?:be\\s+\\w{1,20}\\s+)?before\\b", " after "},
+        {"\\b(?:and\\s+)?(?:once|when|after)\\s+(?:it\\s+is\\s+|it's\\s+|that\\s+is\\s+|that's\\s+|"
+         "you\\s+are\\s+|you're\\s+|this\\s+is\\s+)?(?:done|finished|complete|completed|covered|"
+         "explored)\\b",
+         " then "},
+        {"\\b(?:avoid|skip)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
+         "then)\\b)[^,.;!?]){1,160}?)\\s+until\\b",
+         " $1 after "},
+        {"\\b(?:don't|dont|do\\s+not)\\s+(?:explore|visit|go\\s+to|enter)\\s+((?:(?!\\b(?:explore|"
+         "cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)\\s+until\\b",
+         " $1 after "},
+        {"\\b(?:must\\s+|should\\s+|can\\s+|will\\s+)?wait\\s+(?:until|till|for)\\b", " after "},
+        {"\\b(?:is\\s+)?more\\s+important\\s+than\\b", " before "},
+        {"\\bprefer\\w{0,4}\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
+         "then)\\b)[^,.;!?]){1,160}?)\\s+(?:over|to|rather\\s+than)\\b",
+         " $1 before "},
+        {"\\brather\\s+than\\b|\\binstead\\s+of\\b|\\bin\\s+place\\s+of\\b", " except "},
+        {"\\bin\\s+(?:that|this|the\\s+given|the\\s+same|the\\s+listed)\\s+order\\b", " in_order "},
+        {"\\bin\\s+(?:the\\s+)?(?:reverse|reversed|opposite)(?:\\s+order)?\\b", " reverse_order "},
+        {"\\breplace\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)["
+         "^,.;!?]){1,160}?)\\s+(?:with|by)\\b",
+         " "},
+        {"\\bswitch\\s+from\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
+         "then)\\b)[^,.;!?]){1,160}?)\\s+to\\b",
+         " "},
+        {"\\b(?:(?:pass\\w{0,4}|driv\\w{0,4}|travel\\w{0,4}|mov\\w{0,4}|head\\w{0,4}|cross\\w{0,4})"
+         "\\s+(?:through|via|across)|via|across)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|"
+         "begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)\\s+(?:to\\s+get\\s+to|to\\s+reach|to|"
+         "and\\s+then|and|then|on\\s+the\\s+way\\s+to)\\b",
+         " and "},
+        {"\\bcross\\w{0,4}\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
+         "then)\\b)[^,.;!?]){1,160}?)\\s+(?:and|to|then)\\b",
+         " and "},
         {"\\b(?:leave|save|keep)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then)\\b)"
          "[^,.;!?]){1,160}?)\\s+(?:for|till|until|to)\\s+(?:the\\s+)?(?:very\\s+)?(?:last|later|"
          "end)\\b",
@@ -634,13 +865,6 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   // words joined ("bottom_line": reported unused as "bottom line"); negated avoid-verbs, "only"
   // and "stay in", avoid-predicates after a region, deferrals and order phrases become the words
   // the loop below reads.
-  if (std::regex_search(s, NegatedAvoid())) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "preference ", QuotedPreference(text),
-        ": a negated avoid (\"don't avoid\", \"no need to avoid\") asks for nothing I can act "
-        "on; say what to explore first, e.g. \"explore the left half first\" (with no "
-        "preference the robot explores everywhere)"));
-  }
   std::replace(s.begin(), s.end(), '_', ' ');  // "bottom_left"; "_" joins idioms below
   // One space for every run of white space (the patterns below then never scan a long run from
   // each of its positions).
@@ -652,6 +876,58 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       one += space ? ' ' : c;
     }
     s = std::move(one);
+  }
+  {
+    // A correction replaces what came before it: "the left half first. actually, the right half".
+    static const std::regex kCorrection(
+        "\\b(?:actually|i\\s+mean|scratch\\s+that|correction|never\\s+mind(?=\\s*[,.;:!])|no\\s+"
+        "wait|on\\s+"
+        "second\\s+thoughts?|change\\s+of\\s+plans?|now\\s+switch\\s+to|forget\\s+(?:about\\s+)?(?:"
+        "it|that)(?=\\s*[,.;:!])|(?:forget|ignore)\\s+(?:"
+        "the\\s+|my\\s+|that\\s+|what\\s+i\\s+"
+        "said\\s*)?(?:previous|last|earlier|above|first|old)?\\s*(?:instructions?|ones?|"
+        "preferences?|"
+        "requests?|plan)?(?=\\s*(?:[,.;:!]|and\\b|then\\b|$)))\\b");
+    size_t cut = std::string::npos;
+    for (auto it = std::sregex_iterator(s.begin(), s.end(), kCorrection);
+         it != std::sregex_iterator(); ++it) {
+      cut = static_cast<size_t>(it->position() + it->length());
+    }
+    if (cut != std::string::npos) s = s.substr(cut);
+  }
+  static const std::regex kNoPreference(
+      "^\\s*(?:no\\s+preference|none|nothing|anything\\s+goes|whatever|(?:just\\s+)?explore(?:\\s+"
+      "the\\s+"
+      "(?:whole\\s+)?map)?|(?:explore\\s+)?(?:anywhere|everywhere)(?:\\s+you\\s+(?:like|want))?)"
+      "\\s*[.!]?\\s*$");
+  if (std::regex_match(s, kNoPreference)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "preference ", QuotedPreference(text),
+        ": that asks for no preference; send none (an empty text where the call allows it) and "
+        "the robot explores everywhere, or say what to explore first, e.g. \"the bottom-left "
+        "corner first\""));
+  }
+  static const std::regex kOtherUnit(
+      "\\b(?:within|radius(?:\\s+of)?)\\s+[-+]?[\\d.]{1,40}\\s*(ft|feet|foot|km|kilometres?|"
+      "kilometers?|cm|mm|"
+      "yards?|yd|miles?|mi|inch(?:es)?)\\b");
+  if (std::smatch m; std::regex_search(s, m, kOtherUnit)) {
+    return absl::InvalidArgumentError(absl::StrCat("preference ", QuotedPreference(text),
+                                                   ": distances are in metres, not \"", m[1].str(),
+                                                   "\"; e.g. \"within 15 m of (20, -10)\""));
+  }
+  static const std::regex kNotANumber("\\(\\s*[^(),]{0,40}\\b(?:nan|inf|infinity)\\b");
+  if (std::regex_search(s, kNotANumber)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "preference ", QuotedPreference(text),
+        ": a coordinate is not a number; give metres, e.g. \"within 15 m of (20, -10)\""));
+  }
+  if (std::regex_search(s, NegatedAvoid())) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "preference ", QuotedPreference(text),
+        ": a negated avoid (\"don't avoid\", \"no need to avoid\") asks for nothing I can act "
+        "on; say what to explore first, e.g. \"explore the left half first\" (with no "
+        "preference the robot explores everywhere)"));
   }
   for (const auto& [re, with] : Rewrites()) s = std::regex_replace(s, re, with);
 
@@ -694,6 +970,19 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
       },
       "away");
+  replace_all(
+      std::regex("(?:keep|stay)\\s+(?:at\\s+least\\s+)?" + n + "\\s*" + unit +
+                 "\\s+(?:away\\s+)?from\\s+(?:the\\s+point\\s+)?" + point),
+      [](const std::smatch& m) {
+        return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
+      },
+      "away");
+  // "x from 0 to 20, y from 0 to 10": a box.
+  replace_all(std::regex("\\bx\\s+(?:from\\s+)?" + n + "\\s+(?:to|-)\\s+" + n +
+                         "\\s*,?\\s*(?:and\\s+)?y\\s+(?:from\\s+)?" + n + "\\s+(?:to|-)\\s+" + n),
+              [](const std::smatch& m) {
+                return WorldBox(Num(m[1].str()), Num(m[3].str()), Num(m[2].str()), Num(m[4].str()));
+              });
   // "15 m around (20, -10)".
   replace_all(std::regex("(?:within\\s+)?" + n + "\\s*" + unit +
                          "\\s+(?:around|of|from|about)\\s+(?:the\\s+point\\s+)?" + point),
@@ -738,13 +1027,16 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
 
   // 2. Behaviours.
   static const std::regex kRevisit(
-      "(?:(?:don'?t|do\\s+not|never(?:\\s+ever)?|avoid|no|without|not|minimi[sz]e)\\s+"
+      "(?:(?:don'?t|do\\s+not|never(?:\\s+ever)?|avoid|no\\s+need\\s+to|no|without|not|minimi[sz]e)"
+      "\\s+"
       "(?:re-?visit\\w{0,12}|going\\s+back|go\\s+back|backtrack\\w{0,12}|return\\w{0,12}|"
       "retrac\\w{0,12}(?:\\s+(?:your|its|my|our|the)\\s+(?:steps|path|route))?|"
       "repeat\\w{0,12}(?:\\s+(?:visits?|passes|trips))?|"
       "(?:go\\w{0,6}\\s+)?(?:over|through|to)\\s+the\\s+same\\s+(?:place|area|ground|spot|route|"
       "path|room)s?"
-      "(?:\\s+(?:twice|again))?)"
+      "(?:\\s+(?:twice|again))?|visit\\w{0,4}\\s+(?:any|a|the\\s+same)\\s+(?:place|area|spot|room|"
+      "part)s?"
+      "\\s+(?:twice|again))"
       "(?:\\s+to\\s+(?:visited|explored|old)\\s+\\w+)?)|(?:no\\s+re-?visits?)");
   if (std::regex_search(s, kRevisit)) {
     p.avoid_revisit = true;
@@ -784,7 +1076,27 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   size_t last_trigger = 0;  // token index of the last avoid word
   std::vector<std::string> unused;
   std::string refusal;  // set: the words cannot be acted on as read (the reason)
+  // Per clause, for "avoid it", "stay there", "the top part of it": the regions it named to
+  // explore (and the clause before's), an avoid word still without its region, "except" inside
+  // an avoid ("avoid the left half except the top-left corner").
+  std::vector<Region> clause_positive, prev_clause_positive;
+  bool avoid_pending = false, pronoun_seen = false, negation_only = false;
+  bool avoid_verb = false;  // the pending avoid is a verb ("avoid", "skip"), not a bare "not"
+  size_t avoid_at_trigger = 0, avoid_at_clause = 0;
+  bool last_clause_avoided = false, excepting = false;
+  size_t unused_at_trigger = 0;
+  bool positive_verb = false, prev_positive_verb = false;  // "explore …" in the clause
+  std::vector<Region> exceptions;
+  std::optional<size_t> rest_stage;  // "the rest first": the stage that is what is left
   auto add = [&](Region g) {
+    if (excepting) {
+      exceptions.push_back(std::move(g));
+      return;
+    }
+    if (!avoiding && std::none_of(clause_positive.begin(), clause_positive.end(),
+                                  [&](const Region& r) { return r.name == g.name; })) {
+      clause_positive.push_back(g);
+    }
     std::vector<Region>& into = avoiding ? p.avoid : stages.back().regions;
     if (std::none_of(into.begin(), into.end(), [&](const Region& r) { return r.name == g.name; })) {
       into.push_back(std::move(g));
@@ -804,6 +1116,8 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         (at + 1 < t.size() && (DirectionOf(t[at + 1]).axis != 0 || IsFiller(t[at + 1])));
     if (std::string near = NearRegionWord(w); !near.empty() && beside_region) {
       refusal = absl::StrCat("\"", w, "\" is not a word I know; did you mean \"", near, "\"?");
+    } else if (std::string verb = NearOrderWord(w); !verb.empty()) {
+      refusal = absl::StrCat("\"", w, "\" is not a word I know; did you mean \"", verb, "\"?");
     }
   };
   // "the left half last" (nothing before it): the rest of the map first — set below.
@@ -825,7 +1139,44 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   std::optional<size_t> part_of;
   bool part_of_avoiding = false;
   int last_step = 0;  // "1. …  2. …", "step 1: … step 2: …"
+  // Moves `rs` (named to explore) into the avoid list.
+  auto avoid_these = [&](const std::vector<Region>& rs) {
+    for (const Region& r : rs) {
+      for (PreferenceStage& st : stages) {
+        st.regions.erase(std::remove_if(st.regions.begin(), st.regions.end(),
+                                        [&](const Region& q) { return q.name == r.name; }),
+                         st.regions.end());
+      }
+      if (std::none_of(p.avoid.begin(), p.avoid.end(),
+                       [&](const Region& a) { return a.name == r.name; })) {
+        p.avoid.push_back(r);
+      }
+    }
+  };
   auto end_clause = [&] {
+    // "the left half, avoid it", "…, don't go there": an avoid word with no region after it is
+    // about what this clause named before it, else what the clause before named.
+    if (avoid_pending && p.avoid.size() == avoid_at_trigger &&
+        (avoid_verb || pronoun_seen ||
+         (clause_positive.empty() && post_negation.empty() &&
+          unused.size() == unused_at_trigger))) {
+      const std::vector<Region>& target =
+          !clause_positive.empty() ? clause_positive : prev_clause_positive;
+      if (&target == &prev_clause_positive && !target.empty() && prev_positive_verb &&
+          refusal.empty()) {
+        // "explore the bottom-left corner, then avoid it": both at once cannot be.
+        refusal = absl::StrCat("\"it\" is ", TheRegionName(target.back()),
+                               ", which is also to be explored; say what to keep out of by name, "
+                               "or \"don't revisit\" to not go back");
+      } else if (!target.empty()) {
+        const std::vector<Region> moving = target;
+        avoid_these(moving);
+        post_negation.clear();
+        if (&target == &clause_positive) clause_positive.clear();
+      } else if (pronoun_seen && refusal.empty()) {
+        refusal = "\"it\" or \"there\" refers to no region named before it; name the region";
+      }
+    }
     std::vector<Region>& cur = stages.back().regions;
     const bool added = cur.size() > clause_start;
     if (!post_negation.empty() && p.avoid.size() == post_negation_avoid && refusal.empty()) {
@@ -835,8 +1186,8 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
                              "half\"");
     }
     post_negation.clear();
-    if (clause_confine && added) {
-      confined.insert(confined.end(), cur.begin() + static_cast<long>(clause_start), cur.end());
+    if (clause_confine && !clause_positive.empty()) {
+      confined.insert(confined.end(), clause_positive.begin(), clause_positive.end());
     }
     clause_confine = false;
     if (before_leads && added) {
@@ -854,6 +1205,17 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     }
     clause_front = false;
     part_of.reset();
+    if (!clause_positive.empty()) {
+      prev_clause_positive = clause_positive;
+      prev_positive_verb = positive_verb;
+    }
+    clause_positive.clear();
+    positive_verb = false;
+    if (p.avoid.size() > avoid_at_clause || !prev_clause_positive.empty()) {
+      last_clause_avoided = p.avoid.size() > avoid_at_clause;
+    }
+    avoid_at_clause = p.avoid.size();
+    avoid_pending = pronoun_seen = avoid_verb = excepting = false;
   };
   auto close_after = [&] {
     std::vector<Region>& cur = stages.back().regions;
@@ -880,7 +1242,8 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     const bool clause_ends = next.empty() || next == "," || next == "and" || IsClauseBreak(next);
     const bool leads_clause = i == 0 || prev == "," || prev == "and" || IsClauseBreak(prev);
     // Numbered steps: "1. the left half 2. the right half", "step 1: …".
-    const bool step_word = (w == "step" || w == "stage" || w == "phase") && IsNumberWord(next);
+    const bool step_word =
+        (w == "step" || w == "stage" || w == "phase" || w == "priority") && IsNumberWord(next);
     const bool step_number =
         IsNumberWord(w) && next == "." && w.find_first_not_of("0123456789") == std::string::npos &&
         (leads_clause || (last_step > 0 && std::atoi(w.c_str()) == last_step + 1));
@@ -919,6 +1282,8 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         after_split = stages.back().regions.size();
       } else if (stages.size() == 1 && stages.back().regions.empty()) {
         after_leads = true;
+      } else if (leads_clause && stages.size() == 1 && clause_start > 0) {
+        after_split = clause_start;  // "explore the left half, but after the right half"
       } else {
         note_unused("after", i);
       }
@@ -930,10 +1295,17 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     }
     if (IsStageBreak(w) || (w == "after" && (next == "that" || next == "this")) ||
         (w == "followed" && next == "by") || (w == "and" && next == "then")) {
+      const bool nothing_yet =
+          stages.size() == 1 && stages.back().regions.empty() && p.avoid.empty() && !rest_stage;
+      if (nothing_yet && (w == "finally" || w == "lastly" || w == "last" || w == "later")) {
+        rest_first_word = w;  // "lastly the top half": what it names comes after the rest
+      }
       end_clause();
       close_after();
       if (w == "after" || w == "followed") ++i;
-      if (!stages.back().regions.empty()) stages.emplace_back();
+      if (!stages.back().regions.empty() || (rest_stage && *rest_stage == stages.size() - 1)) {
+        stages.emplace_back();
+      }
       avoiding = false;
       clause_start = 0;
       continue;
@@ -947,15 +1319,54 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       continue;
     }
     if (IsClauseBreak(w) || w == ",") {
+      const bool contrast = negation_only;  // "not the left half, the right half"
       end_clause();
       close_after();
-      if (w != ",") avoiding = false;
+      if (w != "," || contrast) avoiding = false;
+      negation_only = false;
       clause_start = stages.back().regions.size();
       continue;
     }
     if (w == "confine") {
       clause_confine = true;
       avoiding = false;
+      continue;
+    }
+    if (w == "confine_previous") {
+      // "go to the left half and stay there", "the left half and nothing else"
+      const std::vector<Region>& target =
+          !clause_positive.empty() ? clause_positive : prev_clause_positive;
+      confined.insert(confined.end(), target.begin(), target.end());
+      continue;
+    }
+    if (w == "in_order" || w == "reverse_order") {
+      // "top left and bottom right, in that order": one stage each; "in reverse": backwards.
+      std::vector<PreferenceStage> named;
+      for (PreferenceStage& st : stages) {
+        if (!st.regions.empty()) named.push_back(std::move(st));
+      }
+      if (named.size() == 1) {
+        std::vector<PreferenceStage> each;
+        for (Region& r : named[0].regions) each.push_back(PreferenceStage{{std::move(r)}});
+        named = std::move(each);
+      }
+      if (w == "reverse_order") std::reverse(named.begin(), named.end());
+      stages = std::move(named);
+      stages.emplace_back();
+      clause_start = 0;
+      continue;
+    }
+    if (w == "rest" || w == "elsewhere" || (w == "everything" && next == "else")) {
+      if (avoiding) {
+        // "explore the left half and avoid the rest": stay in what was named.
+        for (const PreferenceStage& st : stages) {
+          confined.insert(confined.end(), st.regions.begin(), st.regions.end());
+        }
+        if (p.avoid.size() == avoid_at_trigger) avoid_pending = false;
+      } else if (stages.back().regions.empty()) {
+        rest_stage = stages.size() - 1;  // "the rest first, then the left half"
+      }
+      if (w == "everything") ++i;
       continue;
     }
     if (w == "avoid_previous") {
@@ -970,10 +1381,21 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       cur.resize(clause_start);
       continue;
     }
-    if (w == "avoid" || w == "skip" || w == "ignore" || w == "except" || w == "excluding" ||
-        w == "exclude" || w == "away" || w == "not" || w == "never" || w == "don't" ||
-        w == "dont" || (w == "stay" && next == "out") || (w == "keep" && next == "out") ||
+    if ((w == "except" && avoiding) ||
+        (w == "not" && prev == "but" && last_clause_avoided && !avoiding)) {
+      excepting = true;  // "avoid the left half except the top-left corner", "…, but not …"
+      continue;
+    }
+    if (w == "avoid" || w == "avoiding" || w == "avoids" || w == "avoided" || w == "skip" ||
+        w == "ignore" || w == "except" || w == "excluding" || w == "exclude" || w == "away" ||
+        w == "not" || w == "never" || w == "don't" || w == "dont" ||
+        (w == "stay" && next == "out") || (w == "keep" && next == "out") ||
         (w == "steer" && next == "clear")) {
+      avoid_pending = true;
+      avoid_at_trigger = p.avoid.size();
+      unused_at_trigger = unused.size();
+      avoid_verb = !(w == "not" || w == "never" || w == "don't" || w == "dont");
+      negation_only = w == "not";
       // "stay away from", "keep out of", "do not go to", "don't enter", "never visit", "not the"
       if ((w == "not" || w == "never" || w == "don't" || w == "dont") &&
           stages.back().regions.size() > clause_start && !avoiding) {
@@ -988,9 +1410,14 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     static const std::set<std::string> kPositive = {
         "explore",    "exploring",   "cover",         "covering", "focus", "prioritize",
         "prioritise", "investigate", "investigating", "head",     "go",    "going",
-        "visit",      "visiting",    "start",         "begin"};
+        "visit",      "visiting",    "start",         "begin",    "do"};
     if (avoiding && kPositive.count(w) && i > last_trigger + 2) {
       avoiding = false;  // "avoid the east side, explore the west": a new, positive clause
+      avoid_pending = false;
+    }
+    if (!avoiding && kPositive.count(w) && w != "do") positive_verb = true;
+    if (avoid_pending && (w == "it" || w == "there" || w == "them" || w == "that" || w == "this")) {
+      pronoun_seen = true;
     }
     if (w == "stay" || w == "keep" || w == "steer" || w == "do" || w == "clear" || w == "out" ||
         w == "enter" || w == "entering" || w == "visit" || w == "visiting" || w == "apart") {
@@ -1036,6 +1463,21 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         named_part = true;
       }
       (void)named_part;
+      if (i + 2 < t.size() && t[i + 1] == "of" &&
+          (t[i + 2] == "it" || t[i + 2] == "that" || t[i + 2] == "this" || t[i + 2] == "them")) {
+        // "avoid the top part of it": of the region named before.
+        const std::vector<Region>& before =
+            !clause_positive.empty() ? clause_positive : prev_clause_positive;
+        if (!before.empty()) {
+          absl::StatusOr<Region> sub = PartOf(*region, before.back());
+          if (!sub.ok()) {
+            if (refusal.empty()) refusal = std::string(sub.status().message());
+          } else {
+            region = *sub;
+          }
+          i += 2;
+        }
+      }
       std::vector<Region>& into = avoiding ? p.avoid : stages.back().regions;
       if (part_of && part_of_avoiding == avoiding && *part_of < into.size()) {
         // "the left half of the top half": the part of the second that the first names.
@@ -1083,6 +1525,36 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       auto first = std::find_if(stages.begin(), stages.end(),
                                 [](const PreferenceStage& st) { return !st.regions.empty(); });
       stages.insert(first + 1, std::move(later));
+    }
+  }
+  if (rest_stage && *rest_stage < stages.size() && stages[*rest_stage].regions.empty()) {
+    PreferenceStage named;
+    for (size_t k = 0; k < stages.size(); ++k) {
+      if (k != *rest_stage) {
+        named.regions.insert(named.regions.end(), stages[k].regions.begin(),
+                             stages[k].regions.end());
+      }
+    }
+    named.regions.insert(named.regions.end(), p.avoid.begin(), p.avoid.end());
+    absl::StatusOr<PreferenceStage> rest = named.regions.empty()
+                                               ? absl::StatusOr<PreferenceStage>(PreferenceStage{})
+                                               : RestOfTheMap(named);
+    if (!rest.ok()) {
+      if (refusal.empty() && !named.regions.empty()) {
+        refusal = absl::StrCat("\"the rest\" of the map is not a region I can name here (",
+                               rest.status().message(), "); name it, e.g. \"the right half\"");
+      }
+    } else {
+      stages[*rest_stage] = std::move(*rest);
+    }
+  }
+  if (!exceptions.empty() && refusal.empty()) {
+    // "avoid the left half except the top-left corner": the avoided quadrants but that one.
+    absl::StatusOr<std::vector<Region>> left = AvoidExcept(p.avoid, exceptions);
+    if (!left.ok()) {
+      refusal = std::string(left.status().message());
+    } else {
+      p.avoid = std::move(*left);
     }
   }
   for (PreferenceStage& st : stages) {

@@ -50,6 +50,9 @@ std::string GuardHint(const std::string& w) {
       "no",        "not",    "never",    "none",    "nothing", "nowhere", "without",
       "unless",    "except", "leave",    "leaving", "off",     "limits",  "forbidden",
       "dangerous", "forget", "anywhere", "nor",     "neither", "ever"};
+  static const std::set<std::string> kRelation = {
+      "far",       "below", "above",   "under",          "beneath", "beyond", "outskirts",
+      "periphery", "edges", "borders", "relative_place", "or",      "either", "whichever"};
   static const std::set<std::string> kQuantity = {
       "percent", "quarter", "quarters", "third", "thirds", "fifth", "tenth", "fraction", "radius",
       "m",       "metre",   "metres",   "meter", "meters", "km",    "x",     "y"};
@@ -64,6 +67,17 @@ std::string GuardHint(const std::string& w) {
                         "\" is a number or measure I could not place; give a region "
                         "with coordinates, e.g. \"within 15 m of (20, -10)\", \"the box from "
                         "(0, 0) to (20, 10)\", or name a half, a corner or the centre");
+  }
+  if (w == "relative_place") {
+    return "a place named from \"it\" (\"next to it\", \"to its right\") is not one I can find; "
+           "name the region itself, e.g. \"the top-right corner\"";
+  }
+  if (kRelation.count(w)) {
+    return absl::StrCat("\"", w,
+                        "\" places a region beside another or offers a choice, which I cannot "
+                        "do; name the region itself (a half, a corner, the centre, \"the left half "
+                        "of the top half\") or give a box, e.g. \"the box from (0, 0) to (20, "
+                        "10)\"");
   }
   if (kOrder.count(w)) {
     return absl::StrCat("\"", w,
@@ -300,141 +314,73 @@ bool IsFiller(const std::string& w) {
 }
 
 bool IsStopword(const std::string& w) {
-  static const std::set<std::string> k = {"the",
-                                          "a",
-                                          "an",
-                                          "of",
-                                          "map",
-                                          "robot",
-                                          "should",
-                                          "must",
-                                          "please",
-                                          "explore",
-                                          "explores",
-                                          "exploring",
-                                          "exploration",
-                                          "explored",
-                                          "investigate",
-                                          "investigating",
-                                          "cover",
-                                          "covering",
-                                          "go",
-                                          "going",
-                                          "head",
-                                          "move",
-                                          "to",
-                                          "towards",
-                                          "toward",
-                                          "first",
-                                          "firstly",
-                                          "initially",
-                                          "start",
-                                          "starting",
-                                          "begin",
-                                          "beginning",
-                                          "with",
-                                          "and",
-                                          "or",
-                                          "on",
-                                          "in",
-                                          "at",
-                                          "into",
-                                          "those",
-                                          "that",
-                                          "this",
-                                          "these",
-                                          "it",
-                                          "its",
-                                          "is",
-                                          "are",
-                                          "be",
-                                          "i",
-                                          "we",
-                                          "you",
-                                          "want",
-                                          "would",
-                                          "like",
-                                          "let's",
-                                          "lets",
-                                          "let",
-                                          "us",
-                                          "particularly",
-                                          "especially",
-                                          "mainly",
-                                          "mostly",
-                                          "primarily",
-                                          "focus",
-                                          "focusing",
-                                          "prioritize",
-                                          "prioritise",
-                                          "prioritizing",
-                                          "prioritising",
-                                          "priority",
-                                          "give",
-                                          "more",
-                                          "attention",
-                                          "look",
-                                          "check",
-                                          "search",
-                                          "searching",
-                                          "all",
-                                          "everything",
-                                          "rest",
-                                          "remaining",
-                                          "other",
-                                          "whole",
-                                          "entire",
-                                          "from",
-                                          "for",
-                                          "by",
-                                          "there",
-                                          "of",
-                                          "then",
-                                          "its",
-                                          "as",
-                                          "much",
-                                          "possible",
-                                          "try",
-                                          "make",
-                                          "sure",
-                                          "can",
-                                          "could",
-                                          "now",
-                                          "instead",
-                                          "also",
-                                          "too",
-                                          "do",
-                                          "does",
-                                          "done",
-                                          "finish",
-                                          "finishing",
-                                          "complete",
-                                          "completing",
-                                          "area",
-                                          "areas",
-                                          "region",
-                                          "regions",
-                                          "part",
-                                          "parts",
-                                          "space",
-                                          "places",
-                                          "place",
-                                          "once",
-                                          "efficiently",
-                                          "thoroughly",
-                                          "carefully",
-                                          "quickly",
-                                          "preferably",
-                                          "ideally",
-                                          "possibly",
-                                          "perhaps",
-                                          "maybe",
-                                          "kindly",
-                                          "just",
-                                          "simply",
-                                          "finished",
-                                          "prefer",
-                                          "preferred",
+  static const std::set<std::string> k = {"the",          "a",
+                                          "an",           "of",
+                                          "map",          "robot",
+                                          "should",       "must",
+                                          "please",       "explore",
+                                          "explores",     "exploring",
+                                          "exploration",  "explored",
+                                          "investigate",  "investigating",
+                                          "cover",        "covering",
+                                          "go",           "going",
+                                          "head",         "move",
+                                          "to",           "towards",
+                                          "toward",       "first",
+                                          "firstly",      "initially",
+                                          "start",        "starting",
+                                          "begin",        "beginning",
+                                          "with",         "and",
+                                          "on",           "in",
+                                          "at",           "into",
+                                          "those",        "that",
+                                          "this",         "these",
+                                          "it",           "its",
+                                          "is",           "are",
+                                          "be",           "i",
+                                          "we",           "you",
+                                          "want",         "would",
+                                          "like",         "let's",
+                                          "lets",         "let",
+                                          "us",           "particularly",
+                                          "especially",   "mainly",
+                                          "mostly",       "primarily",
+                                          "focus",        "focusing",
+                                          "prioritize",   "prioritise",
+                                          "prioritizing", "prioritising",
+                                          "priority",     "give",
+                                          "more",         "attention",
+                                          "look",         "check",
+                                          "search",       "searching",
+                                          "all",          "everything",
+                                          "rest",         "remaining",
+                                          "other",        "whole",
+                                          "entire",       "from",
+                                          "for",          "by",
+                                          "there",        "of",
+                                          "then",         "its",
+                                          "as",           "much",
+                                          "possible",     "try",
+                                          "make",         "sure",
+                                          "can",          "could",
+                                          "now",          "instead",
+                                          "also",         "too",
+                                          "do",           "does",
+                                          "done",         "finish",
+                                          "finishing",    "complete",
+                                          "completing",   "area",
+                                          "areas",        "region",
+                                          "regions",      "part",
+                                          "parts",        "space",
+                                          "places",       "place",
+                                          "once",         "efficiently",
+                                          "thoroughly",   "carefully",
+                                          "quickly",      "preferably",
+                                          "ideally",      "possibly",
+                                          "perhaps",      "maybe",
+                                          "kindly",       "just",
+                                          "simply",       "finished",
+                                          "prefer",       "preferred",
                                           "both"};
   return k.count(w) > 0;
 }
@@ -672,6 +618,19 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\bpurely\\b", " confine "},
         {"\\bnot\\s+to\\s+(?:skip|ignore|miss|forget|neglect|overlook)\\w{0,12}(?:\\s+about)?\\b",
          " "},
+        // Relative to a pronoun; "not … yet" and "avoid … until later": later.
+        {"\\b(?:to|on)\\s+(?:its|the)\\s+(?:left|right)(?:\\s+side)?\\s+of\\s+(?:it|that|this)\\b|"
+         "\\b(?:to|on)\\s+its\\s+(?:left|right)\\b|\\bnext\\s+to\\s+(?:it|that|this|them)\\b|\\b(?:"
+         "beside|besides|adjacent\\s+to)\\s+(?:it|that|this|them)\\b",
+         " relative_place "},
+        {"\\bnot\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;"
+         "!?]){1,160}?)\\s+yet\\b",
+         " $1 later "},
+        {"\\b(?:avoid|skip|stay\\s+out\\s+of|keep\\s+out\\s+of)\\s+((?:(?!\\b(?:explore|cover|"
+         "visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)\\s+(?:until|till)\\s+(?"
+         ":later|the\\s+end|last)\\b",
+         " $1 later "},
+        {"\\bfar\\s+(?=(?:left|right|top|bottom|north|south|east|west|upper|lower)\\b)", " "},
         // Spelling.
         {"\\bdo'nt\\b|\\bdon t\\b", "don't"},
         // Points written other ways: [20, -10], (20; -10), x=20 y=-10.
@@ -1038,6 +997,16 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       "part)s?"
       "\\s+(?:twice|again))"
       "(?:\\s+to\\s+(?:visited|explored|old)\\s+\\w+)?)|(?:no\\s+re-?visits?)");
+  static const std::regex kRevisitARegion(
+      "\\b(?:don'?t|do\\s+not|never|avoid|no)\\s+re-?visit\\w{0,4}\\s+(?:the\\s+)?(?:left|right|"
+      "top|bottom|"
+      "upper|lower|north|south|east|west|centre|center|middle|@r)");
+  if (std::regex_search(s, kRevisitARegion)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "preference ", QuotedPreference(text),
+        ": \"don't revisit\" is about every explored place, not one region; to keep out of the "
+        "region say e.g. \"avoid the left half\", and \"don't revisit\" on its own"));
+  }
   if (std::regex_search(s, kRevisit)) {
     p.avoid_revisit = true;
     s = std::regex_replace(s, kRevisit, " . ");
@@ -1508,6 +1477,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       continue;
     }
     if (w == "," || IsStopword(w) || IsFiller(w)) continue;
+    if (w == "or" && avoiding) continue;  // "avoid the left half or the top-right corner": both
     note_unused(w, i);
   }
   end_clause();
@@ -1592,6 +1562,18 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
                        [&](const Region& a) { return a.name == r.name; })) {
         p.avoid.push_back(std::move(r));
       }
+    }
+  }
+  // A stage that is the whole map ("the left or the right half") orders nothing.
+  for (const PreferenceStage& st : p.stages) {
+    absl::StatusOr<PreferenceStage> left = RestOfTheMap(st);
+    if (!left.ok() && left.status().message() == "that is the whole map") {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "preference ", QuotedPreference(text), ": ",
+          absl::StrJoin(st.regions, " and ",
+                        [](std::string* out, const Region& r) { out->append(TheRegionName(r)); }),
+          " together are the whole map, which puts nothing first; say which comes first, e.g. "
+          "\"the left half first, then the right half\""));
     }
   }
   // A region named in two stages, or avoids that leave nothing: said, not acted on.

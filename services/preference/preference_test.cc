@@ -157,7 +157,8 @@ INSTANTIATE_TEST_SUITE_P(
              ""},
         // Negations in their other places; staying inside.
         Case{"don't skip the centre", "stages: [centre]", ""},
-        Case{"not only the left half but also the right", "stages: [left half + right half]", ""},
+        Case{"not only the left half but also the top-right corner",
+             "stages: [left half + top-right corner]", ""},
         Case{"explore anywhere but the top half", "avoid: [top half]", ""},
         Case{"explore the left half without entering the top-left corner",
              "stages: [left half]; avoid: [top-left corner]", ""},
@@ -272,6 +273,11 @@ INSTANTIATE_TEST_SUITE_P(
              ""},
         Case{"explore NW first", kTL, ""},
         Case{"explore the left half first, not too fast", "stages: [left half]", "fast"},
+        Case{"not the left half yet", "stages: [right half] then [left half]", ""},
+        Case{"explore the far left first", "stages: [left half]", ""},
+        Case{"avoid the left half or the top-right corner", "avoid: [left half + top-right corner]",
+             ""},
+        Case{"stay out of the left half until later", "stages: [right half] then [left half]", ""},
         // Words beyond ASCII are words (reported whole); Unicode punctuation separates.
         Case{"die linke Hälfte — the left half 🚀", "stages: [left half]", "die,linke,hälfte,🚀"},
         Case{"\u00abthe left half\u00bb first\u2026", "stages: [left half]", ""}));
@@ -308,6 +314,11 @@ TEST(CompilerTest, WordsThatWouldTurnTheMeaningAroundAreRefusedNotIgnored) {
       {"avoid the left half and the right half", "cover the whole map"},
       {"stay in the centre", "to stay in the centre"},
       {"save the centre for the end", "rest of the map"},
+      {"explore the top-left corner, then the corner to its right", "a place named from \"it\""},
+      {"explore far from the centre", "\"far\" places a region beside another"},
+      {"explore the left or the right half first", "offers a choice"},
+      {"left right", "together are the whole map"},
+      {"avoid revisiting the left half", "is about every explored place"},
       {"avoud the left half", "did you mean \"avoid\"?"},
       {"explore the left half first thne the right half", "did you mean \"then\"?"},
       {"don't revist", "did you mean \"revisit\"?"},

@@ -126,7 +126,8 @@ size_t SwapEditDistance(const std::string& a, const std::string& b) {
 // "revist": "revisit", "thne": "then"), or "".
 std::string NearOrderWord(const std::string& w) {
   if (w.size() < 4 || w.size() > 12) return "";
-  for (const char* k : {"avoid", "revisit", "explore", "except", "first", "then"}) {
+  // Misspelt, these change what the rest means; a misspelt "explore" or "first" does not.
+  for (const char* k : {"avoid", "revisit", "except", "then"}) {
     const std::string word = k;
     if (w != word && w[0] == word[0] && SwapEditDistance(w, word) <= 1) return word;
   }
@@ -135,18 +136,23 @@ std::string NearOrderWord(const std::string& w) {
 
 // The region word `w` is probably a misspelling of ("botom": "bottom"), or "".
 std::string NearRegionWord(const std::string& w) {
+  // Direction words only: a misspelt "corner" or "half" changes nothing the direction says.
   static const char* const kWords[] = {
-      "bottom", "top",      "left", "right",    "upper",    "lower",   "north",
-      "south",  "east",     "west", "centre",   "center",   "middle",  "corner",
-      "half",   "quadrant", "side", "northern", "southern", "eastern", "western"};
+      "bottom", "top",    "left",   "right",  "upper",    "lower",    "north",   "south",  "east",
+      "west",   "centre", "center", "middle", "northern", "southern", "eastern", "western"};
   if (w.size() < 3 || IsNumberWord(w)) return "";
+  std::string best;
+  size_t best_d = 3;
   for (const char* k : kWords) {
     const std::string word = k;
-    const size_t allowed = word.size() <= 4 ? 1 : 2;
-    const size_t d = EditDistance(w, word);
-    if (w != word && d <= allowed && (d == 1 || w[0] == word[0])) return word;
+    const size_t d = SwapEditDistance(w, word);
+    const bool near = d == 1 || (d == 2 && word.size() >= 6 && w.compare(0, 2, word, 0, 2) == 0);
+    if (w != word && near && d < best_d) {
+      best = word;
+      best_d = d;
+    }
   }
-  return "";
+  return best;
 }
 
 std::string Fmt(double v) { return absl::StrFormat("%g", v); }
@@ -191,10 +197,14 @@ struct Dir {
   int sign = 0;
 };
 Dir DirectionOf(const std::string& w) {
-  static const std::set<std::string> kBottom = {"bottom", "lower", "south", "southern"};
-  static const std::set<std::string> kTop = {"top", "upper", "north", "northern"};
-  static const std::set<std::string> kLeft = {"left", "west", "western", "leftmost"};
-  static const std::set<std::string> kRight = {"right", "east", "eastern", "rightmost"};
+  static const std::set<std::string> kBottom = {"bottom",   "lower",     "south",
+                                                "southern", "southward", "southwards"};
+  static const std::set<std::string> kTop = {"top",      "upper",     "north",
+                                             "northern", "northward", "northwards"};
+  static const std::set<std::string> kLeft = {"left",     "west",     "western",
+                                              "leftmost", "westward", "westwards"};
+  static const std::set<std::string> kRight = {"right",     "east",     "eastern",
+                                               "rightmost", "eastward", "eastwards"};
   if (kBottom.count(w)) return {'v', -1};
   if (kTop.count(w)) return {'v', +1};
   if (kLeft.count(w)) return {'h', -1};
@@ -380,8 +390,21 @@ bool IsStopword(const std::string& w) {
                                           "perhaps",      "maybe",
                                           "kindly",       "just",
                                           "simply",       "finished",
-                                          "prefer",       "preferred",
-                                          "both"};
+                                          "ok",           "okay",
+                                          "so",           "think",
+                                          "hey",          "hi",
+                                          "hello",        "thanks",
+                                          "thank",        "pls",
+                                          "plz",          "u",
+                                          "great",        "job",
+                                          "good",         "probably",
+                                          "i'd",          "i'll",
+                                          "we'll",        "we'd",
+                                          "well",         "alright",
+                                          "cool",         "yeah",
+                                          "yes",          "continue",
+                                          "proceed",      "prefer",
+                                          "preferred",    "both"};
   return k.count(w) > 0;
 }
 
@@ -588,7 +611,10 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\b(?:is|are|was|were|has\\s+been|have\\s+been)\\s+(?:explored|mapped|covered|seen|"
          "visited)\\s+already\\b",
          " avoid_previous "},
-        {"\\balready\\s+(?:explored|mapped|covered|visited|saw|seen|did|done)\\b", " avoid "},
+        {"\\b(?:i|we)\\s+(?:have\\s+|'ve\\s+)?already\\s+(?:explored|mapped|covered|visited|saw|"
+         "seen|did|"
+         "done)\\b",
+         " avoid "},
         {"\\b(?:isn't|aren't|wasn't)\\s+(?:important|interesting|relevant|needed|necessary|a\\s+"
          "priority)\\b|\\b(?:doesn't|does\\s+not|don't|do\\s+not)\\s+matter\\b",
          " avoid_previous "},
@@ -631,6 +657,13 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          ":later|the\\s+end|last)\\b",
          " $1 later "},
         {"\\bfar\\s+(?=(?:left|right|top|bottom|north|south|east|west|upper|lower)\\b)", " "},
+        // Done with a region: not to be explored again.
+        {"\\b(?:(?:we're|we\\s+are|i'm|i\\s+am)\\s+)?(?:done|finished)\\s+with\\s+", " avoid "},
+        {"\\b(?:that's\\s+|that\\s+is\\s+)?enough\\s+(?:of|with)\\b", " avoid "},
+        {"\\bno\\s+more\\s+(?!than\\b)", " avoid "},
+        {"\\b(?:finished|completed)\\s+(?=the\\b)", " avoid "},
+        {"\\bwhat(?:'s|\\s+is)\\s+left\\b|\\bwhatever\\s+is\\s+left\\b|\\bwhat\\s+remains\\b",
+         " the rest "},
         // Spelling.
         {"\\bdo'nt\\b|\\bdon t\\b", "don't"},
         // Points written other ways: [20, -10], (20; -10), x=20 y=-10.
@@ -709,6 +742,16 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "you\\s+are\\s+|you're\\s+|this\\s+is\\s+)?(?:done|finished|complete|completed|covered|"
          "explored)\\b",
          " then "},
+        {"\\b(?:don't|dont|do\\s+not|never)\\s+(?:start|begin|explore|visit|enter|go\\s+to)\\s+((?:"
+         "(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)"
+         "\\s+(?:before|until|till)\\b",
+         " $1 after "},
+        // "until the left half is done": the condition names the region; the status is not one.
+        {"\\b(until|till|before|after|once|when)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|"
+         "begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)\\s+(?:is|are|has\\s+been|have\\s+been)\\s+("
+         "?:done|finished|complete|completed|covered|explored)\\b",
+         " $1 $2 "},
+        {"\\b(?:is|are)\\s+(?:done|finished|complete|completed)\\b", " avoid_previous "},
         {"\\b(?:avoid|skip)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
          "then)\\b)[^,.;!?]){1,160}?)\\s+until\\b",
          " $1 after "},
@@ -857,7 +900,8 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   static const std::regex kNoPreference(
       "^\\s*(?:no\\s+preference|none|nothing|anything\\s+goes|whatever|(?:just\\s+)?explore(?:\\s+"
       "the\\s+"
-      "(?:whole\\s+)?map)?|(?:explore\\s+)?(?:anywhere|everywhere)(?:\\s+you\\s+(?:like|want))?)"
+      "(?:whole\\s+)?map)?|(?:explore\\s+)?(?:anywhere|everywhere|everything)(?:\\s+you\\s+(?:like|"
+      "want))?)"
       "\\s*[.!]?\\s*$");
   if (std::regex_match(s, kNoPreference)) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -966,12 +1010,12 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       [](const std::smatch& m) {
         return WorldDisc(Num(m[1].str()), Num(m[2].str()), 10.0);  // "near": 10 m
       });
-  replace_all(
-      std::regex("(?:from|between|(?:box|rectangle|square)\\s+)\\s*\\(\\s*" + n + "\\s*,\\s*" + n +
-                 "\\s*\\)\\s+(?:to|and)\\s+\\(\\s*" + n + "\\s*,\\s*" + n + "\\s*\\)"),
-      [](const std::smatch& m) {
-        return WorldBox(Num(m[1].str()), Num(m[2].str()), Num(m[3].str()), Num(m[4].str()));
-      });
+  replace_all(std::regex("(?:from|between|(?:box|rectangle|square)\\s+)\\s*\\(\\s*" + n +
+                         "\\s*,\\s*" + n + "\\s*\\)\\s*(?:to|and|-|\xe2\x80\x93)\\s*\\(\\s*" + n +
+                         "\\s*,\\s*" + n + "\\s*\\)"),
+              [](const std::smatch& m) {
+                return WorldBox(Num(m[1].str()), Num(m[2].str()), Num(m[3].str()), Num(m[4].str()));
+              });
 
   // A point with no extent around it.
   static const std::regex kBarePoint(
@@ -986,7 +1030,8 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
 
   // 2. Behaviours.
   static const std::regex kRevisit(
-      "(?:(?:don'?t|do\\s+not|never(?:\\s+ever)?|avoid|no\\s+need\\s+to|no|without|not|minimi[sz]e)"
+      "(?:(?:don'?t|do\\s+not|never(?:\\s+ever)?|avoid|no\\s+need\\s+to|no|without|not|minimi[sz]e|"
+      "stop|quit|try\\s+not\\s+to)"
       "\\s+"
       "(?:re-?visit\\w{0,12}|going\\s+back|go\\s+back|backtrack\\w{0,12}|return\\w{0,12}|"
       "retrac\\w{0,12}(?:\\s+(?:your|its|my|our|the)\\s+(?:steps|path|route))?|"
@@ -995,7 +1040,14 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       "path|room)s?"
       "(?:\\s+(?:twice|again))?|visit\\w{0,4}\\s+(?:any|a|the\\s+same)\\s+(?:place|area|spot|room|"
       "part)s?"
-      "\\s+(?:twice|again))"
+      "\\s+(?:twice|again)"
+      "|go\\s+(?:back\\s+)?(?:to\\s+)?where\\s+(?:you've|you\\s+have|it\\s+has|it's|we've|we\\s+"
+      "have)\\s+"
+      "(?:already\\s+)?been|(?:go\\s+to\\s+)?(?:areas?|places?|parts?)\\s+(?:you've|you\\s+have|we'"
+      "ve|"
+      "it\\s+has|it's)\\s+already\\s+(?:explored|seen|visited|been\\s+to)|waste\\s+time\\s+(?:on|"
+      "in)\\s+"
+      "(?:the\\s+)?(?:explored|visited|known|seen)\\s+(?:areas?|places?|parts?))"
       "(?:\\s+to\\s+(?:visited|explored|old)\\s+\\w+)?)|(?:no\\s+re-?visits?)");
   static const std::regex kRevisitARegion(
       "\\b(?:don'?t|do\\s+not|never|avoid|no)\\s+re-?visit\\w{0,4}\\s+(?:the\\s+)?(?:left|right|"
@@ -1016,7 +1068,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       "(?:regions?|areas?|parts?|space|places?|territory|ground|spaces)\\b|"
       "\\b(?:unexplored|unknown|unseen|uncharted|frontiers?)\\b|"
       "\\bwhere\\s+(?:you|it|we|the\\s+robot)\\s+(?:haven'?t|hasn'?t|have\\s+not|has\\s+not|never|"
-      "did\\s+not|didn'?t)\\s+(?:been|gone|explored|visited|looked)\\b");
+      "did\\s+not|didn'?t)\\s+(?:been|gone|explored|visited|looked)\\b|"
+      "\\b(?:areas?|places?|parts?|regions?)\\s+(?:that\\s+)?(?:we|you|it|the\\s+robot)\\s+(?:"
+      "haven'?t|"
+      "hasn'?t|have\\s+not|has\\s+not)\\s+(?:yet\\s+)?(?:seen|explored|visited|been\\s+to)(?:\\s+"
+      "yet)?\\b");
   // "don't prioritize unknown space", "ignore unexplored regions": not a behaviour to act on.
   static const std::regex kNegatedClause(
       "\\b(?:don'?t|do\\s+not|not|never|no|ignore|avoid|skip|stop|without|less)\\b"
@@ -1083,7 +1139,8 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     const bool beside_region =
         (at > 0 && (DirectionOf(t[at - 1]).axis != 0 || IsFiller(t[at - 1]))) ||
         (at + 1 < t.size() && (DirectionOf(t[at + 1]).axis != 0 || IsFiller(t[at + 1])));
-    if (std::string near = NearRegionWord(w); !near.empty() && beside_region) {
+    if (std::string near = NearRegionWord(w);
+        !near.empty() && (beside_region || (at > 0 && t[at - 1] == "the"))) {
       refusal = absl::StrCat("\"", w, "\" is not a word I know; did you mean \"", near, "\"?");
     } else if (std::string verb = NearOrderWord(w); !verb.empty()) {
       refusal = absl::StrCat("\"", w, "\" is not a word I know; did you mean \"", verb, "\"?");
@@ -1240,7 +1297,9 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         cur.resize(clause_start);
         stages.push_back(std::move(later));
       } else if (clause_start == 0 && stages.size() == 1 && !cur.empty() && !avoiding) {
-        rest_first_word = w;  // nothing came before: the rest of the map does
+        // Nothing before: the rest of the map first ("the top-right corner next", said mid-mission,
+        // is where to go now).
+        if (w != "next") rest_first_word = w;
       }
       end_clause();
       clause_start = stages.back().regions.size();
@@ -1379,7 +1438,8 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     static const std::set<std::string> kPositive = {
         "explore",    "exploring",   "cover",         "covering", "focus", "prioritize",
         "prioritise", "investigate", "investigating", "head",     "go",    "going",
-        "visit",      "visiting",    "start",         "begin",    "do"};
+        "visit",      "visiting",    "start",         "begin",    "do",    "move",
+        "moving",     "proceed",     "continue",      "try"};
     if (avoiding && kPositive.count(w) && i > last_trigger + 2) {
       avoiding = false;  // "avoid the east side, explore the west": a new, positive clause
       avoid_pending = false;
@@ -1394,7 +1454,6 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     }
     // A region: added, then combined with the one before it if that was "… of".
     std::optional<Region> region;
-    bool named_part = false;  // with its noun ("half", "corner"): "the left half of …"
     if (w.rfind("@r", 0) == 0) {
       region = world[std::strtoul(w.c_str() + 2, nullptr, 10)];
     } else if (const Dir d = DirectionOf(w); d.axis == 'c') {
@@ -1427,11 +1486,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       }
     }
     if (region) {
-      while (i + 1 < t.size() && IsFiller(t[i + 1])) {
-        ++i;
-        named_part = true;
-      }
-      (void)named_part;
+      while (i + 1 < t.size() && IsFiller(t[i + 1])) ++i;
       if (i + 2 < t.size() && t[i + 1] == "of" &&
           (t[i + 2] == "it" || t[i + 2] == "that" || t[i + 2] == "this" || t[i + 2] == "them")) {
         // "avoid the top part of it": of the region named before.
@@ -1509,7 +1564,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     absl::StatusOr<PreferenceStage> rest = named.regions.empty()
                                                ? absl::StatusOr<PreferenceStage>(PreferenceStage{})
                                                : RestOfTheMap(named);
-    if (!rest.ok()) {
+    const bool last = std::all_of(stages.begin() + static_cast<long>(*rest_stage) + 1, stages.end(),
+                                  [](const PreferenceStage& st) { return st.regions.empty(); });
+    if (!rest.ok() && last) {
+      // "the centre, then the rest": what the robot does after the stages anyway.
+    } else if (!rest.ok()) {
       if (refusal.empty() && !named.regions.empty()) {
         refusal = absl::StrCat("\"the rest\" of the map is not a region I can name here (",
                                rest.status().message(), "); name it, e.g. \"the right half\"");
@@ -1564,7 +1623,21 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       }
     }
   }
-  // A stage that is the whole map ("the left or the right half") orders nothing.
+  // A stage that is the whole map orders nothing: its regions in the order named ("left half,
+  // right half"), said so in what was understood.
+  {
+    std::vector<PreferenceStage> split;
+    for (PreferenceStage& st : p.stages) {
+      absl::StatusOr<PreferenceStage> left = RestOfTheMap(st);
+      if (!left.ok() && left.status().message() == "that is the whole map" &&
+          st.regions.size() > 1) {
+        for (Region& r : st.regions) split.push_back(PreferenceStage{{std::move(r)}});
+      } else {
+        split.push_back(std::move(st));
+      }
+    }
+    p.stages = std::move(split);
+  }
   for (const PreferenceStage& st : p.stages) {
     absl::StatusOr<PreferenceStage> left = RestOfTheMap(st);
     if (!left.ok() && left.status().message() == "that is the whole map") {

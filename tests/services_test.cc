@@ -56,6 +56,20 @@ class ServicesTest : public ::testing::Test {
     return sim_->CreateWorld(Ctx().get(), req, info);
   }
 
+  // A map of the world's size and frame for session `id`.
+  grpc::Status CreateMapFor(const std::string& id, const v1::WorldInfo& info,
+                            const std::string& backend = "") {
+    v1::CreateMapRequest cm;
+    cm.set_session_id(id);
+    cm.set_backend(backend);
+    cm.set_width(info.width());
+    cm.set_height(info.height());
+    cm.set_origin_x(info.origin_x());
+    cm.set_origin_y(info.origin_y());
+    v1::MapInfo mi;
+    return map_->CreateMap(Ctx().get(), cm, &mi);
+  }
+
   SimulationCore sim_core_;
   MappingCore map_core_;
   GraphCore graph_core_;
@@ -336,15 +350,7 @@ TEST_F(ServicesTest, TheGraphFollowsAStructuredPreferenceAndChecksIt) {
 TEST_F(ServicesTest, ANumberedIntegrateRepeatedIsAnsweredNotAppliedAgain) {
   v1::WorldInfo info;
   ASSERT_TRUE(CreateWorld("q", 3, &info).ok());
-  v1::CreateMapRequest cm;
-  cm.set_session_id("q");
-  cm.set_backend("octomap");
-  cm.set_width(info.width());
-  cm.set_height(info.height());
-  cm.set_origin_x(info.origin_x());
-  cm.set_origin_y(info.origin_y());
-  v1::MapInfo mi;
-  ASSERT_TRUE(map_->CreateMap(Ctx().get(), cm, &mi).ok());
+  ASSERT_TRUE(CreateMapFor("q", info, "octomap").ok());
   v1::SessionRequest sr;
   sr.set_session_id("q");
   v1::SenseReply sense;
@@ -396,14 +402,7 @@ TEST_F(ServicesTest, ExplorationOverGrpcMatchesInProcess) {
   const uint64_t seed = 11;
   v1::WorldInfo info;
   ASSERT_TRUE(CreateWorld("e", seed, &info).ok());
-  v1::CreateMapRequest cm;
-  cm.set_session_id("e");
-  cm.set_width(info.width());
-  cm.set_height(info.height());
-  cm.set_origin_x(info.origin_x());
-  cm.set_origin_y(info.origin_y());
-  v1::MapInfo mi;
-  ASSERT_TRUE(map_->CreateMap(Ctx().get(), cm, &mi).ok());
+  ASSERT_TRUE(CreateMapFor("e", info).ok());
   v1::CreateGraphRequest cg;
   cg.set_session_id("e");
   cg.set_planner("tare_local");

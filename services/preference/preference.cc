@@ -25,7 +25,7 @@ using Region = PreferenceRegion;
 // 12, -3.5, .5, 1e3, 2.5E-1, "- 10".
 // Repetitions are bounded throughout: std::regex recurses once per repetition, and a long run
 // of digits or words must not exhaust a thread's stack.
-const char kNumber[] = R"(([-+]?\s?(?:\d{1,24}(?:\.\d{1,24})?|\.\d{1,24})(?:[eE][-+]?\d{1,4})?))";
+const char kNumber[] = R"(([-+]?\s?(?:\d{1,24}(?:\.\d{0,24})?|\.\d{1,24})(?:[eE][-+]?\d{1,4})?))";
 
 double Num(const std::string& s) {
   std::string t;
@@ -51,8 +51,13 @@ std::string GuardHint(const std::string& w) {
       "unless",    "except", "leave",    "leaving", "off",     "limits",  "forbidden",
       "dangerous", "forget", "anywhere", "nor",     "neither", "ever"};
   static const std::set<std::string> kRelation = {
-      "far",       "below", "above",   "under",          "beneath", "beyond", "outskirts",
-      "periphery", "edges", "borders", "relative_place", "or",      "either", "whichever"};
+      "far",       "below",     "above",   "under",   "beneath",        "beyond",
+      "outskirts", "periphery", "edges",   "borders", "relative_place", "or",
+      "either",    "whichever", "between", "random",  "randomly"};
+  if (w == "if") {
+    return "\"if\" makes it depend on something I cannot see; say what to do, e.g. \"explore the "
+           "top-right corner first\"";
+  }
   static const std::set<std::string> kQuantity = {
       "percent", "quarter", "quarters", "third", "thirds", "fifth", "tenth", "fraction", "radius",
       "m",       "metre",   "metres",   "meter", "meters", "km",    "x",     "y"};
@@ -125,7 +130,9 @@ size_t SwapEditDistance(const std::string& a, const std::string& b) {
 // The word that orders or negates that `w` is probably a misspelling of ("avoud": "avoid",
 // "revist": "revisit", "thne": "then"), or "".
 std::string NearOrderWord(const std::string& w) {
-  if (w.size() < 4 || w.size() > 12) return "";
+  static const std::set<std::string> kWords = {"than", "them", "they",   "when",
+                                               "thin", "thee", "avoids", "except"};
+  if (w.size() < 4 || w.size() > 12 || kWords.count(w)) return "";
   // Misspelt, these change what the rest means; a misspelt "explore" or "first" does not.
   for (const char* k : {"avoid", "revisit", "except", "then"}) {
     const std::string word = k;
@@ -403,8 +410,9 @@ bool IsStopword(const std::string& w) {
                                           "well",         "alright",
                                           "cool",         "yeah",
                                           "yes",          "continue",
-                                          "proceed",      "prefer",
-                                          "preferred",    "both"};
+                                          "proceed",      "concentrate",
+                                          "prefer",       "preferred",
+                                          "both"};
   return k.count(w) > 0;
 }
 
@@ -464,7 +472,11 @@ std::vector<std::string> Tokenise(const std::string& s) {
       flush();
       if (step_mark) out.push_back(".");  // "1) the left half 2) the right half"
       if (c == ',') out.push_back(",");
-      if (c == '.' || c == ';' || c == '!' || c == '?') out.push_back(".");
+      const bool number_before = !out.empty() && !out.back().empty() &&
+                                 out.back().find_first_not_of("0123456789") == std::string::npos;
+      if (c == '.' || c == ';' || c == '!' || c == '?' || (c == ':' && number_before)) {
+        out.push_back(".");
+      }
     }
   }
   flush();
@@ -484,11 +496,12 @@ std::vector<std::string> Tokenise(const std::string& s) {
       }
     }
     if (!done && w.size() == 2 && (w[0] == 's' || w[0] == 'n') && (w[1] == 'w' || w[1] == 'e')) {
-      static const std::set<std::string> kBefore = {"the", "explore", "visit", "cover", "go",
-                                                    "to",  "in",      "at",    "head",  "start"};
+      static const std::set<std::string> kBefore = {
+          "the",   "explore", "visit", "cover", "go",    "to",   "in",     "at",   "head",
+          "start", "then",    "and",   ",",     "first", "next", "search", "avoid"};
       static const std::set<std::string> kAfter = {"first", "then", "next", "last", ","};
       const bool names_a_part =
-          out.size() == 1 ||
+          out.size() == 1 || k + 1 == out.size() ||
           (k + 1 < out.size() && (IsFiller(out[k + 1]) || kAfter.count(out[k + 1]))) ||
           (k > 0 && kBefore.count(out[k - 1]));
       if (names_a_part) {
@@ -552,7 +565,9 @@ const std::regex& NegatedAvoid() {
   static const std::regex re(
       "\\b(?:no\\s+need\\s+to|needn'?t|(?:don'?t|do\\s+not|doesn'?t|does\\s+not)\\s+(?:need|have)"
       "\\s+to|"
-      "don'?t|do'nt|do\\s+not|never|not|stop|quit)\\s+(?:avoid|exclude)\\w{0,12}");
+      "don'?t|do'nt|do\\s+not|never|not|stop|quit)\\s+(?:avoid|exclude|stay\\s+away|keep\\s+away|"
+      "keep\\s+out|stay\\s+out|steer\\s+clear|stay\\s+clear|keep\\s+clear)\\w{0,12}|"
+      "\\b(?:don'?t|do\\s+not|never)\\s+not\\b|\\bnot\\s+true\\s+that\\b");
   return re;
 }
 
@@ -581,7 +596,6 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "\\b",
          " avoid "},
         {"\\bneither\\b", " avoid "},
-        {"\\bnever\\s+mind\\b", " skip "},
         {"\\bswitch\\s+to\\b", " "},
         {"\\b(?:don't|dont|do\\s+not|never)\\s+(?:go\\s+(?:there|to\\s+it)|explore\\s+it|visit\\s+"
          "it|do\\s+it)\\s+"
@@ -664,6 +678,50 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\b(?:finished|completed)\\s+(?=the\\b)", " avoid "},
         {"\\bwhat(?:'s|\\s+is)\\s+left\\b|\\bwhatever\\s+is\\s+left\\b|\\bwhat\\s+remains\\b",
          " the rest "},
+        // More ways to keep out, to be done with, to retract, to order, and point forms.
+        {"\\b(?:keep|stay)\\s+clear\\s+of\\b|\\b(?:bypass|circumvent)\\b|\\bgo\\s+around\\b",
+         " avoid "},
+        {"\\bgive\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then|search|"
+         "concentrate|focus)\\b)[^,.;!?]){1,160}?)\\s+a\\s+wide\\s+berth\\b",
+         " avoid $1 "},
+        {"\\b(?:skipping|omitting|omit|ignoring|minus|steering\\s+clear\\s+of)\\b", " avoid "},
+        {"\\b(?:excluded|omitted|skipped)\\b", " avoid_previous "},
+        {"\\b(?:collapsed|destroyed|burning|burned|burnt|caved\\s+in|blocked\\s+off)\\b",
+         " avoid_previous "},
+        {"\\b(?:searchers|rescuers|they|others|someone|team\\s+\\w{1,20}|the\\s+\\w{1,20}\\s+team)"
+         "\\s+(?:have\\s+|has\\s+)?already\\s+(?:covered|searched|explored|mapped|visited|checked|"
+         "cleared)\\b",
+         " avoid "},
+        {"\\b(?:is|are|was|were|has|have)\\s+(?:been\\s+)?already\\s+(?:been\\s+)?(?:searched|"
+         "checked|cleared)\\b",
+         " avoid_previous "},
+        {"\\b(?:is|are)\\s+(?:fine|ok|okay|allowed|acceptable|safe)\\b", " except_previous "},
+        {"\\bunder\\s+no\\s+circumstances?\\b", " never "},
+        {"\\bunder\\s+any\\s+circumstances?\\b|\\bat\\s+any\\s+(?:time|cost)\\b|\\bat\\s+all\\b",
+         " "},
+        {"\\bnever\\s+mind\\b(?!\\s*[,.;:!])", " retract "},
+        {"\\b(?:stay|remain|keep)\\s+(?:in|within|inside)\\s+((?:(?!\\b(?:explore|cover|visit|go|"
+         "head|start|begin|then|and\\s+then|search|concentrate|focus)\\b)[^,.;!?]){1,160}?)\\s+"
+         "until\\b[^,.;!?]{0,120}",
+         " $1 "},
+        {"\\b(?:should|must)\\s+not\\s+be\\s+(?:explored|visited|done|covered|searched)\\s+"
+         "first\\b",
+         " later "},
+        {"\\b(?:is\\s+|are\\s+)?(?:more\\s+(?:urgent|important|pressing)|(?:of\\s+)?(?:a\\s+)?"
+         "higher\\s+priority)\\s+than\\b|\\bhas\\s+(?:a\\s+)?higher\\s+priority\\s+than\\b",
+         " before "},
+        {",\\s*(?:starting|beginning)\\s+(?:with|in|at|from)\\b", " . first "},
+        {"\\bpriority\\s+one\\b", " priority 1 "},
+        {"\\bpriority\\s+two\\b", " priority 2 "},
+        {"\\bpriority\\s+three\\b", " priority 3 "},
+        {"\\bnext\\s+to\\b", " relative_place "},
+        {"\\bthe\\s+map's\\s+", " the "},
+        {"\\b([ns])\\.\\s?([ew])\\.?", " $1$2 "},
+        {"\xf0\x9f\x9a\xab|\xe2\x9b\x94|\xe2\x9d\x8c", " avoid "},
+        {"\\bwaste\\s+(?:no\\s+)?time\\s+(?:on\\s+)?re-?visit\\w{0,6}\\b", " no revisiting "},
+        {"\\b(?:great|nice|good|helpful|ideal|lovely|appreciate\\s+it|appreciated|grateful)\\s+"
+         "if\\b",
+         " "},
         // Spelling.
         {"\\bdo'nt\\b|\\bdon t\\b", "don't"},
         // Points written other ways: [20, -10], (20; -10), x=20 y=-10.
@@ -746,6 +804,11 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)"
          "\\s+(?:before|until|till)\\b",
          " $1 after "},
+        // "the right half once the left half is done": the left half first.
+        {"\\b(?:once|when)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
+         "then|search|concentrate|focus)\\b)[^,.;!?]){1,160}?)\\s+(?:is|are|has\\s+been|have\\s+"
+         "been)\\s+(?:done|finished|complete|completed|covered|explored)\\b",
+         " after $1 "},
         // "until the left half is done": the condition names the region; the status is not one.
         {"\\b(until|till|before|after|once|when)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|"
          "begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)\\s+(?:is|are|has\\s+been|have\\s+been)\\s+("
@@ -867,7 +930,8 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   // words joined ("bottom_line": reported unused as "bottom line"); negated avoid-verbs, "only"
   // and "stay in", avoid-predicates after a region, deferrals and order phrases become the words
   // the loop below reads.
-  std::replace(s.begin(), s.end(), '_', ' ');  // "bottom_left"; "_" joins idioms below
+  std::replace(s.begin(), s.end(), '_', ' ');           // "bottom_left"; "_" joins idioms below
+  s = absl::StrReplaceAll(s, {{"\xe2\x88\x92", "-"}});  // U+2212 minus sign
   // One space for every run of white space (the patterns below then never scan a long run from
   // each of its positions).
   {
@@ -882,6 +946,8 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   {
     // A correction replaces what came before it: "the left half first. actually, the right half".
     static const std::regex kCorrection(
+        "(?:[.!;]\\s*(?:ok(?:ay)?\\s*,?\\s*)?now\\b|\\bnew\\s+plan\\b|\\b(?:cancel|disregard|belay)"
+        "\\s+that\\b|(?:^|[.!;,]\\s*)(?:wait|sorry)(?=\\s*[,.;:!]))|"
         "\\b(?:actually|i\\s+mean|scratch\\s+that|correction|never\\s+mind(?=\\s*[,.;:!])|no\\s+"
         "wait|on\\s+"
         "second\\s+thoughts?|change\\s+of\\s+plans?|now\\s+switch\\s+to|forget\\s+(?:about\\s+)?(?:"
@@ -952,9 +1018,16 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   const std::string n = kNumber;
   const std::string point = "\\(\\s*" + n + "\\s*,\\s*" + n + "\\s*\\)";
   const std::string unit = "(?:m|metres|meters|metre|meter)\\b";
+  // "in a 10 m radius around (5, 3)".
+  replace_all(std::regex("(?:in\\s+)?(?:a\\s+)?" + n + "\\s*(?:" + unit +
+                         ")?\\s*radius\\s+(?:around|of|from|about)\\s+" +
+                         "(?:the\\s+)?(?:point\\s+)?" + point),
+              [](const std::smatch& m) {
+                return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
+              });
   // "a radius of 5 m around (2, 3)", "within a radius of 5 m of (2, 3)".
   replace_all(std::regex("(?:within\\s+)?(?:a\\s+)?radius\\s+(?:of\\s+)?" + n + "\\s*(?:" + unit +
-                         ")?\\s*(?:of|from|around|about)\\s+(?:the\\s+point\\s+)?" + point),
+                         ")?\\s*(?:of|from|around|about)\\s+(?:the\\s+)?(?:point\\s+)?" + point),
               [](const std::smatch& m) {
                 return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
               });
@@ -968,14 +1041,14 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   // "stay at least 5 m away from (10, 10)": a disc to keep out of.
   replace_all(
       std::regex("(?:at\\s+least\\s+)?" + n + "\\s*" + unit +
-                 "\\s+away\\s+from\\s+(?:the\\s+point\\s+)?" + point),
+                 "\\s+away\\s+from\\s+(?:the\\s+)?(?:point\\s+)?" + point),
       [](const std::smatch& m) {
         return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
       },
       "away");
   replace_all(
       std::regex("(?:keep|stay)\\s+(?:at\\s+least\\s+)?" + n + "\\s*" + unit +
-                 "\\s+(?:away\\s+)?from\\s+(?:the\\s+point\\s+)?" + point),
+                 "\\s+(?:away\\s+)?from\\s+(?:the\\s+)?(?:point\\s+)?" + point),
       [](const std::smatch& m) {
         return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
       },
@@ -988,13 +1061,13 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
               });
   // "15 m around (20, -10)".
   replace_all(std::regex("(?:within\\s+)?" + n + "\\s*" + unit +
-                         "\\s+(?:around|of|from|about)\\s+(?:the\\s+point\\s+)?" + point),
+                         "\\s+(?:around|of|from|about)\\s+(?:the\\s+)?(?:point\\s+)?" + point),
               [](const std::smatch& m) {
                 return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
               });
   replace_all(std::regex("within\\s+" + n + "\\s*(?:m|metres|meters|metre|meter)?\\s+" +
-                         "(?:of|from|around)\\s+(?:the\\s+point\\s+)?\\(?\\s*" + n + "\\s*,\\s*" +
-                         n + "\\s*\\)?"),
+                         "(?:of|from|around)\\s+(?:the\\s+)?(?:point\\s+)?\\(?\\s*" + n +
+                         "\\s*,\\s*" + n + "\\s*\\)?"),
               [](const std::smatch& m) {
                 return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
               });
@@ -1010,9 +1083,10 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       [](const std::smatch& m) {
         return WorldDisc(Num(m[1].str()), Num(m[2].str()), 10.0);  // "near": 10 m
       });
-  replace_all(std::regex("(?:from|between|(?:box|rectangle|square)\\s+)\\s*\\(\\s*" + n +
-                         "\\s*,\\s*" + n + "\\s*\\)\\s*(?:to|and|-|\xe2\x80\x93)\\s*\\(\\s*" + n +
-                         "\\s*,\\s*" + n + "\\s*\\)"),
+  replace_all(std::regex("(?:from|between|(?:box|rectangle|square)\\s+(?:with\\s+corners\\s+|"
+                         "from\\s+|between\\s+)?)\\s*\\(\\s*" +
+                         n + "\\s*,\\s*" + n + "\\s*\\)\\s*(?:to|and|-|\xe2\x80\x93)\\s*\\(\\s*" +
+                         n + "\\s*,\\s*" + n + "\\s*\\)"),
               [](const std::smatch& m) {
                 return WorldBox(Num(m[1].str()), Num(m[2].str()), Num(m[3].str()), Num(m[4].str()));
               });
@@ -1110,14 +1184,23 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   size_t avoid_at_trigger = 0, avoid_at_clause = 0;
   bool last_clause_avoided = false, excepting = false;
   size_t unused_at_trigger = 0;
+  bool avoided_since_trigger = false;  // a region named after the avoid word (even a repeat)
   bool positive_verb = false, prev_positive_verb = false;  // "explore …" in the clause
   std::vector<Region> exceptions;
-  std::optional<size_t> rest_stage;  // "the rest first": the stage that is what is left
+  std::optional<size_t> rest_stage;      // "the rest first": the stage that is what is left
+  std::optional<Region> narrow_from;     // "the right half, especially the top": narrowed next
+  bool retract_next = false;             // "never mind the centre": the next region is taken back
+  std::vector<std::string> later_names;  // "X later" with nothing before: X's regions
+  // Regions said to come last ("…, but the bottom-right corner last", "finally the …").
+  std::vector<std::string> marked_last;
+  bool stage_is_last = false;
   auto add = [&](Region g) {
     if (excepting) {
       exceptions.push_back(std::move(g));
       return;
     }
+    if (avoiding) avoided_since_trigger = true;
+    if (!avoiding && stage_is_last) marked_last.push_back(g.name);
     if (!avoiding && std::none_of(clause_positive.begin(), clause_positive.end(),
                                   [&](const Region& r) { return r.name == g.name; })) {
       clause_positive.push_back(g);
@@ -1179,10 +1262,10 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       }
     }
   };
-  auto end_clause = [&] {
-    // "the left half, avoid it", "…, don't go there": an avoid word with no region after it is
-    // about what this clause named before it, else what the clause before named.
-    if (avoid_pending && p.avoid.size() == avoid_at_trigger &&
+  // "the left half, avoid it", "…, don't go there": an avoid word with no region after it is
+  // about what this clause named before it, else what the clause before named.
+  auto resolve_pending_avoid = [&] {
+    if (avoid_pending && !avoided_since_trigger &&
         (avoid_verb || pronoun_seen ||
          (clause_positive.empty() && post_negation.empty() &&
           unused.size() == unused_at_trigger))) {
@@ -1199,10 +1282,14 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         avoid_these(moving);
         post_negation.clear();
         if (&target == &clause_positive) clause_positive.clear();
-      } else if (pronoun_seen && refusal.empty()) {
+      } else if (pronoun_seen && refusal.empty() && !last_clause_avoided) {
         refusal = "\"it\" or \"there\" refers to no region named before it; name the region";
       }
     }
+    avoid_pending = false;
+  };
+  auto end_clause = [&] {
+    resolve_pending_avoid();
     std::vector<Region>& cur = stages.back().regions;
     const bool added = cur.size() > clause_start;
     if (!post_negation.empty() && p.avoid.size() == post_negation_avoid && refusal.empty()) {
@@ -1270,9 +1357,9 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     // Numbered steps: "1. the left half 2. the right half", "step 1: …".
     const bool step_word =
         (w == "step" || w == "stage" || w == "phase" || w == "priority") && IsNumberWord(next);
-    const bool step_number =
-        IsNumberWord(w) && next == "." && w.find_first_not_of("0123456789") == std::string::npos &&
-        (leads_clause || (last_step > 0 && std::atoi(w.c_str()) == last_step + 1));
+    const bool step_number = IsNumberWord(w) && next == "." &&
+                             w.find_first_not_of("0123456789") == std::string::npos &&
+                             (leads_clause || std::atoi(w.c_str()) == last_step + 1);
     if (step_word || step_number) {
       const int n = std::atoi((step_word ? next : w).c_str());
       if (n != last_step + 1 && refusal.empty()) {
@@ -1294,9 +1381,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       if (clause_start > 0 && clause_start < cur.size()) {
         PreferenceStage later;
         later.regions.assign(cur.begin() + static_cast<long>(clause_start), cur.end());
+        for (const Region& r : later.regions) marked_last.push_back(r.name);
         cur.resize(clause_start);
         stages.push_back(std::move(later));
       } else if (clause_start == 0 && stages.size() == 1 && !cur.empty() && !avoiding) {
+        for (const Region& r : cur) later_names.push_back(r.name);
         // Nothing before: the rest of the map first ("the top-right corner next", said mid-mission,
         // is where to go now).
         if (w != "next") rest_first_word = w;
@@ -1330,6 +1419,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       }
       end_clause();
       close_after();
+      stage_is_last = w == "finally" || w == "lastly" || w == "last" || w == "later";
       if (w == "after" || w == "followed") ++i;
       if (!stages.back().regions.empty() || (rest_stage && *rest_stage == stages.size() - 1)) {
         stages.emplace_back();
@@ -1348,7 +1438,9 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     }
     if (IsClauseBreak(w) || w == ",") {
       const bool contrast = negation_only;  // "not the left half, the right half"
+      const bool keep_front = clause_front && clause_positive.empty();  // "first, the bottom half"
       end_clause();
+      clause_front = keep_front;
       close_after();
       if (w != "," || contrast) avoiding = false;
       negation_only = false;
@@ -1358,6 +1450,23 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     if (w == "confine") {
       clause_confine = true;
       avoiding = false;
+      continue;
+    }
+    if (w == "retract") {
+      retract_next = true;  // "never mind the centre": take it back
+      continue;
+    }
+    if (w == "except_previous") {
+      // "avoid the bottom half, but the bottom-left corner is fine"
+      for (const Region& r : clause_positive) {
+        for (PreferenceStage& st : stages) {
+          st.regions.erase(std::remove_if(st.regions.begin(), st.regions.end(),
+                                          [&](const Region& q) { return q.name == r.name; }),
+                           st.regions.end());
+        }
+        exceptions.push_back(r);
+      }
+      clause_positive.clear();
       continue;
     }
     if (w == "confine_previous") {
@@ -1390,7 +1499,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         for (const PreferenceStage& st : stages) {
           confined.insert(confined.end(), st.regions.begin(), st.regions.end());
         }
-        if (p.avoid.size() == avoid_at_trigger) avoid_pending = false;
+        if (!avoided_since_trigger) avoid_pending = false;
       } else if (stages.back().regions.empty()) {
         rest_stage = stages.size() - 1;  // "the rest first, then the left half"
       }
@@ -1420,6 +1529,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         (w == "stay" && next == "out") || (w == "keep" && next == "out") ||
         (w == "steer" && next == "clear")) {
       avoid_pending = true;
+      avoided_since_trigger = false;
       avoid_at_trigger = p.avoid.size();
       unused_at_trigger = unused.size();
       avoid_verb = !(w == "not" || w == "never" || w == "don't" || w == "dont");
@@ -1436,15 +1546,32 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       continue;
     }
     static const std::set<std::string> kPositive = {
-        "explore",    "exploring",   "cover",         "covering", "focus", "prioritize",
-        "prioritise", "investigate", "investigating", "head",     "go",    "going",
-        "visit",      "visiting",    "start",         "begin",    "do",    "move",
-        "moving",     "proceed",     "continue",      "try"};
+        "explore",    "exploring",   "cover",         "covering", "focus",       "prioritize",
+        "prioritise", "investigate", "investigating", "head",     "go",          "going",
+        "visit",      "visiting",    "start",         "begin",    "do",          "move",
+        "moving",     "proceed",     "continue",      "try",      "search",      "searching",
+        "look",       "check",       "scan",          "sweep",    "concentrate", "concentrating"};
     if (avoiding && kPositive.count(w) && i > last_trigger + 2) {
-      avoiding = false;  // "avoid the east side, explore the west": a new, positive clause
-      avoid_pending = false;
+      avoiding = false;         // "avoid the east side, explore the west": a new, positive clause
+      resolve_pending_avoid();  // "…, keep out of it and explore the left half"
     }
-    if (!avoiding && kPositive.count(w) && w != "do") positive_verb = true;
+    if (!avoiding && kPositive.count(w) && w != "do") {
+      positive_verb = true;
+      if (clause_confine && !clause_positive.empty()) {
+        // "stay in the bottom-left corner and explore …": the stay ends with what it named.
+        confined.insert(confined.end(), clause_positive.begin(), clause_positive.end());
+        clause_confine = false;
+      }
+    }
+    if (!avoiding && (w == "especially" || w == "particularly" || w == "mainly" ||
+                      (w == "in" && next == "particular"))) {
+      // "explore the right half, especially the top": the top of the right half.
+      const std::vector<Region>& before =
+          !clause_positive.empty() ? clause_positive : prev_clause_positive;
+      if (!before.empty()) narrow_from = before.back();
+      if (w == "in") ++i;
+      continue;
+    }
     if (avoid_pending && (w == "it" || w == "there" || w == "them" || w == "that" || w == "this")) {
       pronoun_seen = true;
     }
@@ -1474,6 +1601,13 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         region = ExtentBox(
             absl::StrCat(v < 0 ? "bottom" : "top", "-", h < 0 ? "left" : "right", " corner"),
             h < 0 ? 0.0 : 0.5, v < 0 ? 0.0 : 0.5, h < 0 ? 0.5 : 1.0, v < 0 ? 0.5 : 1.0);
+      } else if (e.axis == d.axis && e.sign != d.sign && refusal.empty() && i + 2 < t.size() &&
+                 (t[i + 2] == "corner" || t[i + 2] == "quadrant" || t[i + 2] == "corners")) {
+        refusal =
+            absl::StrCat("\"", w, " ", next,
+                         "\" names opposite sides at once; name one, e.g. \"the ", w, " half\"");
+        ++i;
+        continue;
       } else if (e.axis == 'c') {
         ++i;  // "bottom centre", "left-middle"
         region = EdgeCentre(d);
@@ -1487,6 +1621,24 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     }
     if (region) {
       while (i + 1 < t.size() && IsFiller(t[i + 1])) ++i;
+      if (retract_next) {
+        retract_next = false;
+        const std::string name = region->name;
+        auto named = [&](const Region& q) { return q.name == name; };
+        const bool was_named =
+            std::any_of(stages.begin(), stages.end(),
+                        [&](const PreferenceStage& st) {
+                          return std::any_of(st.regions.begin(), st.regions.end(), named);
+                        }) ||
+            std::any_of(p.avoid.begin(), p.avoid.end(), named);
+        for (PreferenceStage& st : stages) {
+          st.regions.erase(std::remove_if(st.regions.begin(), st.regions.end(), named),
+                           st.regions.end());
+        }
+        p.avoid.erase(std::remove_if(p.avoid.begin(), p.avoid.end(), named), p.avoid.end());
+        if (!was_named) p.avoid.push_back(*region);  // "never mind the bottom half": skip it
+        continue;
+      }
       if (i + 2 < t.size() && t[i + 1] == "of" &&
           (t[i + 2] == "it" || t[i + 2] == "that" || t[i + 2] == "this" || t[i + 2] == "them")) {
         // "avoid the top part of it": of the region named before.
@@ -1500,6 +1652,32 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
             region = *sub;
           }
           i += 2;
+        }
+      }
+      if (narrow_from && !avoiding) {
+        // The narrower part first, then the rest of the wider region it is in ("the top": the
+        // top of the right half; a region already inside it, "the top-left corner", as it is).
+        const Region& w0 = *narrow_from;
+        const bool inside = region->frame == w0.frame && region->shape == Region::Shape::kBox &&
+                            w0.shape == Region::Shape::kBox && region->x0 >= w0.x0 &&
+                            region->x1 <= w0.x1 && region->y0 >= w0.y0 && region->y1 <= w0.y1;
+        absl::StatusOr<Region> sub =
+            inside ? absl::StatusOr<Region>(*region) : PartOf(*region, *narrow_from);
+        const std::string wider = narrow_from->name;
+        narrow_from.reset();
+        if (!sub.ok()) {
+          if (refusal.empty()) refusal = std::string(sub.status().message());
+          continue;
+        }
+        auto holds = [&](const PreferenceStage& st) {
+          return std::any_of(st.regions.begin(), st.regions.end(),
+                             [&](const Region& q) { return q.name == wider; });
+        };
+        auto at = std::find_if(stages.begin(), stages.end(), holds);
+        if (at != stages.end()) {
+          const size_t k = static_cast<size_t>(at - stages.begin());
+          stages.insert(stages.begin() + static_cast<long>(k), PreferenceStage{{*sub}});
+          continue;
         }
       }
       std::vector<Region>& into = avoiding ? p.avoid : stages.back().regions;
@@ -1577,6 +1755,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       stages[*rest_stage] = std::move(*rest);
     }
   }
+  if (!exceptions.empty() && p.avoid.empty()) {
+    // "the left half is fine now": nothing was kept out of, so it is just a place to explore.
+    for (Region& r : exceptions) stages.front().regions.push_back(std::move(r));
+    exceptions.clear();
+  }
   if (!exceptions.empty() && refusal.empty()) {
     // "avoid the left half except the top-left corner": the avoided quadrants but that one.
     absl::StatusOr<std::vector<Region>> left = AvoidExcept(p.avoid, exceptions);
@@ -1592,6 +1775,21 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   if (!refusal.empty()) {
     return absl::InvalidArgumentError(
         absl::StrCat("preference ", QuotedPreference(text), ": ", refusal));
+  }
+  if (!rest_first_word.empty() && p.stages.size() == 1 && !later_names.empty()) {
+    // "don't go to the right half first; start on the left": the others first, then those.
+    PreferenceStage now, later;
+    for (Region& r : p.stages[0].regions) {
+      const bool is_later =
+          std::find(later_names.begin(), later_names.end(), r.name) != later_names.end();
+      (is_later ? later : now).regions.push_back(std::move(r));
+    }
+    if (!now.regions.empty() && !later.regions.empty()) {
+      p.stages = {std::move(now), std::move(later)};
+      rest_first_word.clear();
+    } else {
+      p.stages[0].regions = now.regions.empty() ? std::move(later.regions) : std::move(now.regions);
+    }
   }
   if (!rest_first_word.empty() && p.stages.size() == 1) {
     absl::StatusOr<PreferenceStage> rest = RestOfTheMap(p.stages[0]);
@@ -1621,6 +1819,40 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
                        [&](const Region& a) { return a.name == r.name; })) {
         p.avoid.push_back(std::move(r));
       }
+    }
+  }
+  // "the right half, but the bottom-right corner last": the corner comes out of the half.
+  for (size_t i = 0; i < p.stages.size(); ++i) {
+    for (size_t j = i + 1; j < p.stages.size(); ++j) {
+      std::vector<Region> later_corners;
+      for (const Region& q : p.stages[j].regions) {
+        const bool last =
+            std::find(marked_last.begin(), marked_last.end(), q.name) != marked_last.end();
+        if (last && q.frame == Region::Frame::kExtent && q.shape == Region::Shape::kBox &&
+            q.x1 - q.x0 == 0.5 && q.y1 - q.y0 == 0.5 && (q.x0 == 0.0 || q.x0 == 0.5) &&
+            (q.y0 == 0.0 || q.y0 == 0.5)) {
+          later_corners.push_back(q);
+        }
+      }
+      std::vector<Region> kept;
+      for (const Region& r : p.stages[i].regions) {
+        std::vector<Region> inside;
+        for (const Region& q : later_corners) {
+          if (r.frame == q.frame && r.shape == Region::Shape::kBox && q.x0 >= r.x0 &&
+              q.x1 <= r.x1 && q.y0 >= r.y0 && q.y1 <= r.y1 && r.name != q.name) {
+            inside.push_back(q);
+          }
+        }
+        absl::StatusOr<std::vector<Region>> cut =
+            inside.empty() ? absl::StatusOr<std::vector<Region>>(std::vector<Region>{r})
+                           : AvoidExcept({r}, inside);
+        if (cut.ok()) {
+          kept.insert(kept.end(), cut->begin(), cut->end());
+        } else {
+          kept.push_back(r);
+        }
+      }
+      p.stages[i].regions = std::move(kept);
     }
   }
   // A stage that is the whole map orders nothing: its regions in the order named ("left half,

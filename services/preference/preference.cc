@@ -612,7 +612,7 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          " avoid "},
         {"\\bde-?prioriti[sz]e\\b|\\bspend\\s+less\\s+time\\s+(?:in|on|at)\\b", " avoid "},
         {"\\bleave\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,"
-         ".;!?]){1,160}?)\\s+alone\\b",
+         ".;!?]){1,80}?)\\s+alone\\b",
          " avoid $1 "},
         // A region that needs no visit: "the top half is restricted", "… was already mapped".
         {"\\b(?:is|are|was|were|has\\s+been|have\\s+been)\\s+(?:restricted|unreachable|"
@@ -664,10 +664,10 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "beside|besides|adjacent\\s+to)\\s+(?:it|that|this|them)\\b",
          " relative_place "},
         {"\\bnot\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;"
-         "!?]){1,160}?)\\s+yet\\b",
+         "!?]){1,80}?)\\s+yet\\b",
          " $1 later "},
         {"\\b(?:avoid|skip|stay\\s+out\\s+of|keep\\s+out\\s+of)\\s+((?:(?!\\b(?:explore|cover|"
-         "visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)\\s+(?:until|till)\\s+(?"
+         "visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,80}?)\\s+(?:until|till)\\s+(?"
          ":later|the\\s+end|last)\\b",
          " $1 later "},
         {"\\bfar\\s+(?=(?:left|right|top|bottom|north|south|east|west|upper|lower)\\b)", " "},
@@ -682,7 +682,7 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\b(?:keep|stay)\\s+clear\\s+of\\b|\\b(?:bypass|circumvent)\\b|\\bgo\\s+around\\b",
          " avoid "},
         {"\\bgive\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then|search|"
-         "concentrate|focus)\\b)[^,.;!?]){1,160}?)\\s+a\\s+wide\\s+berth\\b",
+         "concentrate|focus)\\b)[^,.;!?]){1,80}?)\\s+a\\s+wide\\s+berth\\b",
          " avoid $1 "},
         {"\\b(?:skipping|omitting|omit|ignoring|minus|steering\\s+clear\\s+of)\\b", " avoid "},
         {"\\b(?:excluded|omitted|skipped)\\b", " avoid_previous "},
@@ -701,7 +701,7 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          " "},
         {"\\bnever\\s+mind\\b(?!\\s*[,.;:!])", " retract "},
         {"\\b(?:stay|remain|keep)\\s+(?:in|within|inside)\\s+((?:(?!\\b(?:explore|cover|visit|go|"
-         "head|start|begin|then|and\\s+then|search|concentrate|focus)\\b)[^,.;!?]){1,160}?)\\s+"
+         "head|start|begin|then|and\\s+then|search|concentrate|focus)\\b)[^,.;!?]){1,80}?)\\s+"
          "until\\b[^,.;!?]{0,120}",
          " $1 "},
         {"\\b(?:should|must)\\s+not\\s+be\\s+(?:explored|visited|done|covered|searched)\\s+"
@@ -767,20 +767,20 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         // Not yet: "don't explore the left half first", "avoid the left half at first",
         // "first avoid the left half, then explore it" — there later, the rest first.
         {"\\bfirst\\s+(?:avoid|skip)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|"
-         "then|and\\s+then)\\b)[^,.;!?]){1,160}?)\\s*,?\\s+(?:and\\s+)?(?:then|later|"
+         "then|and\\s+then)\\b)[^,.;!?]){1,80}?)\\s*,?\\s+(?:and\\s+)?(?:then|later|"
          "afterwards)\\s+"
          "(?:explore|cover|visit|do)\\s+(?:it|them|there|that)\\b",
          " $1 later "},
         {"\\b(?:don'?t|do\\s+not|never)\\s+(?:explore|cover|visit|go\\s+to|do|start\\s+with|"
          "begin\\s+with)\\s+"
          "((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?])"
-         "{1,160}?)\\s+(?:first|initially|at\\s+first|yet|for\\s+now)\\b",
+         "{1,80}?)\\s+(?:first|initially|at\\s+first|yet|for\\s+now)\\b",
          " $1 later "},
-        {"\\b(?:don'?t|do\\s+not|never)\\s+(?:start|begin)\\s+(?:with|in|at|by)\\s+([^,.;!?]{1,160}"
+        {"\\b(?:don'?t|do\\s+not|never)\\s+(?:start|begin)\\s+(?:with|in|at|by)\\s+([^,.;!?]{1,80}"
          ")",
          " $1 later "},
         {"\\b(?:avoid|skip)\\s+(?:going\\s+(?:in)?to\\s+|entering\\s+|visiting\\s+)?((?:(?!\\b(?:"
-         "explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)\\s+"
+         "explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,80}?)\\s+"
          "(?:at\\s+first|initially|first|for\\s+now|for\\s+the\\s+moment)\\b",
          " $1 later "},
         // Order phrases.
@@ -789,7 +789,7 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          " last "},
         {"\\bafter\\s+(?:everything|all|anything)\\s+else\\b", " last "},
         {"\\bcan\\s+wait\\b", " later "},
-        {"\\b(?:postpone|defer|delay)\\s+([^,.;!?]{1,160})", " $1 later "},
+        {"\\b(?:postpone|defer|delay)\\s+([^,.;!?]{1,80})", " $1 later "},
         {"\\beventually\\b", " later "},
         {",?\\s*but\\s+(?:only\\s+)?(?:at\\s+the\\s+(?:very\\s+)?end|last|later|afterwards|not\\s+"
          "first|not\\s+yet|not\\s+now)\\b",
@@ -801,50 +801,50 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "explored)\\b",
          " then "},
         {"\\b(?:don't|dont|do\\s+not|never)\\s+(?:start|begin|explore|visit|enter|go\\s+to)\\s+((?:"
-         "(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)"
+         "(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,80}?)"
          "\\s+(?:before|until|till)\\b",
          " $1 after "},
         // "the right half once the left half is done": the left half first.
         {"\\b(?:once|when)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
-         "then|search|concentrate|focus)\\b)[^,.;!?]){1,160}?)\\s+(?:is|are|has\\s+been|have\\s+"
+         "then|search|concentrate|focus)\\b)[^,.;!?]){1,80}?)\\s+(?:is|are|has\\s+been|have\\s+"
          "been)\\s+(?:done|finished|complete|completed|covered|explored)\\b",
          " after $1 "},
         // "until the left half is done": the condition names the region; the status is not one.
         {"\\b(until|till|before|after|once|when)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|"
-         "begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)\\s+(?:is|are|has\\s+been|have\\s+been)\\s+("
+         "begin|then|and\\s+then)\\b)[^,.;!?]){1,80}?)\\s+(?:is|are|has\\s+been|have\\s+been)\\s+("
          "?:done|finished|complete|completed|covered|explored)\\b",
          " $1 $2 "},
         {"\\b(?:is|are)\\s+(?:done|finished|complete|completed)\\b", " avoid_previous "},
         {"\\b(?:avoid|skip)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
-         "then)\\b)[^,.;!?]){1,160}?)\\s+until\\b",
+         "then)\\b)[^,.;!?]){1,80}?)\\s+until\\b",
          " $1 after "},
         {"\\b(?:don't|dont|do\\s+not)\\s+(?:explore|visit|go\\s+to|enter)\\s+((?:(?!\\b(?:explore|"
-         "cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)\\s+until\\b",
+         "cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,80}?)\\s+until\\b",
          " $1 after "},
         {"\\b(?:must\\s+|should\\s+|can\\s+|will\\s+)?wait\\s+(?:until|till|for)\\b", " after "},
         {"\\b(?:is\\s+)?more\\s+important\\s+than\\b", " before "},
         {"\\bprefer\\w{0,4}\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
-         "then)\\b)[^,.;!?]){1,160}?)\\s+(?:over|to|rather\\s+than)\\b",
+         "then)\\b)[^,.;!?]){1,80}?)\\s+(?:over|to|rather\\s+than)\\b",
          " $1 before "},
         {"\\brather\\s+than\\b|\\binstead\\s+of\\b|\\bin\\s+place\\s+of\\b", " except "},
         {"\\bin\\s+(?:that|this|the\\s+given|the\\s+same|the\\s+listed)\\s+order\\b", " in_order "},
         {"\\bin\\s+(?:the\\s+)?(?:reverse|reversed|opposite)(?:\\s+order)?\\b", " reverse_order "},
         {"\\breplace\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)["
-         "^,.;!?]){1,160}?)\\s+(?:with|by)\\b",
+         "^,.;!?]){1,80}?)\\s+(?:with|by)\\b",
          " "},
         {"\\bswitch\\s+from\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
-         "then)\\b)[^,.;!?]){1,160}?)\\s+to\\b",
+         "then)\\b)[^,.;!?]){1,80}?)\\s+to\\b",
          " "},
         {"\\b(?:(?:pass\\w{0,4}|driv\\w{0,4}|travel\\w{0,4}|mov\\w{0,4}|head\\w{0,4}|cross\\w{0,4})"
          "\\s+(?:through|via|across)|via|across)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|"
-         "begin|then|and\\s+then)\\b)[^,.;!?]){1,160}?)\\s+(?:to\\s+get\\s+to|to\\s+reach|to|"
+         "begin|then|and\\s+then)\\b)[^,.;!?]){1,80}?)\\s+(?:to\\s+get\\s+to|to\\s+reach|to|"
          "and\\s+then|and|then|on\\s+the\\s+way\\s+to)\\b",
          " and "},
         {"\\bcross\\w{0,4}\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
-         "then)\\b)[^,.;!?]){1,160}?)\\s+(?:and|to|then)\\b",
+         "then)\\b)[^,.;!?]){1,80}?)\\s+(?:and|to|then)\\b",
          " and "},
         {"\\b(?:leave|save|keep)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then)\\b)"
-         "[^,.;!?]){1,160}?)\\s+(?:for|till|until|to)\\s+(?:the\\s+)?(?:very\\s+)?(?:last|later|"
+         "[^,.;!?]){1,80}?)\\s+(?:for|till|until|to)\\s+(?:the\\s+)?(?:very\\s+)?(?:last|later|"
          "end)\\b",
          " $1 last "},
         {"\\b(?:for|at|until|till)\\s+the\\s+(?:very\\s+)?end\\b", " last "},

@@ -1016,43 +1016,36 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     s = out;
   };
   const std::string n = kNumber;
+  // A disc from a match: the radius before the point (groups 1; 2, 3) or after it (1, 2; 3).
+  auto radius_first = [](const std::smatch& m) {
+    return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
+  };
+  auto radius_last = [](const std::smatch& m) {
+    return WorldDisc(Num(m[1].str()), Num(m[2].str()), Num(m[3].str()));
+  };
   const std::string point = "\\(\\s*" + n + "\\s*,\\s*" + n + "\\s*\\)";
   const std::string unit = "(?:m|metres|meters|metre|meter)\\b";
   // "in a 10 m radius around (5, 3)".
   replace_all(std::regex("(?:in\\s+)?(?:a\\s+)?" + n + "\\s*(?:" + unit +
                          ")?\\s*radius\\s+(?:around|of|from|about)\\s+" +
                          "(?:the\\s+)?(?:point\\s+)?" + point),
-              [](const std::smatch& m) {
-                return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
-              });
+              radius_first);
   // "a radius of 5 m around (2, 3)", "within a radius of 5 m of (2, 3)".
   replace_all(std::regex("(?:within\\s+)?(?:a\\s+)?radius\\s+(?:of\\s+)?" + n + "\\s*(?:" + unit +
                          ")?\\s*(?:of|from|around|about)\\s+(?:the\\s+)?(?:point\\s+)?" + point),
-              [](const std::smatch& m) {
-                return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
-              });
+              radius_first);
   // "around (20, -10) with radius 5", "near (2, 3), radius 4 m".
   replace_all(std::regex("(?:near|around|close\\s+to|about|at)\\s+" + point +
                          "\\s*,?\\s*(?:with\\s+|in\\s+)?(?:a\\s+)?radius\\s*(?:of\\s+)?" + n +
                          "\\s*(?:" + unit + ")?"),
-              [](const std::smatch& m) {
-                return WorldDisc(Num(m[1].str()), Num(m[2].str()), Num(m[3].str()));
-              });
+              radius_last);
   // "stay at least 5 m away from (10, 10)": a disc to keep out of.
-  replace_all(
-      std::regex("(?:at\\s+least\\s+)?" + n + "\\s*" + unit +
-                 "\\s+away\\s+from\\s+(?:the\\s+)?(?:point\\s+)?" + point),
-      [](const std::smatch& m) {
-        return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
-      },
-      "away");
-  replace_all(
-      std::regex("(?:keep|stay)\\s+(?:at\\s+least\\s+)?" + n + "\\s*" + unit +
-                 "\\s+(?:away\\s+)?from\\s+(?:the\\s+)?(?:point\\s+)?" + point),
-      [](const std::smatch& m) {
-        return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
-      },
-      "away");
+  replace_all(std::regex("(?:at\\s+least\\s+)?" + n + "\\s*" + unit +
+                         "\\s+away\\s+from\\s+(?:the\\s+)?(?:point\\s+)?" + point),
+              radius_first, "away");
+  replace_all(std::regex("(?:keep|stay)\\s+(?:at\\s+least\\s+)?" + n + "\\s*" + unit +
+                         "\\s+(?:away\\s+)?from\\s+(?:the\\s+)?(?:point\\s+)?" + point),
+              radius_first, "away");
   // "x from 0 to 20, y from 0 to 10": a box.
   replace_all(std::regex("\\bx\\s+(?:from\\s+)?" + n + "\\s+(?:to|-)\\s+" + n +
                          "\\s*,?\\s*(?:and\\s+)?y\\s+(?:from\\s+)?" + n + "\\s+(?:to|-)\\s+" + n),
@@ -1062,22 +1055,16 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   // "15 m around (20, -10)".
   replace_all(std::regex("(?:within\\s+)?" + n + "\\s*" + unit +
                          "\\s+(?:around|of|from|about)\\s+(?:the\\s+)?(?:point\\s+)?" + point),
-              [](const std::smatch& m) {
-                return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
-              });
+              radius_first);
   replace_all(std::regex("within\\s+" + n + "\\s*(?:m|metres|meters|metre|meter)?\\s+" +
                          "(?:of|from|around)\\s+(?:the\\s+)?(?:point\\s+)?\\(?\\s*" + n +
                          "\\s*,\\s*" + n + "\\s*\\)?"),
-              [](const std::smatch& m) {
-                return WorldDisc(Num(m[2].str()), Num(m[3].str()), Num(m[1].str()));
-              });
+              radius_first);
   // "near (10, 5) within 8 metres": the radius after the point.
   replace_all(
       std::regex("(?:near|around|close\\s+to)\\s+\\(\\s*" + n + "\\s*,\\s*" + n +
                  "\\s*\\)\\s*,?\\s*within\\s+" + n + "\\s*(?:m|metres|meters|metre|meter)?\\b"),
-      [](const std::smatch& m) {
-        return WorldDisc(Num(m[1].str()), Num(m[2].str()), Num(m[3].str()));
-      });
+      radius_last);
   replace_all(
       std::regex("(?:near|around|close\\s+to)\\s+\\(\\s*" + n + "\\s*,\\s*" + n + "\\s*\\)"),
       [](const std::smatch& m) {

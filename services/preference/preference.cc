@@ -93,23 +93,8 @@ std::string GuardHint(const std::string& w) {
   return "";
 }
 
-// Levenshtein distance, for the words a region is named with.
-size_t EditDistance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diag = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-// Like EditDistance, with a swap of two neighbours as one edit ("thne": "then").
+// Edit distance (insertions, deletions, substitutions) with a swap of two neighbours as one
+// edit ("thne": "then").
 size_t SwapEditDistance(const std::string& a, const std::string& b) {
   const size_t n = a.size(), m = b.size();
   std::vector<std::vector<size_t>> d(n + 1, std::vector<size_t>(m + 1));
@@ -875,6 +860,11 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
   return k;
 }
 
+// What the compiler answers when the words cannot be acted on: the text, quoted short, and why.
+absl::Status Refused(const std::string& text, absl::string_view why) {
+  return absl::InvalidArgumentError(absl::StrCat("preference ", QuotedPreference(text), ": ", why));
+}
+
 }  // namespace
 
 absl::Status CheckPreferenceText(std::string_view text) {
@@ -970,33 +960,34 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       "want))?)"
       "\\s*[.!]?\\s*$");
   if (std::regex_match(s, kNoPreference)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "preference ", QuotedPreference(text),
-        ": that asks for no preference; send none (an empty text where the call allows it) and "
-        "the robot explores everywhere, or say what to explore first, e.g. \"the bottom-left "
-        "corner first\""));
+    return Refused(
+        text,
+        absl::StrCat(
+            "that asks for no preference; send none (an empty text where the call allows it) and "
+            "the robot explores everywhere, or say what to explore first, e.g. \"the bottom-left "
+            "corner first\""));
   }
   static const std::regex kOtherUnit(
       "\\b(?:within|radius(?:\\s+of)?)\\s+[-+]?[\\d.]{1,40}\\s*(ft|feet|foot|km|kilometres?|"
       "kilometers?|cm|mm|"
       "yards?|yd|miles?|mi|inch(?:es)?)\\b");
   if (std::smatch m; std::regex_search(s, m, kOtherUnit)) {
-    return absl::InvalidArgumentError(absl::StrCat("preference ", QuotedPreference(text),
-                                                   ": distances are in metres, not \"", m[1].str(),
-                                                   "\"; e.g. \"within 15 m of (20, -10)\""));
+    return Refused(text, absl::StrCat("distances are in metres, not \"", m[1].str(),
+                                      "\"; e.g. \"within 15 m of (20, -10)\""));
   }
   static const std::regex kNotANumber("\\(\\s*[^(),]{0,40}\\b(?:nan|inf|infinity)\\b");
   if (std::regex_search(s, kNotANumber)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "preference ", QuotedPreference(text),
-        ": a coordinate is not a number; give metres, e.g. \"within 15 m of (20, -10)\""));
+    return Refused(
+        text, absl::StrCat(
+                  "a coordinate is not a number; give metres, e.g. \"within 15 m of (20, -10)\""));
   }
   if (std::regex_search(s, NegatedAvoid())) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "preference ", QuotedPreference(text),
-        ": a negated avoid (\"don't avoid\", \"no need to avoid\") asks for nothing I can act "
-        "on; say what to explore first, e.g. \"explore the left half first\" (with no "
-        "preference the robot explores everywhere)"));
+    return Refused(
+        text,
+        absl::StrCat(
+            "a negated avoid (\"don't avoid\", \"no need to avoid\") asks for nothing I can act "
+            "on; say what to explore first, e.g. \"explore the left half first\" (with no "
+            "preference the robot explores everywhere)"));
   }
   for (const auto& [re, with] : Rewrites()) s = std::regex_replace(s, re, with);
 
@@ -1083,8 +1074,9 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       "\\(\\s*[-+]?\\s?[\\d.]{1,40}(?:e[-+]?\\d{1,4})?\\s*,\\s*[-+]?\\s?[\\d.]{1,40}"
       "(?:e[-+]?\\d{1,4})?\\s*\\)");
   if (std::smatch m; std::regex_search(s, m, kBarePoint)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("preference ", QuotedPreference(text), ": ", Utf8Prefix(m.str(), 60),
+    return Refused(
+        text,
+        absl::StrCat(Utf8Prefix(m.str(), 60),
                      " is a point, not a region; say how far around it, e.g. \"within 10 m of ",
                      Utf8Prefix(m.str(), 60), "\""));
   }
@@ -1115,10 +1107,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       "top|bottom|"
       "upper|lower|north|south|east|west|centre|center|middle|@r)");
   if (std::regex_search(s, kRevisitARegion)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "preference ", QuotedPreference(text),
-        ": \"don't revisit\" is about every explored place, not one region; to keep out of the "
-        "region say e.g. \"avoid the left half\", and \"don't revisit\" on its own"));
+    return Refused(
+        text,
+        absl::StrCat(
+            "\"don't revisit\" is about every explored place, not one region; to keep out of the "
+            "region say e.g. \"avoid the left half\", and \"don't revisit\" on its own"));
   }
   if (std::regex_search(s, kRevisit)) {
     p.avoid_revisit = true;
@@ -1142,11 +1135,13 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
        ++it) {
     const std::string before = s.substr(0, static_cast<size_t>(it->position()));
     if (std::regex_search(before, kNegatedClause)) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "preference ", QuotedPreference(text), ": \"", Utf8Prefix(it->str(), 60),
-          "\" comes with a negation; not favouring unexplored space needs no preference (the "
-          "robot explores everywhere), and avoiding it is not something I can do; say what to "
-          "explore first or what to keep out of, e.g. \"avoid the east side\""));
+      return Refused(
+          text,
+          absl::StrCat(
+              "\"", Utf8Prefix(it->str(), 60),
+              "\" comes with a negation; not favouring unexplored space needs no preference (the "
+              "robot explores everywhere), and avoiding it is not something I can do; say what to "
+              "explore first or what to keep out of, e.g. \"avoid the east side\""));
     }
   }
   if (std::regex_search(s, kUnknown)) {
@@ -1168,7 +1163,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   std::vector<Region> clause_positive, prev_clause_positive;
   bool avoid_pending = false, pronoun_seen = false, negation_only = false;
   bool avoid_verb = false;  // the pending avoid is a verb ("avoid", "skip"), not a bare "not"
-  size_t avoid_at_trigger = 0, avoid_at_clause = 0;
+  size_t avoid_at_clause = 0;
   bool last_clause_avoided = false, excepting = false;
   size_t unused_at_trigger = 0;
   bool avoided_since_trigger = false;  // a region named after the avoid word (even a repeat)
@@ -1235,14 +1230,22 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   std::optional<size_t> part_of;
   bool part_of_avoiding = false;
   int last_step = 0;  // "1. …  2. …", "step 1: … step 2: …"
+  // Takes the region called `name` out of every stage; whether it was in one.
+  auto drop_from_stages = [&](const std::string& name) {
+    bool dropped = false;
+    for (PreferenceStage& st : stages) {
+      const size_t before = st.regions.size();
+      st.regions.erase(std::remove_if(st.regions.begin(), st.regions.end(),
+                                      [&](const Region& q) { return q.name == name; }),
+                       st.regions.end());
+      dropped |= st.regions.size() != before;
+    }
+    return dropped;
+  };
   // Moves `rs` (named to explore) into the avoid list.
   auto avoid_these = [&](const std::vector<Region>& rs) {
     for (const Region& r : rs) {
-      for (PreferenceStage& st : stages) {
-        st.regions.erase(std::remove_if(st.regions.begin(), st.regions.end(),
-                                        [&](const Region& q) { return q.name == r.name; }),
-                         st.regions.end());
-      }
+      drop_from_stages(r.name);
       if (std::none_of(p.avoid.begin(), p.avoid.end(),
                        [&](const Region& a) { return a.name == r.name; })) {
         p.avoid.push_back(r);
@@ -1446,11 +1449,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     if (w == "except_previous") {
       // "avoid the bottom half, but the bottom-left corner is fine"
       for (const Region& r : clause_positive) {
-        for (PreferenceStage& st : stages) {
-          st.regions.erase(std::remove_if(st.regions.begin(), st.regions.end(),
-                                          [&](const Region& q) { return q.name == r.name; }),
-                           st.regions.end());
-        }
+        drop_from_stages(r.name);
         exceptions.push_back(r);
       }
       clause_positive.clear();
@@ -1517,7 +1516,6 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         (w == "steer" && next == "clear")) {
       avoid_pending = true;
       avoided_since_trigger = false;
-      avoid_at_trigger = p.avoid.size();
       unused_at_trigger = unused.size();
       avoid_verb = !(w == "not" || w == "never" || w == "don't" || w == "dont");
       negation_only = w == "not";
@@ -1611,18 +1609,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       if (retract_next) {
         retract_next = false;
         const std::string name = region->name;
-        auto named = [&](const Region& q) { return q.name == name; };
-        const bool was_named =
-            std::any_of(stages.begin(), stages.end(),
-                        [&](const PreferenceStage& st) {
-                          return std::any_of(st.regions.begin(), st.regions.end(), named);
-                        }) ||
-            std::any_of(p.avoid.begin(), p.avoid.end(), named);
-        for (PreferenceStage& st : stages) {
-          st.regions.erase(std::remove_if(st.regions.begin(), st.regions.end(), named),
-                           st.regions.end());
-        }
-        p.avoid.erase(std::remove_if(p.avoid.begin(), p.avoid.end(), named), p.avoid.end());
+        const size_t avoided = p.avoid.size();
+        p.avoid.erase(std::remove_if(p.avoid.begin(), p.avoid.end(),
+                                     [&](const Region& q) { return q.name == name; }),
+                      p.avoid.end());
+        const bool was_named = drop_from_stages(name) || p.avoid.size() != avoided;
         if (!was_named) p.avoid.push_back(*region);  // "never mind the bottom half": skip it
         continue;
       }
@@ -1760,8 +1751,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     if (!st.regions.empty()) p.stages.push_back(std::move(st));
   }
   if (!refusal.empty()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("preference ", QuotedPreference(text), ": ", refusal));
+    return Refused(text, absl::StrCat(refusal));
   }
   if (!rest_first_word.empty() && p.stages.size() == 1 && !later_names.empty()) {
     // "don't go to the right half first; start on the left": the others first, then those.
@@ -1781,12 +1771,12 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   if (!rest_first_word.empty() && p.stages.size() == 1) {
     absl::StatusOr<PreferenceStage> rest = RestOfTheMap(p.stages[0]);
     if (!rest.ok()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("preference ", QuotedPreference(text), ": \"", rest_first_word,
-                       "\" with nothing before it means the rest of the map first, but ",
-                       rest.status().message(),
-                       "; say what comes first, e.g. \"the right half first, then the "
-                       "left half\""));
+      return Refused(text,
+                     absl::StrCat("\"", rest_first_word,
+                                  "\" with nothing before it means the rest of the map first, but ",
+                                  rest.status().message(),
+                                  "; say what comes first, e.g. \"the right half first, then the "
+                                  "left half\""));
     }
     p.stages.insert(p.stages.begin(), std::move(*rest));
   }
@@ -1796,10 +1786,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     inside.regions = confined;
     absl::StatusOr<PreferenceStage> rest = RestOfTheMap(inside);
     if (!rest.ok()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "preference ", QuotedPreference(text), ": to stay in ", TheRegionName(confined[0]),
-          " I would keep out of the rest of the map, but ", rest.status().message(),
-          "; say what to keep out of, e.g. \"avoid the right half\""));
+      return Refused(
+          text,
+          absl::StrCat("to stay in ", TheRegionName(confined[0]),
+                       " I would keep out of the rest of the map, but ", rest.status().message(),
+                       "; say what to keep out of, e.g. \"avoid the right half\""));
     }
     for (Region& r : rest->regions) {
       if (std::none_of(p.avoid.begin(), p.avoid.end(),
@@ -1860,12 +1851,14 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   for (const PreferenceStage& st : p.stages) {
     absl::StatusOr<PreferenceStage> left = RestOfTheMap(st);
     if (!left.ok() && left.status().message() == "that is the whole map") {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "preference ", QuotedPreference(text), ": ",
-          absl::StrJoin(st.regions, " and ",
-                        [](std::string* out, const Region& r) { out->append(TheRegionName(r)); }),
-          " together are the whole map, which puts nothing first; say which comes first, e.g. "
-          "\"the left half first, then the right half\""));
+      return Refused(
+          text,
+          absl::StrCat(
+              absl::StrJoin(
+                  st.regions, " and ",
+                  [](std::string* out, const Region& r) { out->append(TheRegionName(r)); }),
+              " together are the whole map, which puts nothing first; say which comes first, e.g. "
+              "\"the left half first, then the right half\""));
     }
   }
   // A region named in two stages, or avoids that leave nothing: said, not acted on.
@@ -1874,9 +1867,9 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       for (const Region& r : p.stages[j].regions) {
         for (const Region& q : p.stages[i].regions) {
           if (r.name == q.name) {
-            return absl::InvalidArgumentError(absl::StrCat(
-                "preference ", QuotedPreference(text), ": ", TheRegionName(r), " is in stage ",
-                i + 1, " and in stage ", j + 1, "; name each region in one stage only"));
+            return Refused(text,
+                           absl::StrCat(TheRegionName(r), " is in stage ", i + 1, " and in stage ",
+                                        j + 1, "; name each region in one stage only"));
           }
         }
       }
@@ -1887,10 +1880,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     avoided.regions = p.avoid;
     absl::StatusOr<PreferenceStage> left = RestOfTheMap(avoided);
     if (!left.ok() && left.status().message() == "that is the whole map") {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "preference ", QuotedPreference(text),
-          ": the regions to keep out of cover the whole map, which leaves nothing to explore; "
-          "avoid a part of it, e.g. \"avoid the east side\""));
+      return Refused(
+          text,
+          absl::StrCat(
+              "the regions to keep out of cover the whole map, which leaves nothing to explore; "
+              "avoid a part of it, e.g. \"avoid the east side\""));
     }
   }
   p.unused = std::move(unused);
@@ -1908,8 +1902,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   // What the words say must also make sense ("within 0 m of …", a box of no area): the same check
   // as for a structured form from a model or a client.
   if (absl::Status valid = ValidatePreference(p); !valid.ok()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("preference ", QuotedPreference(text), ": ", valid.message()));
+    return Refused(text, absl::StrCat(valid.message()));
   }
   return p;
 }

@@ -68,6 +68,20 @@ struct Stack {
   std::unique_ptr<v1::MissionService::Stub> stub;
 };
 
+// A test's own state_dir: emptied when made, removed when the test is done — after the stacks
+// declared later are gone (a mission's final record may still be written until then).
+struct ScratchDir {
+  explicit ScratchDir(std::string p) : path(std::move(p)) {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  const std::string path;
+};
+
 std::unique_ptr<grpc::ClientContext> Ctx() {
   auto c = std::make_unique<grpc::ClientContext>();
   c->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
@@ -75,8 +89,8 @@ std::unique_ptr<grpc::ClientContext> Ctx() {
 }
 
 TEST(MissionArchiveTest, AMissionNoLongerKeptInMemoryIsServedFromItsRecord) {
-  const std::string dir = ::testing::TempDir() + "/helm_archive_kept_" + std::to_string(getpid());
-  std::filesystem::remove_all(dir);
+  const ScratchDir scratch(::testing::TempDir() + "/helm_archive_kept_" + std::to_string(getpid()));
+  const std::string& dir = scratch.path;
   Stack a(dir, /*max_finished_kept=*/1);
   std::vector<std::string> ids;
   for (int seed = 2; seed < 6; ++seed) ids.push_back(a.RunShort(seed, 4));
@@ -104,12 +118,12 @@ TEST(MissionArchiveTest, AMissionNoLongerKeptInMemoryIsServedFromItsRecord) {
   v1::MissionEvent ev;
   EXPECT_FALSE(reader->Read(&ev));
   EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(MissionArchiveTest, RecordsBeyondMaxRecordsAreDeletedOldestFirst) {
-  const std::string dir = ::testing::TempDir() + "/helm_archive_prune_" + std::to_string(getpid());
-  std::filesystem::remove_all(dir);
+  const ScratchDir scratch(::testing::TempDir() + "/helm_archive_prune_" +
+                           std::to_string(getpid()));
+  const std::string& dir = scratch.path;
   {
     Stack a(dir, 200, /*max_records=*/2);
     for (int seed = 2; seed < 6; ++seed) a.RunShort(seed, 2);
@@ -123,12 +137,11 @@ TEST(MissionArchiveTest, RecordsBeyondMaxRecordsAreDeletedOldestFirst) {
   Stack b(dir);  // the numbering goes on from the newest kept
   EXPECT_EQ(b.RunShort(2, 1), "m-0005");
   EXPECT_FALSE(OpenMissionRecords(dir, 0).ok());  // 0 would lose the numbering
-  std::filesystem::remove_all(dir);
 }
 
 TEST(MissionArchiveTest, FinishedMissionsSurviveARestart) {
-  const std::string dir = ::testing::TempDir() + "/helm_archive_" + std::to_string(getpid());
-  std::filesystem::remove_all(dir);
+  const ScratchDir scratch(::testing::TempDir() + "/helm_archive_" + std::to_string(getpid()));
+  const std::string& dir = scratch.path;
   std::string id;
   v1::MissionReport before;
   {
@@ -176,14 +189,13 @@ TEST(MissionArchiveTest, FinishedMissionsSurviveARestart) {
   ASSERT_TRUE(b.stub->StartMission(Ctx().get(), req, &reply).ok());
   EXPECT_EQ(MissionNumber(reply.mission_id()), MissionNumber(id) + 1);
   b.manager->WaitUntilEnded(reply.mission_id(), 60000);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(MissionArchiveTest, AMissionTheServiceDidNotSeeToItsEndIsKeptAndItsIdNotReused) {
-  const std::string dir = ::testing::TempDir() + "/helm_archive_run_" + std::to_string(getpid());
-  const std::string crashed = dir + "_crashed";
-  std::filesystem::remove_all(dir);
-  std::filesystem::remove_all(crashed);
+  const ScratchDir scratch(::testing::TempDir() + "/helm_archive_run_" + std::to_string(getpid()));
+  const std::string& dir = scratch.path;
+  const ScratchDir crashed_scratch(dir + "_crashed");
+  const std::string& crashed = crashed_scratch.path;
   std::filesystem::create_directories(crashed);
   std::string id;
   {
@@ -250,13 +262,11 @@ TEST(MissionArchiveTest, AMissionTheServiceDidNotSeeToItsEndIsKeptAndItsIdNotReu
   ASSERT_TRUE(d.stub->StartMission(Ctx().get(), req, &reply).ok());
   EXPECT_EQ(MissionNumber(reply.mission_id()), MissionNumber(id) + 1);
   d.manager->WaitUntilEnded(reply.mission_id(), 60000);
-  std::filesystem::remove_all(dir);
-  std::filesystem::remove_all(crashed);
 }
 
 TEST(MissionArchiveTest, UnreadableRecordsAreSkippedAndNamed) {
-  const std::string dir = ::testing::TempDir() + "/helm_archive_bad_" + std::to_string(getpid());
-  std::filesystem::remove_all(dir);
+  const ScratchDir scratch(::testing::TempDir() + "/helm_archive_bad_" + std::to_string(getpid()));
+  const std::string& dir = scratch.path;
   absl::StatusOr<MissionArchive> a = MissionArchive::Open(dir);
   ASSERT_TRUE(a.ok());
   { std::ofstream(dir + "/m-0007.report.pb") << "not a protobuf"; }
@@ -268,7 +278,6 @@ TEST(MissionArchiveTest, UnreadableRecordsAreSkippedAndNamed) {
             absl::StatusCode::kUnavailable);
   EXPECT_EQ(MissionNumber("m-0042"), 42);
   EXPECT_EQ(MissionNumber("x-1"), 0);
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

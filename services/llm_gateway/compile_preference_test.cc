@@ -294,7 +294,7 @@ TEST(PreferenceAnswerTest, ReadsBoxesAndDiscsAndRefusesUnknownKeys) {
       "");
   EXPECT_EQ(p.status().message(),
             "the answer does not fit the schema: stages[0].regions[0]: unknown key \"frame\" "
-            "(known: cx, cy, name, radius, shape)");
+            "(known: cx, cy, name, radius, shape, weight)");
   p = ReadPreferenceAnswer(R"([1, 2])", "");
   EXPECT_EQ(p.status().message(), "the answer does not fit the schema: answer: not an object");
   p = ReadPreferenceAnswer(
@@ -307,6 +307,44 @@ TEST(PreferenceAnswerTest, ReadsBoxesAndDiscsAndRefusesUnknownKeys) {
             "nor \"world\"");
 }
 
+TEST(PreferenceAnswerTest, ReadsAStageRegionsWeightAndNoneOnAvoidRegions) {
+  absl::StatusOr<StructuredPreference> p = ReadPreferenceAnswer(
+      R"({"stages": [{"regions": [{"name": "left half", "shape": "box", "frame": "extent",
+          "x0": 0, "y0": 0, "x1": 0.5, "y1": 1, "weight": 1},
+          {"name": "right half", "shape": "box", "frame": "extent", "x0": 0.5, "y0": 0, "x1": 1,
+          "y1": 1, "weight": 0.3},
+          {"name": "d", "shape": "disc", "cx": 1, "cy": 2, "radius": 3}]}],
+          "avoid": [], "avoid_revisit": false, "prioritize_unknown": false, "unused": []})",
+      "mostly the left half, a bit of the right half");
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_EQ(p->stages[0].regions[0].weight, 1);
+  EXPECT_EQ(p->stages[0].regions[1].weight, 0.3);
+  EXPECT_EQ(p->stages[0].regions[2].weight, 1) << "left out: 1";
+  EXPECT_EQ(p->Summary(), "stages: [left half + right half (weight 0.3) + d]");
+
+  p = ReadPreferenceAnswer(
+      R"({"stages": [{"regions": [{"name": "l", "shape": "box", "frame": "extent", "x0": 0,
+          "y0": 0, "x1": 0.5, "y1": 1, "weight": "high"}]}], "avoid": [], "avoid_revisit": false,
+          "prioritize_unknown": false, "unused": []})",
+      "");
+  EXPECT_EQ(p.status().message(),
+            "the answer does not fit the schema: stages[0].regions[0].weight: not a number");
+  p = ReadPreferenceAnswer(
+      R"({"stages": [{"regions": [{"name": "l", "shape": "box", "frame": "extent", "x0": 0,
+          "y0": 0, "x1": 0.5, "y1": 1, "weight": -1}]}], "avoid": [], "avoid_revisit": false,
+          "prioritize_unknown": false, "unused": []})",
+      "");
+  EXPECT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(p.status().message().find("weight -1 must be > 0"), std::string::npos) << p.status();
+  p = ReadPreferenceAnswer(
+      R"({"stages": [], "avoid": [{"name": "c", "shape": "disc", "cx": 1, "cy": 2, "radius": 3,
+          "weight": 2}], "avoid_revisit": false, "prioritize_unknown": false, "unused": []})",
+      "");
+  EXPECT_EQ(p.status().message(),
+            "the answer does not fit the schema: avoid[0]: unknown key \"weight\" (known: cx, "
+            "cy, name, radius, shape)");
+}
+
 TEST(PreferenceAnswerTest, TheSchemaDescribesEveryKeyTheReaderNeeds) {
   const Json schema = Json::parse(PreferenceJsonSchema());
   for (const char* key : {"stages", "avoid", "avoid_revisit", "prioritize_unknown", "unused"}) {
@@ -317,6 +355,11 @@ TEST(PreferenceAnswerTest, TheSchemaDescribesEveryKeyTheReaderNeeds) {
   EXPECT_EQ(region[0]["properties"]["shape"]["enum"], Json::array({"box"}));
   EXPECT_EQ(region[0]["properties"]["frame"]["enum"], Json::array({"extent", "world"}));
   EXPECT_EQ(region[1]["required"], Json::array({"name", "shape", "cx", "cy", "radius"}));
+  // A stage's regions carry a weight, required where the backend enforces the schema.
+  const Json& staged = schema["properties"]["stages"]["items"]["properties"]["regions"]["items"];
+  EXPECT_EQ(staged["anyOf"][1]["required"],
+            Json::array({"name", "shape", "cx", "cy", "radius", "weight"}));
+  EXPECT_EQ(staged["anyOf"][0]["properties"]["weight"]["type"], "number");
   EXPECT_EQ(PreferenceResponseFormat("none"), "");
 }
 

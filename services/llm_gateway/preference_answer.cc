@@ -30,7 +30,8 @@ Schema Object(Schema properties) {
           {"additionalProperties", false}};
 }
 
-Schema RegionSchema() {
+// A stage's regions carry a weight; regions to avoid do not.
+Schema RegionSchema(bool weighted) {
   const Schema name = {{"type", "string"},
                        {"description",
                         "a short name as a person says it: \"bottom-right corner\", \"left half\", "
@@ -51,16 +52,26 @@ Schema RegionSchema() {
                         {"cx", Number("centre x, metres")},
                         {"cy", Number("centre y, metres")},
                         {"radius", Number("metres, > 0")}});
+  if (weighted) {
+    const Schema weight = Number(
+        "> 0; 1, or less for a region the person wants less of than the stage's others (\"mostly "
+        "X, a bit of Y\": Y 0.3)");
+    for (Schema* shape : {&box, &disc}) {
+      (*shape)["properties"]["weight"] = weight;
+      (*shape)["required"].push_back("weight");
+    }
+  }
   return {{"anyOf", Schema::array({std::move(box), std::move(disc)})}};
 }
 
 Schema AnswerSchema() {
-  const Schema region = RegionSchema();
+  const Schema region = RegionSchema(/*weighted=*/false);
   return Object(
       {{"stages",
         {{"type", "array"},
          {"description", "stage 1 first; each stage's regions are explored before the next's"},
-         {"items", Object({{"regions", {{"type", "array"}, {"items", region}}}})}}},
+         {"items",
+          Object({{"regions", {{"type", "array"}, {"items", RegionSchema(/*weighted=*/true)}}}})}}},
        {"avoid", {{"type", "array"}, {"description", "regions to stay out of"}, {"items", region}}},
        {"avoid_revisit",
         {{"type", "boolean"}, {"description", "true for \"don't revisit\", \"no backtracking\""}}},
@@ -87,7 +98,7 @@ Regions:
 Give every region a short name as a person says it ("bottom-right corner", "left half", "centre", "within 15 m of (20, -10)").
 
 The object:
-- "stages": the regions to explore, in order: stage 1 first, then stage 2, ...; each stage is {"regions": [...]} whose regions are equally preferred. "The left half first, then the right half" is two stages.
+- "stages": the regions to explore, in order: stage 1 first, then stage 2, ...; each stage is {"regions": [...]}, each region with a "weight": 1, unless the person wants less of it than of the stage's other regions ("mostly the left half, a bit of the right half" is one stage: left half 1, right half 0.3). "The left half first, then the right half" is two stages.
 - "avoid": regions to stay out of ("avoid the east side", "don't go to the top half").
 - "avoid_revisit": true for "don't revisit", "no backtracking", "don't go back".
 - "prioritize_unknown": true for "focus on the unexplored (unknown, unseen) areas".
@@ -95,7 +106,7 @@ The object:
 Use only what the person said. If nothing can be expressed, give empty "stages" and "avoid", false behaviours, and the words in "unused".
 
 Example: "explore the bottom-right corner first, then the left half, and stay away from the centre" is
-{"stages": [{"regions": [{"name": "bottom-right corner", "shape": "box", "frame": "extent", "x0": 0.5, "y0": 0, "x1": 1, "y1": 0.5}]}, {"regions": [{"name": "left half", "shape": "box", "frame": "extent", "x0": 0, "y0": 0, "x1": 0.5, "y1": 1}]}], "avoid": [{"name": "centre", "shape": "box", "frame": "extent", "x0": 0.25, "y0": 0.25, "x1": 0.75, "y1": 0.75}], "avoid_revisit": false, "prioritize_unknown": false, "unused": []}
+{"stages": [{"regions": [{"name": "bottom-right corner", "shape": "box", "frame": "extent", "x0": 0.5, "y0": 0, "x1": 1, "y1": 0.5, "weight": 1}]}, {"regions": [{"name": "left half", "shape": "box", "frame": "extent", "x0": 0, "y0": 0, "x1": 0.5, "y1": 1, "weight": 1}]}], "avoid": [{"name": "centre", "shape": "box", "frame": "extent", "x0": 0.25, "y0": 0.25, "x1": 0.75, "y1": 0.75}], "avoid_revisit": false, "prioritize_unknown": false, "unused": []}
 
 Reply with the JSON object only.)PROMPT";
 
@@ -147,13 +158,16 @@ absl::Status Misfit(const std::string& path, const std::string& why) {
       absl::StrCat("the answer does not fit the schema: ", path, ": ", why));
 }
 
-// Exactly the keys `keys`, no others.
-absl::Status Keys(const Json& j, const std::string& path, const std::set<std::string>& keys) {
+// Exactly the keys `keys`, and of `optional` any, no others.
+absl::Status Keys(const Json& j, const std::string& path, const std::set<std::string>& keys,
+                  const std::set<std::string>& optional = {}) {
   if (!j.is_object()) return Misfit(path, "not an object");
   for (const auto& [key, value] : j.items()) {
-    if (!keys.count(key)) {
+    if (!keys.count(key) && !optional.count(key)) {
+      std::set<std::string> known = keys;
+      known.insert(optional.begin(), optional.end());
       return Misfit(path, absl::StrCat("unknown key \"", Utf8Prefix(key, 40),
-                                       "\" (known: ", absl::StrJoin(keys, ", "), ")"));
+                                       "\" (known: ", absl::StrJoin(known, ", "), ")"));
     }
   }
   for (const std::string& key : keys) {
@@ -168,15 +182,19 @@ absl::Status NumberAt(const Json& j, const char* key, const std::string& path, d
   return absl::OkStatus();
 }
 
-absl::StatusOr<PreferenceRegion> ReadRegion(const Json& j, const std::string& path) {
+// `weighted`: a stage's region, which may carry a "weight" (1 when it does not: a model that
+// leaves it out means the regions equally).
+absl::StatusOr<PreferenceRegion> ReadRegion(const Json& j, const std::string& path, bool weighted) {
   if (!j.is_object()) return Misfit(path, "not an object");
   if (!j.contains("shape") || !j["shape"].is_string()) {
     return Misfit(path, "\"shape\" is missing or not a string");
   }
   const std::string shape = j["shape"].get<std::string>();
+  const std::set<std::string> weight =
+      weighted ? std::set<std::string>{"weight"} : std::set<std::string>{};
   PreferenceRegion r;
   if (shape == "box") {
-    if (absl::Status s = Keys(j, path, {"name", "shape", "frame", "x0", "y0", "x1", "y1"});
+    if (absl::Status s = Keys(j, path, {"name", "shape", "frame", "x0", "y0", "x1", "y1"}, weight);
         !s.ok()) {
       return s;
     }
@@ -192,7 +210,9 @@ absl::StatusOr<PreferenceRegion> ReadRegion(const Json& j, const std::string& pa
       if (absl::Status s = NumberAt(j, key, path, field); !s.ok()) return s;
     }
   } else if (shape == "disc") {
-    if (absl::Status s = Keys(j, path, {"name", "shape", "cx", "cy", "radius"}); !s.ok()) return s;
+    if (absl::Status s = Keys(j, path, {"name", "shape", "cx", "cy", "radius"}, weight); !s.ok()) {
+      return s;
+    }
     r.frame = PreferenceRegion::Frame::kWorld;
     r.shape = PreferenceRegion::Shape::kDisc;
     for (auto [key, field] :
@@ -204,14 +224,19 @@ absl::StatusOr<PreferenceRegion> ReadRegion(const Json& j, const std::string& pa
   }
   if (!j["name"].is_string()) return Misfit(absl::StrCat(path, ".name"), "not a string");
   r.name = std::string(absl::StripAsciiWhitespace(j["name"].get<std::string>()));
+  if (j.contains("weight")) {
+    if (absl::Status s = NumberAt(j, "weight", path, &r.weight); !s.ok()) return s;
+  }
   return r;
 }
 
-absl::StatusOr<std::vector<PreferenceRegion>> ReadRegions(const Json& j, const std::string& path) {
+absl::StatusOr<std::vector<PreferenceRegion>> ReadRegions(const Json& j, const std::string& path,
+                                                          bool weighted) {
   if (!j.is_array()) return Misfit(path, "not an array");
   std::vector<PreferenceRegion> out;
   for (size_t k = 0; k < j.size(); ++k) {
-    absl::StatusOr<PreferenceRegion> r = ReadRegion(j[k], absl::StrCat(path, "[", k, "]"));
+    absl::StatusOr<PreferenceRegion> r =
+        ReadRegion(j[k], absl::StrCat(path, "[", k, "]"), weighted);
     if (!r.ok()) return r.status();
     out.push_back(std::move(*r));
   }
@@ -274,11 +299,12 @@ absl::StatusOr<StructuredPreference> ReadPreferenceAnswer(const std::string& con
     const std::string path = absl::StrCat("stages[", i, "]");
     if (absl::Status s = Keys(j["stages"][i], path, {"regions"}); !s.ok()) return s;
     absl::StatusOr<std::vector<PreferenceRegion>> regions =
-        ReadRegions(j["stages"][i]["regions"], path + ".regions");
+        ReadRegions(j["stages"][i]["regions"], path + ".regions", /*weighted=*/true);
     if (!regions.ok()) return regions.status();
     p.stages.push_back({std::move(*regions)});
   }
-  absl::StatusOr<std::vector<PreferenceRegion>> avoid = ReadRegions(j["avoid"], "avoid");
+  absl::StatusOr<std::vector<PreferenceRegion>> avoid =
+      ReadRegions(j["avoid"], "avoid", /*weighted=*/false);
   if (!avoid.ok()) return avoid.status();
   p.avoid = std::move(*avoid);
   for (auto [key, field] : {std::pair{"avoid_revisit", &p.avoid_revisit},

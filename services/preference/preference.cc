@@ -15,6 +15,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
+#include "absl/strings/str_split.h"
 #include "common/utf8.h"
 
 namespace helm {
@@ -25,6 +26,10 @@ using Region = PreferenceRegion;
 // 12, -3.5, .5, 1e3, 2.5E-1, "- 10".
 // Repetitions are bounded throughout: std::regex recurses once per repetition, and a long run
 // of digits or words must not exhaust a thread's stack.
+// The weight of a region said with "a bit of" (or not said beside one said with "mostly"), against
+// 1 for the others of its stage.
+constexpr double kLessWeight = 0.3;
+
 const char kNumber[] = R"(([-+]?\s?(?:\d{1,24}(?:\.\d{0,24})?|\.\d{1,24})(?:[eE][-+]?\d{1,4})?))";
 
 double Num(const std::string& s) {
@@ -401,6 +406,12 @@ bool IsStopword(const std::string& w) {
   return k.count(w) > 0;
 }
 
+// The token "a bit of" and its kin become ("a_bit_of", "some_time_in"): the region after it
+// weighs less.
+bool IsLessMarker(const std::string& w) {
+  return w.rfind("a_bit", 0) == 0 || w.rfind("a_little_", 0) == 0 || w.rfind("some_", 0) == 0;
+}
+
 // Words that start a later stage when they lead a clause ("then the right half"); the ones in
 // kTrailing also end a clause that belongs to a later stage ("…, the right half next").
 bool IsStageBreak(const std::string& w) {
@@ -596,6 +607,8 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "clear\\s+of\\b",
          " avoid "},
         {"\\bde-?prioriti[sz]e\\b|\\bspend\\s+less\\s+time\\s+(?:in|on|at)\\b", " avoid "},
+        // Weights among a stage's regions: "mostly the left half, a bit of the right half".
+        {"\\bfor\\s+the\\s+most\\s+part\\b|\\bmost\\s+of\\s+the\\s+time\\b", " mostly "},
         {"\\bleave\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,"
          ".;!?]){1,80}?)\\s+alone\\b",
          " avoid $1 "},
@@ -990,6 +1003,25 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
             "preference the robot explores everywhere)"));
   }
   for (const auto& [re, with] : Rewrites()) s = std::regex_replace(s, re, with);
+  {
+    // "a bit of the right half", "some time in the top half": one token, the words kept
+    // ("some_of"), that weights the region after it.
+    static const std::regex kLess(
+        "\\b(?:a\\s+(?:little\\s+)?bit(?:\\s+of)?|(?:a\\s+little|some)(?:\\s+(?:time|while))?\\s+"
+        "(?:of|in|on|at))\\s+(?=(?:the\\s+)?(?:left|right|top|bottom|upper|lower|north|south|east|"
+        "west|centre|center|middle)\\b)");
+    std::string out;
+    size_t last = 0;
+    for (auto it = std::sregex_iterator(s.begin(), s.end(), kLess); it != std::sregex_iterator();
+         ++it) {
+      out.append(s, last, static_cast<size_t>(it->position()) - last);
+      absl::StrAppend(&out, " ",
+                      absl::StrJoin(absl::StrSplit(it->str(), ' ', absl::SkipEmpty()), "_"), " ");
+      last = static_cast<size_t>(it->position() + it->length());
+    }
+    out.append(s, last, std::string::npos);
+    s = std::move(out);
+  }
 
   // 1. Regions given with coordinates become placeholder tokens "@r<k>".
   std::vector<Region> world;
@@ -1169,8 +1201,14 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   bool avoided_since_trigger = false;  // a region named after the avoid word (even a repeat)
   bool positive_verb = false, prev_positive_verb = false;  // "explore …" in the clause
   std::vector<Region> exceptions;
-  std::optional<size_t> rest_stage;      // "the rest first": the stage that is what is left
-  std::optional<Region> narrow_from;     // "the right half, especially the top": narrowed next
+  std::optional<size_t> rest_stage;   // "the rest first": the stage that is what is left
+  std::optional<Region> narrow_from;  // "the right half, especially the top": narrowed next
+  // Weights: "mostly the left half, a bit of the right half". A marker weights the regions after
+  // it in its clause; the marker words, for the unused list where they changed nothing.
+  std::optional<double> clause_weight;
+  std::string clause_weight_words;
+  bool clause_weight_used = false;
+  std::vector<std::pair<std::string, std::string>> weighted;  // region name, marker words
   bool retract_next = false;             // "never mind the centre": the next region is taken back
   std::vector<std::string> later_names;  // "X later" with nothing before: X's regions
   // Regions said to come last ("…, but the bottom-right corner last", "finally the …").
@@ -1183,6 +1221,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     }
     if (avoiding) avoided_since_trigger = true;
     if (!avoiding && stage_is_last) marked_last.push_back(g.name);
+    if (!avoiding && clause_weight) {
+      g.weight = *clause_weight;
+      weighted.emplace_back(g.name, clause_weight_words);
+      clause_weight_used = true;
+    }
     if (!avoiding && std::none_of(clause_positive.begin(), clause_positive.end(),
                                   [&](const Region& r) { return r.name == g.name; })) {
       clause_positive.push_back(g);
@@ -1280,6 +1323,12 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   };
   auto end_clause = [&] {
     resolve_pending_avoid();
+    if (clause_weight && !clause_weight_used) {
+      const std::string shown = absl::StrReplaceAll(clause_weight_words, {{"_", " "}});
+      if (std::find(unused.begin(), unused.end(), shown) == unused.end()) unused.push_back(shown);
+    }
+    clause_weight.reset();
+    clause_weight_used = false;
     std::vector<Region>& cur = stages.back().regions;
     const bool added = cur.size() > clause_start;
     if (!post_negation.empty() && p.avoid.size() == post_negation_avoid && refusal.empty()) {
@@ -1548,8 +1597,39 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         clause_confine = false;
       }
     }
-    if (!avoiding && (w == "especially" || w == "particularly" || w == "mainly" ||
-                      (w == "in" && next == "particular"))) {
+    const bool less_marker = IsLessMarker(w);
+    const bool most_marker = w == "mostly" || w == "mainly" || w == "primarily" || w == "chiefly" ||
+                             w == "largely" || w == "predominantly";
+    if (!avoiding && most_marker && !clause_positive.empty() && clause_ends) {
+      // "the top half mostly, and …": the regions before it in its clause.
+      for (const Region& r : clause_positive) weighted.emplace_back(r.name, w);
+      continue;
+    }
+    if (!avoiding && (less_marker || most_marker)) {
+      // Leading a clause after a region of this stage, "mostly" narrows it like "especially"
+      // ("the right half, mostly the top"); otherwise it weights what follows against the stage's
+      // other regions.
+      const std::vector<Region>& before =
+          !clause_positive.empty() ? clause_positive : prev_clause_positive;
+      const std::vector<Region>& cur = stages.back().regions;
+      const bool in_stage =
+          !before.empty() && std::any_of(cur.begin(), cur.end(), [&](const Region& r) {
+            return r.name == before.back().name;
+          });
+      const bool before_less =
+          in_stage && std::any_of(weighted.begin(), weighted.end(), [&](const auto& m) {
+            return m.first == before.back().name && IsLessMarker(m.second);
+          });
+      if (most_marker && in_stage && !before_less && (prev == "," || IsClauseBreak(prev))) {
+        narrow_from = before.back();
+      } else {
+        clause_weight = less_marker ? kLessWeight : 1.0;
+        clause_weight_words = w;
+      }
+      continue;
+    }
+    if (!avoiding &&
+        (w == "especially" || w == "particularly" || (w == "in" && next == "particular"))) {
       // "explore the right half, especially the top": the top of the right half.
       const std::vector<Region>& before =
           !clause_positive.empty() ? clause_positive : prev_clause_positive;
@@ -1833,14 +1913,48 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       p.stages[i].regions = std::move(kept);
     }
   }
+  // Weights within each stage: beside a region said with "mostly", the others count less; where
+  // all of a stage's regions weigh the same, the words changed nothing (and are reported unused).
+  auto marker_of = [&](const std::string& name) -> std::string {
+    for (const auto& [n, words] : weighted) {
+      if (n == name) return words;
+    }
+    return "";
+  };
+  auto weights_differ = [](const PreferenceStage& st) {
+    return std::any_of(st.regions.begin(), st.regions.end(),
+                       [&](const Region& r) { return r.weight != st.regions.front().weight; });
+  };
+  for (PreferenceStage& st : p.stages) {
+    const bool any_mostly = std::any_of(st.regions.begin(), st.regions.end(), [&](const Region& r) {
+      const std::string m = marker_of(r.name);
+      return !m.empty() && !IsLessMarker(m);
+    });
+    if (any_mostly) {
+      for (Region& r : st.regions) {
+        if (marker_of(r.name).empty()) r.weight = kLessWeight;
+      }
+    }
+    if (!weights_differ(st)) {
+      for (Region& r : st.regions) {
+        if (r.weight != 1.0 && !marker_of(r.name).empty()) {
+          const std::string shown = absl::StrReplaceAll(marker_of(r.name), {{"_", " "}});
+          if (std::find(unused.begin(), unused.end(), shown) == unused.end()) {
+            unused.push_back(shown);
+          }
+        }
+        r.weight = 1.0;
+      }
+    }
+  }
   // A stage that is the whole map orders nothing: its regions in the order named ("left half,
-  // right half"), said so in what was understood.
+  // right half"), said so in what was understood — unless their weights order them.
   {
     std::vector<PreferenceStage> split;
     for (PreferenceStage& st : p.stages) {
       absl::StatusOr<PreferenceStage> left = RestOfTheMap(st);
       if (!left.ok() && left.status().message() == "that is the whole map" &&
-          st.regions.size() > 1) {
+          st.regions.size() > 1 && !weights_differ(st)) {
         for (Region& r : st.regions) split.push_back(PreferenceStage{{std::move(r)}});
       } else {
         split.push_back(std::move(st));
@@ -1850,7 +1964,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   }
   for (const PreferenceStage& st : p.stages) {
     absl::StatusOr<PreferenceStage> left = RestOfTheMap(st);
-    if (!left.ok() && left.status().message() == "that is the whole map") {
+    if (!left.ok() && left.status().message() == "that is the whole map" && !weights_differ(st)) {
       return Refused(
           text,
           absl::StrCat(
@@ -1919,6 +2033,13 @@ std::string TheRegion(const PreferenceRegion& r) {
 
 // Whether region `r` lies wholly inside `a`, where both are in the same frame (extent boxes; world
 // boxes and discs); regions of different frames are never said to be inside each other.
+// " (weight 0.3)" for a region that weighs less than the heaviest of its stage; "" otherwise.
+std::string WeightNote(const PreferenceRegion& r, const std::vector<PreferenceRegion>& stage) {
+  double most = 0;
+  for (const PreferenceRegion& q : stage) most = std::max(most, q.weight);
+  return r.weight < most ? absl::StrCat(" (weight ", Fmt(r.weight / most), ")") : "";
+}
+
 bool Inside(const PreferenceRegion& r, const PreferenceRegion& a) {
   using Shape = PreferenceRegion::Shape;
   if (r.frame != a.frame) return false;
@@ -2116,6 +2237,7 @@ std::string DescribeInWorld(const StructuredPreference& p, const MapBounds& b) {
         n.push_back(absl::StrFormat("%s: x %.1f to %.1f m, y %.1f to %.1f m", r.name, box.x0,
                                     box.x1, box.y0, box.y1));
       }
+      if (r.weight != 1.0) absl::StrAppend(&n.back(), ", weight ", Fmt(r.weight));
     }
     return absl::StrCat("[", absl::StrJoin(n, " + "), "]");
   };
@@ -2134,9 +2256,11 @@ std::string DescribeInWorld(const StructuredPreference& p, const MapBounds& b) {
 }
 
 std::string StructuredPreference::Summary() const {
-  auto names = [](const std::vector<PreferenceRegion>& rs) {
+  auto names = [](const std::vector<PreferenceRegion>& rs, bool weighed = true) {
     std::vector<std::string> n;
-    for (const PreferenceRegion& r : rs) n.push_back(r.name);
+    for (const PreferenceRegion& r : rs) {
+      n.push_back(absl::StrCat(r.name, weighed ? WeightNote(r, rs) : ""));
+    }
     return absl::StrCat("[", absl::StrJoin(n, " + "), "]");
   };
   std::vector<std::string> parts;
@@ -2145,7 +2269,7 @@ std::string StructuredPreference::Summary() const {
     for (const PreferenceStage& s : stages) st.push_back(names(s.regions));
     parts.push_back(absl::StrCat("stages: ", absl::StrJoin(st, " then ")));
   }
-  if (!avoid.empty()) parts.push_back(absl::StrCat("avoid: ", names(avoid)));
+  if (!avoid.empty()) parts.push_back(absl::StrCat("avoid: ", names(avoid, false)));
   if (avoid_revisit) parts.push_back("avoid_revisit");
   if (prioritize_unknown) parts.push_back("prioritize_unknown");
   return absl::StrJoin(parts, "; ");
@@ -2156,7 +2280,10 @@ std::string StructuredPreference::Understood() const {
   std::vector<std::string> parts;
   for (size_t i = 0; i < stages.size(); ++i) {
     std::vector<std::string> n;
-    for (const PreferenceRegion& r : stages[i].regions) n.push_back(named(r));
+    for (const PreferenceRegion& r : stages[i].regions) {
+      const std::string note = WeightNote(r, stages[i].regions);
+      n.push_back(note.empty() ? named(r) : absl::StrCat("less of ", named(r), note));
+    }
     parts.push_back(absl::StrCat(i == 0 ? "first " : "then ", absl::StrJoin(n, " and ")));
   }
   if (!avoid.empty()) {

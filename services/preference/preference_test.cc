@@ -339,7 +339,26 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"stay out of the left half until later", "stages: [right half] then [left half]", ""},
         // Words beyond ASCII are words (reported whole); Unicode punctuation separates.
         Case{"die linke Hälfte — the left half 🚀", "stages: [left half]", "die,linke,hälfte,🚀"},
-        Case{"\u00abthe left half\u00bb first\u2026", "stages: [left half]", ""}));
+        Case{"\u00abthe left half\u00bb first\u2026", "stages: [left half]", ""},
+        // Weights among a stage's regions: "mostly" against "a bit of" (0.3), or against the
+        // regions said without it; "mostly" leading a clause after a region narrows it.
+        Case{"mostly the left half, a bit of the right half",
+             "stages: [left half + right half (weight 0.3)]", ""},
+        Case{"explore the top half mostly, and a little of the bottom-left corner",
+             "stages: [top half + bottom-left corner (weight 0.3)]", ""},
+        Case{"spend some time in the bottom-left corner and mostly the top half",
+             "stages: [bottom-left corner (weight 0.3) + top half]", "spend"},
+        Case{"primarily the north, a bit of the south-east corner; avoid the centre",
+             "stages: [top half + bottom-right corner (weight 0.3)]; avoid: [centre]", ""},
+        Case{"the left half first, then mostly the top-right corner and some of the bottom-right "
+             "corner",
+             "stages: [left half] then [top-right corner + bottom-right corner (weight 0.3)]", ""},
+        Case{"the left half first, then mainly the right half",
+             "stages: [left half] then [right half]", ""},
+        Case{"explore the right half, mostly the top",
+             "stages: [top half of the right half] then [right half]", ""},
+        Case{"a bit of the left half", "stages: [left half]", "a bit of"},
+        Case{"mostly avoid the centre", "avoid: [centre]", "mostly"}));
 
 TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   for (const char* text : {"", "   ", "explore the kitchen first", "hurry up please!!", "42"}) {
@@ -543,6 +562,30 @@ std::string Invalid(const StructuredPreference& p) {
   const absl::Status s = ValidatePreference(p);
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
   return std::string(s.message());
+}
+
+TEST(CompilerTest, WeightsAStagesRegionsAndSaysSo) {
+  absl::StatusOr<StructuredPreference> p =
+      CompilePreference("mostly the left half, a bit of the right half");
+  ASSERT_TRUE(p.ok()) << p.status();
+  ASSERT_EQ(p->stages.size(), 1u);
+  ASSERT_EQ(p->stages[0].regions.size(), 2u);
+  EXPECT_DOUBLE_EQ(p->stages[0].regions[0].weight, 1.0);
+  EXPECT_DOUBLE_EQ(p->stages[0].regions[1].weight, 0.3);
+  EXPECT_EQ(p->Understood(), "first the left half and less of the right half (weight 0.3)");
+  EXPECT_EQ(DescribeInWorld(*p, MapBounds{0, 0, 40, 20}),
+            "stage 1 [left half: x 0.0 to 20.0 m, y 0.0 to 20.0 m + right half: x 20.0 to 40.0 m, "
+            "y 0.0 to 20.0 m, weight 0.3]");
+  // The same two halves said without weights are an order, not one stage.
+  absl::StatusOr<StructuredPreference> plain = CompilePreference("the left half, the right half");
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  EXPECT_EQ(plain->stages.size(), 2u);
+  // Weights a model gave are shown relative to the stage's heaviest region.
+  StructuredPreference model;
+  model.stages.push_back({{Box(0, 0, 0.5, 1), Box(0.5, 0, 1, 1)}});
+  model.stages[0].regions[0].weight = 4;
+  model.stages[0].regions[1].weight = 2;
+  EXPECT_EQ(model.Summary(), "stages: [box + box (weight 0.5)]");
 }
 
 TEST(ValidatePreferenceTest, AcceptsWellFormedRegionsAndBehaviours) {

@@ -1,5 +1,6 @@
 #include "tools/helm_bench/preference_meter.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "services/mission/environment.h"
@@ -45,7 +46,15 @@ int Parts(const std::vector<uint32_t>& cells, int width, int height, double min_
 PreferenceMeter::PreferenceMeter(const StructuredPreference& p, const Grid& gt)
     : bounds_(BoundsOf(gt)) {
   std::vector<uint32_t> stage2_cells;  // ground-truth free cells in stage 2's regions only
-  if (!p.stages.empty()) stage1_ = p.stages[0].regions;
+  if (!p.stages.empty()) {
+    // The preferred region: stage 1's heaviest regions ("mostly the left half, a bit of the right
+    // half": the left half).
+    double heaviest = 0;
+    for (const PreferenceRegion& r : p.stages[0].regions) heaviest = std::max(heaviest, r.weight);
+    for (const PreferenceRegion& r : p.stages[0].regions) {
+      if (r.weight == heaviest) stage1_.push_back(r);
+    }
+  }
   if (p.stages.size() > 1) stage2_ = p.stages[1].regions;
   for (int r = 0; r < gt.height(); ++r) {
     for (int c = 0; c < gt.width(); ++c) {

@@ -1,7 +1,8 @@
 // How far a preference steered an episode: the coverage of the preferred regions (ground-truth free
-// cells in stage 1's regions that the belief knows) against travel distance, D95 (the distance at
-// which stage 1 is 95 % covered), and for staged preferences the stage-1 coverage when the robot
-// first enters a stage-2 region and how often it enters stage 1 again afterwards.
+// cells in stage 1's regions — its heaviest, where their weights differ — that the belief knows)
+// against travel distance, D95 (the distance at which stage 1 is 95 % covered), and for staged
+// preferences the stage-1 coverage when the robot first enters a stage-2 region and how often it
+// enters stage 1 again afterwards.
 #ifndef HELM_TOOLS_HELM_BENCH_PREFERENCE_METER_H_
 #define HELM_TOOLS_HELM_BENCH_PREFERENCE_METER_H_
 
@@ -52,7 +53,7 @@ class PreferenceMeter {
   std::vector<uint32_t> stage1_cells_;  // ground-truth free cells inside stage 1's regions
   std::vector<uint32_t> free_cells_;    // all ground-truth free cells
   bool done_ = false;                   // the coverage test held at an earlier step
-  std::vector<PreferenceRegion> stage1_, stage2_;
+  std::vector<PreferenceRegion> stage1_, stage2_;  // stage 1: its heaviest regions
   MapBounds bounds_;
   bool entered_stage2_ = false;
   bool inside_stage1_ = false;

@@ -100,6 +100,31 @@ TEST(ReentryBoundTest, AppliesOnlyWhereTheFirstTwoStagesHoldEveryNode) {
       << "the start is not a lattice node";
 }
 
+// A weighted stage is measured by its heaviest regions: "mostly the left half, a bit of the right
+// half" covers the left half as "the left half" does, step for step.
+TEST(PreferenceMeterTest, MeasuresAWeightedStageByItsHeaviestRegions) {
+  Map m;
+  m.Free(-6, 86, -4, 4);  // one corridor across both halves
+  bench::PreferenceMeter weighted(Compile("mostly the left half, a bit of the right half"),
+                                  m.grid());
+  bench::PreferenceMeter left(Compile("the left half"), m.grid());
+  Grid belief(m.grid().width(), m.grid().height(), kUnknown, -8.0, -20.0);
+  for (int step = 0; step < 4; ++step) {
+    // Reveal the corridor from the left, 20 m at a time.
+    for (int r = 0; r < belief.height(); ++r) {
+      for (int c = 0; c < belief.width(); ++c) {
+        if (belief.WorldOf(c, r).x < -6 + 20 * (step + 1)) belief.set(c, r, m.grid().at(c, r));
+      }
+    }
+    const Point2 robot{-4.0 + 20 * step, 0};
+    weighted.OnStep(belief, robot, 20.0 * step);
+    left.OnStep(belief, robot, 20.0 * step);
+  }
+  EXPECT_EQ(weighted.figures().curve, left.figures().curve);
+  ASSERT_TRUE(weighted.figures().d95.has_value());
+  EXPECT_EQ(weighted.figures().d95, left.figures().d95);
+}
+
 // The bound is a bound: on real maps the compiled planner never makes fewer re-entries.
 TEST(ReentryBoundTest, NeverAboveWhatThePlannerMakesOnRealMaps) {
   HELM_REQUIRE_SHARED(shared);

@@ -214,18 +214,24 @@ class CompiledPlanner final : public PlannerInterface {
     return false;
   }
 
-  // Per cell of the belief, the weight of the stage's region it lies in (0 outside them; the
-  // largest where regions overlap). Cached per stage: the map's bounds do not change.
+  // Per cell of the belief, the weight of the stage's region it lies in, relative to the stage's
+  // heaviest region (0 outside them; the largest where regions overlap). Cached per stage: the
+  // map's bounds do not change.
   const std::vector<float>& StageMask(const Grid& belief, const MapBounds& b, int stage) {
     if (mask_stage_ == stage && mask_.size() == belief.cells().size()) return mask_;
     mask_.assign(belief.cells().size(), 0.0f);
+    double heaviest = 0;
+    for (const PreferenceRegion& region : p_->stages[stage].regions) {
+      heaviest = std::max(heaviest, region.weight);
+    }
+    if (!(heaviest > 0)) heaviest = 1;  // (validated preferences weigh > 0)
     for (int r = 0; r < belief.height(); ++r) {
       for (int c = 0; c < belief.width(); ++c) {
         const Point2 q = belief.WorldOf(c, r);
         for (const PreferenceRegion& region : p_->stages[stage].regions) {
           if (RegionContains(region, b, q)) {
             float& m = mask_[static_cast<size_t>(r) * belief.width() + c];
-            m = std::max(m, static_cast<float>(std::max(region.weight, 1e-3)));
+            m = std::max(m, static_cast<float>(std::max(region.weight / heaviest, 1e-3)));
           }
         }
       }

@@ -123,6 +123,10 @@ services:
       HELM_GRAPH_ADDRESS: graph:50054
       HELM_PROMPT_ADDRESS: prompt:50055
       HELM_LLM_GATEWAY_ADDRESS: llm-gateway:50056
+      # Mission records (figures, reports, pictures): kept in a named volume across restarts.
+      HELM_STATE_DIR: /var/lib/helm/state
+    volumes:
+      - mission-state:/var/lib/helm/state
     ports:
       - "127.0.0.1:50051:50051"
       - "127.0.0.1:9101:9101"
@@ -163,3 +167,7 @@ services:
     ports:
       - "127.0.0.1:9090:9090"
     restart: unless-stopped
+
+volumes:
+  # The mission service's state_dir. `docker-compose down` keeps it; `down -v` deletes it.
+  mission-state:

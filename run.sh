@@ -1,14 +1,17 @@
 #!/usr/bin/env bash
 # HELM-Explore developer entry point.
 #   ./run.sh deps           install the Debian packages the build and tests need (no-op when present)
-#   ./run.sh build          configure + build (Release) into build/, binaries in build/bin/
+#   ./run.sh build          deps + configure + build (Release) into build/, binaries in build/bin/
 #   ./run.sh test           deps + build + all tests (ctest)
-#   ./run.sh bench [DIR]    benchmark: DIR of DARE maps, or 10 generated dungeons when no DIR
-#   ./run.sh up             start the services in the background on loopback (pids, logs: run/)
+#   ./run.sh bench [DIR]    deps + build + benchmark: DIR of DARE maps, or 10 generated dungeons
+#   ./run.sh up             deps + build + start the services in the background on loopback
+#                           (pids, logs: run/)
 #   ./run.sh down           stop them (the mission service first; SIGTERM, then SIGKILL after 10 s)
-#   ./run.sh episode        one in-process episode on a generated dungeon, with its picture
+#   ./run.sh episode        deps + build + one in-process episode on a generated dungeon, with its
+#                           picture
 #   ./run.sh demo           deps + build + up + a mission with a preference through the Python
 #                           client, live progress, a preference change halfway, figures, down
+# deps and build are quick no-ops when nothing is missing or changed.
 set -euo pipefail
 cd "$(dirname "$0")"
 

@@ -20,6 +20,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "common/image.h"
+#include "common/utf8.h"
 
 namespace helm {
 namespace {
@@ -147,7 +148,8 @@ absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) {
     const int err = errno;
-    return absl::NotFoundError(absl::StrCat("cannot open map file '", path, "': ", ErrnoText(err)));
+    return absl::NotFoundError(
+        absl::StrCat("cannot open map file '", Utf8Abbrev(path, 300), "': ", ErrnoText(err)));
   }
   std::string bytes;
   char buffer[1 << 16];

@@ -52,4 +52,10 @@ std::string Utf8Prefix(std::string_view s, size_t max_bytes) {
   return out;
 }
 
+std::string Utf8Abbrev(std::string_view s, size_t max_bytes) {
+  std::string out = Utf8Prefix(s, max_bytes);
+  if (out.size() < s.size()) out += "\u2026";
+  return out;
+}
+
 }  // namespace helm

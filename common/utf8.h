@@ -14,6 +14,11 @@ namespace helm {
 // points above U+10FFFF) becomes '?'.
 std::string Utf8Prefix(std::string_view s, size_t max_bytes = std::string_view::npos);
 
+// `s` for a message that quotes what a caller sent: Utf8Prefix(s, max_bytes), with "…" where it
+// was cut (a 9,000-character name would otherwise fill the message, and a status message over
+// about 8 KB does not fit gRPC's metadata: the caller would get RESOURCE_EXHAUSTED instead).
+std::string Utf8Abbrev(std::string_view s, size_t max_bytes = 60);
+
 }  // namespace helm
 
 #endif  // HELM_COMMON_UTF8_H_

@@ -21,6 +21,12 @@ TEST(Utf8PrefixTest, CutsBeforeACharacterNotInsideIt) {
   EXPECT_EQ(Utf8Prefix("abc", 0), "");
 }
 
+TEST(Utf8AbbrevTest, MarksWhereItCut) {
+  EXPECT_EQ(Utf8Abbrev("short"), "short");
+  EXPECT_EQ(Utf8Abbrev(std::string(100, 'a')), std::string(60, 'a') + "\u2026");
+  EXPECT_EQ(Utf8Abbrev("ab🙂", 3), "ab\u2026") << "never inside a character";
+}
+
 TEST(Utf8PrefixTest, ReplacesMalformedBytes) {
   EXPECT_EQ(Utf8Prefix("a\xff"
                        "b"),

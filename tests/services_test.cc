@@ -227,6 +227,147 @@ TEST_F(ServicesTest, MappingAndGraphValidateTheirInput) {
   EXPECT_EQ(s.error_code(), StatusCode::FAILED_PRECONDITION) << s.error_message();
 }
 
+// Requests of a few hundred kilobytes that would take minutes, or megabytes of reply, are refused
+// whole, naming the limit; quoted names stay short; a failed graph update changes nothing.
+TEST_F(ServicesTest, HeavyOrHostileRequestsAreRefusedWholeAndSaySo) {
+  v1::WorldInfo info;
+  ASSERT_TRUE(CreateWorld("h", 3, &info).ok());
+  ASSERT_TRUE(CreateMapFor("h", info, "octomap").ok());
+  // 60,000 rays of 100 cells each: 6 M cells to walk, a 420 KB request.
+  v1::IntegrateRequest in;
+  in.set_session_id("h");
+  v1::Scan* scan = in.add_scans();
+  scan->mutable_origin()->set_col(10);
+  scan->mutable_origin()->set_row(10);
+  constexpr int kRays = 60000;
+  for (int k = 0; k < kRays; ++k) {
+    scan->add_ray_aim_col(info.width() - 1);
+    scan->add_ray_aim_row(info.height() - 1);
+    scan->add_ray_length(100);
+  }
+  scan->set_ray_hit(std::string(kRays, '\1'));
+  v1::IntegrateReply ir;
+  grpc::Status s = map_->Integrate(Ctx().get(), in, &ir);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("send the scans in parts"), std::string::npos)
+      << s.error_message();
+  // One ray with a hit flag of 7, then an origin outside the map.
+  v1::IntegrateRequest one;
+  one.set_session_id("h");
+  v1::Scan* ray = one.add_scans();
+  ray->mutable_origin()->set_col(10);
+  ray->mutable_origin()->set_row(10);
+  ray->add_ray_aim_col(20);
+  ray->add_ray_aim_row(10);
+  ray->add_ray_length(5);
+  ray->set_ray_hit(std::string(1, '\7'));
+  s = map_->Integrate(Ctx().get(), one, &ir);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("scans[0].ray_hit[0]: 7"), std::string::npos)
+      << s.error_message();
+  ray->set_ray_hit(std::string(1, '\1'));
+  ray->mutable_origin()->set_col(-100000);
+  s = map_->Integrate(Ctx().get(), one, &ir);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("scans[0].origin"), std::string::npos) << s.error_message();
+  v1::MapRequest mr;
+  mr.set_session_id("h");
+  v1::Grid belief;
+  ASSERT_TRUE(map_->GetBelief(Ctx().get(), mr, &belief).ok());
+  EXPECT_EQ(belief.cells(), std::string(belief.cells().size(), '\x7f')) << "nothing integrated";
+  // A restored belief in another frame.
+  v1::CreateMapRequest cm;
+  cm.set_session_id("h2");
+  cm.set_width(belief.width());
+  cm.set_height(belief.height());
+  cm.set_origin_x(belief.origin_x());
+  cm.set_origin_y(belief.origin_y());
+  *cm.mutable_initial() = belief;
+  cm.mutable_initial()->set_origin_x(belief.origin_x() + 5);
+  v1::MapInfo mi;
+  s = map_->CreateMap(Ctx().get(), cm, &mi);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("initial: its origin"), std::string::npos) << s.error_message();
+
+  // Continuous driving: a scan every metre; 20 km in one call would be a 220 MB reply.
+  v1::CreateWorldRequest cw;
+  cw.set_session_id("drive");
+  cw.mutable_world()->set_generator_seed(3);
+  cw.set_motion(v1::MOTION_MODE_CONTINUOUS);
+  ASSERT_TRUE(sim_->CreateWorld(Ctx().get(), cw, &info).ok());
+  v1::FollowRequest follow;
+  follow.set_session_id("drive");
+  for (int k = 0; k < 400; ++k) follow.add_path()->set_x(0.4 * (k % 2));
+  v1::FollowReply fr;
+  s = sim_->Follow(Ctx().get(), follow, &fr);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("at most 128 a call"), std::string::npos) << s.error_message();
+  follow.clear_path();
+  for (int k = 0; k < 5000; ++k) follow.add_path()->set_x(0);
+  s = sim_->Follow(Ctx().get(), follow, &fr);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("5000 waypoints; at most 4096"), std::string::npos)
+      << s.error_message();
+  follow.clear_path();
+  follow.add_path()->set_x(0.4);
+  ASSERT_TRUE(sim_->Follow(Ctx().get(), follow, &fr).ok()) << "a short drive still works";
+
+  // Map paths: a NUL byte is refused (the file system would read "1.png"); a long path is quoted
+  // short.
+  cw.set_session_id("paths");
+  cw.set_motion(v1::MOTION_MODE_UNSPECIFIED);
+  cw.mutable_world()->set_map_path(std::string("1.png\0zz", 8));
+  s = sim_->CreateWorld(Ctx().get(), cw, &info);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("a NUL byte at byte 5"), std::string::npos) << s.error_message();
+  cw.mutable_world()->set_map_path(std::string(9000, 'a'));
+  s = sim_->CreateWorld(Ctx().get(), cw, &info);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("9000 bytes; at most 4096"), std::string::npos)
+      << s.error_message();
+  cw.mutable_world()->set_map_path(std::string(4000, 'a'));
+  s = sim_->CreateWorld(Ctx().get(), cw, &info);
+  EXPECT_EQ(s.error_code(), StatusCode::NOT_FOUND);
+  EXPECT_LT(s.error_message().size(), 500u) << "the path quoted short";
+  v1::CreateGraphRequest cg;
+  cg.set_session_id("named");
+  cg.set_planner(std::string(9000, 'p'));
+  v1::GraphInfo gi;
+  s = graph_->CreateGraph(Ctx().get(), cg, &gi);
+  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
+  EXPECT_LT(s.error_message().size(), 200u) << s.error_message();
+
+  // A graph update that asks a planner-less session to plan changes nothing: its retry, with the
+  // same number, is the first update.
+  cg.set_session_id("none");
+  cg.set_planner("none");
+  ASSERT_TRUE(graph_->CreateGraph(Ctx().get(), cg, &gi).ok());
+  v1::UpdateRequest up;
+  up.set_session_id("none");
+  up.mutable_robot()->set_x(0);
+  *up.mutable_belief() = belief;
+  up.set_plan(true);
+  up.set_sequence(1);
+  v1::UpdateReply ur;
+  s = graph_->Update(Ctx().get(), up, &ur);
+  EXPECT_EQ(s.error_code(), StatusCode::FAILED_PRECONDITION) << s.error_message();
+  v1::GetGraphRequest gg;
+  gg.set_session_id("none");
+  v1::GraphReply graph;
+  ASSERT_TRUE(graph_->GetGraph(Ctx().get(), gg, &graph).ok());
+  EXPECT_EQ(graph.nodes_size(), 0) << "no graph yet";
+  up.set_plan(false);
+  ASSERT_TRUE(graph_->Update(Ctx().get(), up, &ur).ok());
+  v1::GraphInfo gi2;
+  cg.set_session_id("none2");
+  ASSERT_TRUE(graph_->CreateGraph(Ctx().get(), cg, &gi2).ok());
+  up.set_session_id("none2");
+  v1::UpdateReply fresh;
+  ASSERT_TRUE(graph_->Update(Ctx().get(), up, &fresh).ok());
+  EXPECT_EQ(ur.totals().SerializeAsString(), fresh.totals().SerializeAsString())
+      << "the retry is a first update";
+}
+
 TEST_F(ServicesTest, NumbersAndCellsANavigatorCannotHaveAreInvalidArgument) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   v1::CreateMapRequest cm;

@@ -9,7 +9,9 @@ Examples:
 """
 
 import argparse
+import math
 import os
+import re
 import shutil
 import sys
 import textwrap
@@ -50,24 +52,63 @@ def default_address():
     return os.environ.get(ADDRESS_ENV) or DEFAULT_ADDRESS
 
 
-def positive_float(text):
+# The longest deadline the scripts take (11.6 days). gRPC Python takes one past the year 2262
+# (int64 nanoseconds; now + about 7e9 s) for one that has passed: DEADLINE_EXCEEDED at once.
+MAX_TIMEOUT_S = 1_000_000
+
+INT32_MAX = 2**31 - 1
+UINT64_MAX = 2**64 - 1
+_DECIMAL = re.compile(r"[+-]?[0-9]+")
+
+
+def timeout_seconds(text, allow_zero=False):
+    """A deadline in seconds: a finite number in (0, MAX_TIMEOUT_S] ([0, ...] with allow_zero)."""
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a number: '{text}'") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0: '{text}'")
+    low = ">= 0" if allow_zero else "> 0"
+    above_low = value >= 0 if allow_zero else value > 0
+    if not (math.isfinite(value) and above_low and value <= MAX_TIMEOUT_S):
+        raise argparse.ArgumentTypeError(f"must be {low} and at most {MAX_TIMEOUT_S}: '{text}'")
     return value
 
 
-def non_negative_int(text):
+def int_in_range(low, high, what=""):
+    """An argparse type: plain decimal digits with an optional sign (leading zeros allowed), in
+    low..high; `what` names the limit's origin (e.g. the proto field's type)."""
+    def parse(text):
+        if not _DECIMAL.fullmatch(text):
+            raise argparse.ArgumentTypeError(f"not a decimal integer: '{text}'")
+        value = int(text, 10)
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(
+                f"must be in {low}..{high}{f' ({what})' if what else ''}: '{text}'")
+        return value
+    return parse
+
+
+non_negative_int32 = int_in_range(0, INT32_MAX, "int32")
+non_negative_uint64 = int_in_range(0, UINT64_MAX, "uint64")
+
+
+def utf8_text(text):
+    """Text sent in a proto string field: it must be valid UTF-8 (a byte such as 0xff in an
+    argument reaches Python as a lone surrogate)."""
     try:
-        value = int(text, 0)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: '{text}'") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0: '{text}'")
-    return value
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        raise argparse.ArgumentTypeError(
+            f"not valid UTF-8: {ascii(text.encode('utf-8', 'surrogateescape'))[1:]}") from None
+    return text
+
+
+def address_arg(text):
+    """HOST:PORT: non-empty, valid UTF-8."""
+    text = utf8_text(text)
+    if not text:
+        raise argparse.ArgumentTypeError("must not be empty")
+    return text
 
 
 def add_connection_args(parser, suppress_defaults=False):
@@ -76,11 +117,11 @@ def add_connection_args(parser, suppress_defaults=False):
     addr_default = argparse.SUPPRESS if suppress_defaults else default_address()
     timeout_default = argparse.SUPPRESS if suppress_defaults else 10.0
     parser.add_argument(
-        "--address", metavar="HOST:PORT", default=addr_default,
+        "--address", metavar="HOST:PORT", type=address_arg, default=addr_default,
         help=f"the mission service (default: ${ADDRESS_ENV} or {DEFAULT_ADDRESS})")
     parser.add_argument(
-        "--timeout", metavar="SECONDS", type=positive_float, default=timeout_default,
-        help="deadline of each call (default: 10)")
+        "--timeout", metavar="SECONDS", type=timeout_seconds, default=timeout_default,
+        help=f"deadline of each call, > 0 and at most {MAX_TIMEOUT_S} (default: 10)")
 
 
 def run_command(prog, func, args):
@@ -209,6 +250,18 @@ def cmd_start(client, args):
     return EXIT_OK
 
 
+def final_status(client, mission_id, finished):
+    """The mission's status once its stream has ended: GetMission's answer, or, when the stream
+    delivered the final event and the call fails (the mission service shutting down stops its
+    missions, sends their final events and goes away), that event's figures."""
+    try:
+        return client.get(mission_id)
+    except HelmError:
+        if finished is None:
+            raise
+        return finished
+
+
 def cmd_watch(client, args):
     status = client.get(args.mission_id)  # NOT_FOUND before any output; gives max_moves
     max_moves = status.max_moves
@@ -234,8 +287,8 @@ def cmd_watch(client, args):
         out.write(line + "\n")
         out.flush()
 
-    stream = client.watch(args.mission_id,
-                          timeout_s=args.stream_timeout if args.stream_timeout > 0 else 86400.0)
+    stream = client.watch(args.mission_id, timeout_s=args.stream_timeout or None)
+    finished = None  # the stream's KIND_FINISHED event
     try:
         for ev in stream:
             if ev.kind == MissionEvent.KIND_STEP:
@@ -243,12 +296,15 @@ def cmd_watch(client, args):
                     emit(decision_line(ev, max_moves))
             else:
                 emit(event_line(ev))
-            if tty and ev.kind != MissionEvent.KIND_FINISHED:
+            if ev.kind == MissionEvent.KIND_FINISHED:
+                finished = ev
+                break  # the last event: the stream has nothing more to say
+            if tty:
                 show_bar(ev.explored_ratio, ev.step, ev.travel_distance_m)
     finally:
         clear_bar()
         stream.cancel()
-    final = client.get(args.mission_id)
+    final = final_status(client, args.mission_id, finished)
     state = state_name(final.state)
     line = (f"final state: {state} after {final.step} steps, {final.travel_distance_m:.2f} m, "
             f"{100 * final.explored_ratio:.2f} % explored")
@@ -349,39 +405,46 @@ def build_parser():
                            description=textwrap.fill(help_text, 78),
                            formatter_class=formatter, epilog=EXIT_CODES_HELP)
         if mission_arg:
-            p.add_argument("mission_id", metavar="MISSION_ID")
+            p.add_argument("mission_id", metavar="MISSION_ID", type=utf8_text)
         p.set_defaults(func=func)
         return p
 
     p = add("start", cmd_start, "start a mission; prints its id (nothing else)", mission_arg=False)
     world = p.add_mutually_exclusive_group(required=True)
-    world.add_argument("--map", metavar="PATH", help="a DARE-format map (500x500 grayscale PNG)")
-    world.add_argument("--generate", metavar="SEED", type=non_negative_int,
+    world.add_argument("--map", metavar="PATH", type=utf8_text,
+                       help="a DARE-format map (500x500 grayscale PNG); a file that exists here "
+                            "is sent as an absolute path, anything else as given, for the "
+                            "service to read relative to its maps_dir")
+    world.add_argument("--generate", metavar="SEED", type=non_negative_uint64,
                        help="a procedural dungeon with this seed")
-    p.add_argument("--planner", default="tare_local",
+    p.add_argument("--planner", default="tare_local", type=utf8_text,
                    help="nearest, greedy, tare_local, optimal, compiled (the preference, "
                         "compiled into regions, steers greedy), or llm (a language model picks "
                         "the next node; the gateway's offline reasoner by default) "
                         "(default: tare_local)")
-    p.add_argument("--preference", default="", help="the person's words (default: none)")
-    p.add_argument("--max-moves", type=non_negative_int, default=0,
+    p.add_argument("--preference", default="", type=utf8_text,
+                   help="the person's words; only compiled and llm read them (default: none)")
+    p.add_argument("--max-moves", type=non_negative_int32, default=0,
                    help="decision cap; 0 = the service's default (512)")
-    p.add_argument("--seed", type=non_negative_int, default=0,
+    p.add_argument("--seed", type=non_negative_uint64, default=0,
                    help="planner seed; 0 = the service's default (1)")
     p.add_argument("--motion", choices=MOTION_NAMES, default="jump",
                    help="jump: one graph edge per decision (default); continuous: drive the path")
-    p.add_argument("--backend", default="grid", help="mapping backend: grid (default) or octomap")
-    p.add_argument("--step-interval-ms", type=non_negative_int, default=0,
+    p.add_argument("--backend", default="grid", type=utf8_text,
+                   help="mapping backend: grid (default) or octomap")
+    p.add_argument("--step-interval-ms", type=non_negative_int32, default=0,
                    help="minimum milliseconds per decision, to watch at a human pace (default 0)")
 
     p = add("watch", cmd_watch,
             "follow a mission to its end: a progress bar (on a terminal) and one line per "
             "decision; exit 0 if it succeeded, 1 if it failed or was stopped")
     p.add_argument("--plain", action="store_true", help="no progress bar even on a terminal")
-    p.add_argument("--every", metavar="N", type=non_negative_int, default=1,
+    p.add_argument("--every", metavar="N", type=non_negative_int32, default=1,
                    help="print every Nth decision (default: 1 = all)")
-    p.add_argument("--stream-timeout", metavar="SECONDS", type=float, default=86400.0,
-                   help="deadline of the whole event stream (default: 86400 = one day)")
+    p.add_argument("--stream-timeout", metavar="SECONDS", default=86400.0,
+                   type=lambda text: timeout_seconds(text, allow_zero=True),
+                   help=f"deadline of the whole event stream, at most {MAX_TIMEOUT_S}; 0 = "
+                        "none (default: 86400 = one day)")
 
     p = add("status", cmd_status, "show a mission's status")
     p.add_argument("--json", action="store_true", help="print the MissionStatus as JSON")

@@ -13,7 +13,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from helm_client import EXIT_OK, EXIT_RPC_ERROR, is_terminal  # noqa: E402
-from helm_mission import EXIT_CODES_HELP, add_connection_args, run_command  # noqa: E402
+from helm_mission import (EXIT_CODES_HELP, add_connection_args, non_negative_int32,  # noqa: E402
+                          run_command, utf8_text)
 
 PROG = "set_preference"
 
@@ -26,9 +27,10 @@ def build_parser():
                     "compiled it (llm or rules).",
         epilog=EXIT_CODES_HELP.replace("  1  watch: the mission failed or was stopped "
                                        "(report: the file could not be written)\n", ""))
-    parser.add_argument("mission_id", metavar="MISSION_ID")
-    parser.add_argument("text", metavar="TEXT", help='the new preference; "" clears it')
-    parser.add_argument("--after-step", type=int, default=0, metavar="N",
+    parser.add_argument("mission_id", metavar="MISSION_ID", type=utf8_text)
+    parser.add_argument("text", metavar="TEXT", type=utf8_text,
+                        help='the new preference; "" clears it')
+    parser.add_argument("--after-step", type=non_negative_int32, default=0, metavar="N",
                         help="wait (following the mission's events) until it has made N "
                              "decisions, then change it — the paper's switch at step 15 is "
                              "--after-step 15; exit 3 if the mission ends first")
@@ -64,8 +66,6 @@ def wait_for_step(client, mission_id, step):
 
 
 def run(client, args):
-    if args.after_step < 0:
-        raise ValueError("--after-step: must not be negative")
     if args.after_step > 0:
         why = wait_for_step(client, args.mission_id, args.after_step)
         if why:

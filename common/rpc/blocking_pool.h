@@ -5,6 +5,7 @@
 #ifndef HELM_COMMON_RPC_BLOCKING_POOL_H_
 #define HELM_COMMON_RPC_BLOCKING_POOL_H_
 
+#include <algorithm>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -14,6 +15,11 @@
 #include <vector>
 
 namespace helm::rpc {
+
+// Threads for a service's handlers: 8, or one per core where there are more.
+inline int ServiceThreads() {
+  return std::max(8, static_cast<int>(std::thread::hardware_concurrency()));
+}
 
 class BlockingPool {
  public:

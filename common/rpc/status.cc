@@ -1,12 +1,18 @@
 #include "common/rpc/status.h"
 
 #include "absl/strings/str_cat.h"
+#include "common/utf8.h"
 
 namespace helm::rpc {
 
 grpc::Status ToGrpcStatus(const absl::Status& status) {
   if (status.ok()) return grpc::Status::OK;
-  return grpc::Status(static_cast<grpc::StatusCode>(status.code()), std::string(status.message()));
+  // The message travels as metadata, which gRPC limits to 8 KB a call: a longer one would reach
+  // the caller as RESOURCE_EXHAUSTED, the real error lost. Messages quote what they name short;
+  // this is the backstop.
+  constexpr size_t kMaxMessageBytes = 2048;
+  return grpc::Status(static_cast<grpc::StatusCode>(status.code()),
+                      Utf8Abbrev(std::string(status.message()), kMaxMessageBytes));
 }
 
 absl::Status FromGrpcStatus(const grpc::Status& status, const std::string& what) {

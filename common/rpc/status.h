@@ -9,6 +9,7 @@
 
 namespace helm::rpc {
 
+// Messages over 2 KB are cut ("…"): gRPC refuses metadata over 8 KB.
 grpc::Status ToGrpcStatus(const absl::Status& status);
 // For client stubs. `what` prefixes the message ("simulation.Sense: ..."), so errors name the call
 // that failed. CANCELLED becomes UNAVAILABLE: a server that shuts down cancels the calls in flight,

@@ -31,5 +31,13 @@ TEST(StatusTest, ACallTheServerCancelledIsAnOutage) {
             "the service cancelled the call (shutting down?)");
 }
 
+TEST(StatusTest, ALongMessageIsCutToFitTheMetadata) {
+  // gRPC refuses a status message over about 8 KB: the caller would get RESOURCE_EXHAUSTED.
+  const grpc::Status g = ToGrpcStatus(absl::NotFoundError(std::string(9000, 'a')));
+  EXPECT_EQ(g.error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(g.error_message(), std::string(2048, 'a') + "\u2026");
+  EXPECT_EQ(ToGrpcStatus(absl::NotFoundError("short")).error_message(), "short");
+}
+
 }  // namespace
 }  // namespace helm::rpc

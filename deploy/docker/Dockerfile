@@ -43,7 +43,10 @@ RUN apt-get update \
  && rm -rf /var/lib/apt/lists/*
 
 RUN useradd --system --uid 10001 --user-group --home-dir /var/lib/helm --create-home \
-      --shell /usr/sbin/nologin helm
+      --shell /usr/sbin/nologin helm \
+ && install -d -o helm -g helm -m 0750 /var/lib/helm/state
+# /var/lib/helm/state: the mission records (HELM_STATE_DIR in docker-compose.yml). It exists in the
+# image, owned by helm, so that a new named volume mounted there is writable by helm.
 
 COPY --from=build /src/build/bin/helm-* /usr/local/bin/
 # The prompt templates (the prompt service and helm-all read them at start).

@@ -26,6 +26,11 @@ absl::StatusOr<std::shared_ptr<const StructuredPreference>> Compiled(
   return std::make_shared<const StructuredPreference>(std::move(*p));
 }
 
+absl::Status NoPlanner() {
+  return absl::FailedPreconditionError(
+      "this session has no planner (created with planner \"none\": its client decides)");
+}
+
 }  // namespace
 
 absl::Status GraphCore::CreateGraph(const std::string& session, const std::string& planner,
@@ -150,6 +155,9 @@ absl::StatusOr<GraphUpdate> GraphCore::UpdateDelta(const std::string& session,
 
 absl::StatusOr<GraphUpdate> GraphCore::UpdateLocked(Session& s, const Point2& robot, bool plan,
                                                     bool count_global_frontiers) {
+  // Refused before anything changes: a retry of the same numbered update must find the graph as
+  // the first try left it.
+  if (plan && !s.planner) return NoPlanner();
   if (s.updates > 0) ++s.step;
   s.robot = robot;
   s.graph.Update(s.belief, robot);
@@ -191,10 +199,7 @@ absl::StatusOr<PlanResult> GraphCore::Plan(const std::string& session) {
 }
 
 absl::StatusOr<PlanResult> GraphCore::PlanLocked(Session& s) {
-  if (!s.planner) {
-    return absl::FailedPreconditionError(
-        "this session has no planner (created with planner \"none\": its client decides)");
-  }
+  if (!s.planner) return NoPlanner();
   const PlannerContext ctx{s.ground_truth ? &*s.ground_truth : nullptr, s.belief, s.graph, s.robot,
                            s.step};
   const auto t0 = std::chrono::steady_clock::now();

@@ -8,12 +8,12 @@
 
 namespace helm {
 
-using rpc::Unary;
+using rpc::BlockingUnary;
 
 grpc::ServerUnaryReactor* GraphService::CreateGraph(grpc::CallbackServerContext* ctx,
                                                     const v1::CreateGraphRequest* req,
                                                     v1::GraphInfo* resp) {
-  return Unary(ctx, "CreateGraph", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "CreateGraph", &blocking_, [this, req, resp]() -> absl::Status {
     std::optional<Grid> gt;
     if (req->has_ground_truth()) {
       absl::StatusOr<Grid> g = rpc::FromProto(req->ground_truth(), "ground_truth");
@@ -41,7 +41,7 @@ grpc::ServerUnaryReactor* GraphService::CreateGraph(grpc::CallbackServerContext*
 grpc::ServerUnaryReactor* GraphService::Update(grpc::CallbackServerContext* ctx,
                                                const v1::UpdateRequest* req,
                                                v1::UpdateReply* resp) {
-  return Unary(ctx, "Update", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "Update", &blocking_, [this, req, resp]() -> absl::Status {
     if (!req->has_robot()) return absl::InvalidArgumentError("robot: required");
     if (absl::Status s = rpc::CheckPoint(rpc::FromProto(req->robot()), "robot"); !s.ok()) return s;
     if (req->has_belief() == req->has_delta()) {
@@ -92,7 +92,7 @@ grpc::ServerUnaryReactor* GraphService::Update(grpc::CallbackServerContext* ctx,
 
 grpc::ServerUnaryReactor* GraphService::Plan(grpc::CallbackServerContext* ctx,
                                              const v1::PlanRequest* req, v1::PlanReply* resp) {
-  return Unary(ctx, "Plan", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "Plan", &blocking_, [this, req, resp]() -> absl::Status {
     absl::StatusOr<PlanResult> p = core_->Plan(req->session_id());
     if (!p.ok()) return p.status();
     *resp->mutable_target() = rpc::ToProto(p->target);
@@ -106,7 +106,7 @@ grpc::ServerUnaryReactor* GraphService::Plan(grpc::CallbackServerContext* ctx,
 grpc::ServerUnaryReactor* GraphService::GetGraph(grpc::CallbackServerContext* ctx,
                                                  const v1::GetGraphRequest* req,
                                                  v1::GraphReply* resp) {
-  return Unary(ctx, "GetGraph", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "GetGraph", &blocking_, [this, req, resp]() -> absl::Status {
     absl::StatusOr<GraphView> g = core_->Graph(req->session_id(), req->sparse());
     if (!g.ok()) return g.status();
     for (const NodeView& n : g->nodes) {
@@ -132,7 +132,7 @@ grpc::ServerUnaryReactor* GraphService::GetGraph(grpc::CallbackServerContext* ct
 grpc::ServerUnaryReactor* GraphService::ShortestPath(grpc::CallbackServerContext* ctx,
                                                      const v1::ShortestPathRequest* req,
                                                      v1::ShortestPathReply* resp) {
-  return Unary(ctx, "ShortestPath", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "ShortestPath", &blocking_, [this, req, resp]() -> absl::Status {
     if (!req->has_from() || !req->has_to()) {
       return absl::InvalidArgumentError(req->has_from() ? "to: required" : "from: required");
     }
@@ -151,7 +151,7 @@ grpc::ServerUnaryReactor* GraphService::ShortestPath(grpc::CallbackServerContext
 grpc::ServerUnaryReactor* GraphService::DropGraph(grpc::CallbackServerContext* ctx,
                                                   const v1::GraphRequest* req,
                                                   v1::DropReply* resp) {
-  return Unary(ctx, "DropGraph", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "DropGraph", &blocking_, [this, req, resp]() -> absl::Status {
     if (req->session_id().empty())
       return absl::InvalidArgumentError("session_id: must not be empty");
     resp->set_existed(core_->DropGraph(req->session_id()));
@@ -162,7 +162,7 @@ grpc::ServerUnaryReactor* GraphService::DropGraph(grpc::CallbackServerContext* c
 grpc::ServerUnaryReactor* GraphService::SetPreference(grpc::CallbackServerContext* ctx,
                                                       const v1::SetGraphPreferenceRequest* req,
                                                       v1::GraphPreferenceReply* resp) {
-  return Unary(ctx, "SetPreference", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "SetPreference", &blocking_, [this, req, resp]() -> absl::Status {
     std::optional<StructuredPreference> structured;
     if (absl::Status s = ReadOptionalPreference(req->has_structured(), req->structured(),
                                                 "structured", &structured);

@@ -2,6 +2,7 @@
 #ifndef HELM_SERVICES_GRAPH_GRAPH_SERVICE_H_
 #define HELM_SERVICES_GRAPH_GRAPH_SERVICE_H_
 
+#include "common/rpc/blocking_pool.h"
 #include "helm/v1/graph.grpc.pb.h"
 #include "services/graph/graph_core.h"
 
@@ -31,6 +32,10 @@ class GraphService final : public v1::GraphService::CallbackService {
 
  private:
   GraphCore* core_;
+  // Every handler runs here, not on gRPC's callback threads: a call waiting for its session's
+  // lock (behind a long call on the same session) would hold a callback thread, and with the few
+  // there are held, every service of the process stops answering, health checks included.
+  rpc::BlockingPool blocking_{"graph", rpc::ServiceThreads(), 4096};
 };
 
 }  // namespace helm

@@ -6,6 +6,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/utf8.h"
 #include "services/llm_gateway/answer.h"
 #include "services/llm_gateway/preference_answer.h"
 #include "spdlog/spdlog.h"
@@ -437,6 +438,29 @@ absl::StatusOr<CompleteOutput> LlmGateway::Complete(const std::vector<ChatTurn>&
                                                     Deadline deadline,
                                                     const Cancelled& cancelled) const {
   if (messages.empty()) return absl::InvalidArgumentError("messages: must not be empty");
+  // What goes to the endpoint is checked here, not by the endpoint: a role it does not know, or a
+  // conversation of megabytes, is the caller's mistake, and forwarding it would spend a model call
+  // (and the breaker's patience) on it.
+  constexpr size_t kMaxMessages = 256;
+  constexpr size_t kMaxContentBytes = 1 << 20;
+  if (messages.size() > kMaxMessages) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("messages: ", messages.size(), "; at most ", kMaxMessages));
+  }
+  size_t bytes = 0;
+  for (size_t i = 0; i < messages.size(); ++i) {
+    const std::string& role = messages[i].role;
+    if (role != "system" && role != "developer" && role != "user" && role != "assistant") {
+      return absl::InvalidArgumentError(
+          absl::StrCat("messages[", i, "].role: '", Utf8Abbrev(role),
+                       "' is none of system, developer, user, assistant"));
+    }
+    bytes += messages[i].content.size();
+  }
+  if (bytes > kMaxContentBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("messages: ", bytes, " bytes of content; at most ", kMaxContentBytes));
+  }
   if (!openai_) {
     return absl::FailedPreconditionError(
         "the local backend only decides among candidates (use Decide); Complete needs an "

@@ -184,6 +184,14 @@ TEST(LlmGatewayTest, ValidatesInput) {
   EXPECT_EQ(g->Decide({}).status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(g->Complete({}).status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(g->Complete({{"user", "hi"}}).status().code(), absl::StatusCode::kFailedPrecondition);
+  // What goes to an endpoint is checked before the backend is looked at.
+  EXPECT_EQ(g->Complete({{"hacker", "hi"}}).status().message(),
+            "messages[0].role: 'hacker' is none of system, developer, user, assistant");
+  EXPECT_EQ(g->Complete({{"", "hi"}}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(g->Complete(std::vector<ChatTurn>(300, {"user", "hi"})).status().message(),
+            "messages: 300; at most 256");
+  EXPECT_EQ(g->Complete({{"user", std::string(2 << 20, 'x')}}).status().message(),
+            "messages: 2097152 bytes of content; at most 1048576");
   absl::StatusOr<LlmGateway> bad = LlmGateway::Create("gpt-9");
   EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(bad.status().message().find("local"), std::string::npos);

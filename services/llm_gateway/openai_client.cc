@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <functional>
 #include <mutex>
@@ -140,8 +141,18 @@ std::string ErrorMessage(const std::string& body, const Redactor& redact) {
   return Quote(redact, body, 200);
 }
 
+// A count the endpoint reports: 0 when it is missing or negative, at most INT32_MAX (a reply's
+// "2^40 tokens" is not read as 0 by an overflow).
 int IntOr(const Json& j, const char* key) {
-  return j.is_object() && j.contains(key) && j[key].is_number_integer() ? j[key].get<int>() : 0;
+  if (!j.is_object() || !j.contains(key)) return 0;
+  const Json& v = j[key];
+  if (v.is_number_unsigned()) {
+    return static_cast<int>(std::min<uint64_t>(v.get<uint64_t>(), INT32_MAX));
+  }
+  if (v.is_number_integer()) {
+    return static_cast<int>(std::clamp<int64_t>(v.get<int64_t>(), 0, INT32_MAX));
+  }
+  return 0;
 }
 
 absl::StatusOr<ChatReply> ParseCompletion(const std::string& body, const Redactor& redact) {

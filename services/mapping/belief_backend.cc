@@ -2,6 +2,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "common/utf8.h"
 #include "services/mapping/grid_belief.h"
 #include "services/mapping/octomap_backend.h"
 
@@ -35,7 +36,7 @@ absl::StatusOr<BeliefBackendTraits> TraitsOfBeliefBackend(const std::string& nam
   if (name == "grid" || name.empty()) return BeliefBackendTraits{false, true};
   if (name == "octomap") return BeliefBackendTraits{true, false};
   return absl::InvalidArgumentError(
-      absl::StrCat("backend: unknown mapping backend '", name,
+      absl::StrCat("backend: unknown mapping backend '", Utf8Abbrev(name),
                    "'; known: ", absl::StrJoin(BeliefBackendNames(), ", ")));
 }
 
@@ -44,7 +45,7 @@ absl::StatusOr<std::unique_ptr<BeliefBackend>> CreateBeliefBackend(const std::st
   if (name == "grid" || name.empty()) return std::make_unique<GridBackend>(frame);
   if (name == "octomap") return CreateOctomapBackend(frame);
   return absl::InvalidArgumentError(
-      absl::StrCat("backend: unknown mapping backend '", name,
+      absl::StrCat("backend: unknown mapping backend '", Utf8Abbrev(name),
                    "'; known: ", absl::StrJoin(BeliefBackendNames(), ", ")));
 }
 

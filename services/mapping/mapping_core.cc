@@ -37,6 +37,11 @@ absl::Status MappingCore::CreateMap(const std::string& session, const std::strin
                                                      initial->height(), " belief for a ", width,
                                                      "x", height, " map"));
     }
+    if (initial->origin_x() != origin_x || initial->origin_y() != origin_y) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("initial: its origin (", initial->origin_x(), ", ", initial->origin_y(),
+                       ") is not the map's (", origin_x, ", ", origin_y, ")"));
+    }
     (*b)->Restore(*initial);
   }
   return sessions_.Insert(session, Session{std::move(*b), width, height});
@@ -58,11 +63,34 @@ absl::StatusOr<MapCounts> MappingCore::Integrate(const std::string& session,
     }
     return (*repeat)->counts;
   }
+  uint64_t ray_cells = 0;
   for (size_t i = 0; i < scans.size(); ++i) {
-    if (absl::Status v = CheckCellValues(scans[i].values.data(), scans[i].values.size(),
+    const Scan& scan = scans[i];
+    if (absl::Status v = CheckCellValues(scan.values.data(), scan.values.size(),
                                          absl::StrCat("scans[", i, "].values"));
         !v.ok()) {
       return v;
+    }
+    if (scan.origin.c < 0 || scan.origin.r < 0 || scan.origin.c >= s.width ||
+        scan.origin.r >= s.height) {
+      return absl::InvalidArgumentError(absl::StrCat("scans[", i, "].origin: (", scan.origin.c,
+                                                     ", ", scan.origin.r, ") is outside the ",
+                                                     s.width, "x", s.height, " map"));
+    }
+    for (size_t k = 0; k < scan.ray_hit.size(); ++k) {
+      if (scan.ray_hit[k] > 1) {
+        return absl::InvalidArgumentError(absl::StrCat("scans[", i, "].ray_hit[", k,
+                                                       "]: ", static_cast<int>(scan.ray_hit[k]),
+                                                       " is neither 0 nor 1"));
+      }
+    }
+    for (uint32_t length : scan.ray_lengths) ray_cells += length;
+    if (ray_cells > kMaxRayCellsPerIntegrate) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("scans: the rays walk more than ", kMaxRayCellsPerIntegrate,
+                       " cells in one call (by scans[", i,
+                       "]); send the scans in parts (one LiDAR scan walks "
+                       "at most 720 x 51)"));
     }
     for (const Cell& c : scans[i].cells) {
       if (c.c < 0 || c.r < 0 || c.c >= s.width || c.r >= s.height) {

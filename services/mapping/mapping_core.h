@@ -19,6 +19,11 @@ struct MapCounts {
   int occupied_cells = 0;
 };
 
+// The most cells the rays of one Integrate may walk: about 100 LiDAR scans (720 rays of at most
+// 51 cells), a fraction of a second for OctoMap — so one call cannot hold its session (and a
+// thread) for minutes.
+inline constexpr uint64_t kMaxRayCellsPerIntegrate = 4'000'000;
+
 class MappingCore {
  public:
   // INVALID_ARGUMENT for an unknown backend or a size outside 1..100000 cells per side;
@@ -28,9 +33,11 @@ class MappingCore {
   absl::Status CreateMap(const std::string& session, const std::string& backend, int width,
                          int height, double origin_x, double origin_y,
                          const Grid* initial = nullptr);
-  // INVALID_ARGUMENT if a scan cell lies outside the map (nothing is integrated then). With
-  // `changes`, the changed cells are appended to it. `sequence` (common/sequenced.h): a repeat of
-  // the last number applied answers that call's counts and changes again and integrates nothing.
+  // INVALID_ARGUMENT if a scan cell or origin lies outside the map, a value is not a cell value
+  // (an unknown one changes nothing), a ray_hit not 0 or 1, or the rays walk more than
+  // kMaxRayCellsPerIntegrate cells (nothing is integrated then). With `changes`, the changed cells
+  // are appended to it. `sequence` (common/sequenced.h): a repeat of the last number applied
+  // answers that call's counts and changes again and integrates nothing.
   absl::StatusOr<MapCounts> Integrate(const std::string& session, const std::vector<Scan>& scans,
                                       BeliefDelta* changes = nullptr, uint64_t sequence = 0);
   absl::StatusOr<Grid> Belief(const std::string& session);

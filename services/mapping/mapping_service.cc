@@ -8,12 +8,12 @@
 
 namespace helm {
 
-using rpc::Unary;
+using rpc::BlockingUnary;
 
 grpc::ServerUnaryReactor* MappingService::CreateMap(grpc::CallbackServerContext* ctx,
                                                     const v1::CreateMapRequest* req,
                                                     v1::MapInfo* resp) {
-  return Unary(ctx, "CreateMap", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "CreateMap", &blocking_, [this, req, resp]() -> absl::Status {
     const std::string backend = req->backend().empty() ? "grid" : req->backend();
     std::optional<Grid> initial;
     if (req->has_initial()) {
@@ -36,7 +36,7 @@ grpc::ServerUnaryReactor* MappingService::CreateMap(grpc::CallbackServerContext*
 grpc::ServerUnaryReactor* MappingService::Integrate(grpc::CallbackServerContext* ctx,
                                                     const v1::IntegrateRequest* req,
                                                     v1::IntegrateReply* resp) {
-  return Unary(ctx, "Integrate", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "Integrate", &blocking_, [this, req, resp]() -> absl::Status {
     absl::StatusOr<Cell> size = core_->Size(req->session_id());
     if (!size.ok()) return size.status();
     std::vector<Scan> scans;
@@ -47,9 +47,8 @@ grpc::ServerUnaryReactor* MappingService::Integrate(grpc::CallbackServerContext*
       scans.push_back(std::move(*s));
     }
     BeliefDelta changes;
-    absl::StatusOr<MapCounts> c =
-        core_->Integrate(req->session_id(), scans, req->return_changes() ? &changes : nullptr,
-                         req->sequence());
+    absl::StatusOr<MapCounts> c = core_->Integrate(
+        req->session_id(), scans, req->return_changes() ? &changes : nullptr, req->sequence());
     if (!c.ok()) return c.status();
     if (req->return_changes()) {
       v1::BeliefDelta* d = resp->mutable_changes();
@@ -65,7 +64,7 @@ grpc::ServerUnaryReactor* MappingService::Integrate(grpc::CallbackServerContext*
 
 grpc::ServerUnaryReactor* MappingService::GetBelief(grpc::CallbackServerContext* ctx,
                                                     const v1::MapRequest* req, v1::Grid* resp) {
-  return Unary(ctx, "GetBelief", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "GetBelief", &blocking_, [this, req, resp]() -> absl::Status {
     absl::StatusOr<Grid> g = core_->Belief(req->session_id());
     if (!g.ok()) return g.status();
     rpc::ToProto(*g, resp);
@@ -75,7 +74,7 @@ grpc::ServerUnaryReactor* MappingService::GetBelief(grpc::CallbackServerContext*
 
 grpc::ServerUnaryReactor* MappingService::DropMap(grpc::CallbackServerContext* ctx,
                                                   const v1::MapRequest* req, v1::DropReply* resp) {
-  return Unary(ctx, "DropMap", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "DropMap", &blocking_, [this, req, resp]() -> absl::Status {
     if (req->session_id().empty())
       return absl::InvalidArgumentError("session_id: must not be empty");
     resp->set_existed(core_->DropMap(req->session_id()));

@@ -2,6 +2,7 @@
 #ifndef HELM_SERVICES_MAPPING_MAPPING_SERVICE_H_
 #define HELM_SERVICES_MAPPING_MAPPING_SERVICE_H_
 
+#include "common/rpc/blocking_pool.h"
 #include "helm/v1/mapping.grpc.pb.h"
 #include "services/mapping/mapping_core.h"
 
@@ -23,6 +24,10 @@ class MappingService final : public v1::MappingService::CallbackService {
 
  private:
   MappingCore* core_;
+  // Every handler runs here, not on gRPC's callback threads: a call waiting for its session's
+  // lock (behind a long call on the same session) would hold a callback thread, and with the few
+  // there are held, every service of the process stops answering, health checks included.
+  rpc::BlockingPool blocking_{"mapping", rpc::ServiceThreads(), 4096};
 };
 
 }  // namespace helm

@@ -10,6 +10,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/utf8.h"
 #include "services/mission/mission_service.h"
 #include "spdlog/spdlog.h"
 
@@ -57,7 +58,7 @@ absl::StatusOr<v1::MissionReport> MissionArchive::Load(const std::string& dir,
   // Only our own ids name a file: nothing else reaches the file system.
   if (MissionNumber(id) <= 0 ||
       absl::StrCat("m-", absl::StrFormat("%04d", MissionNumber(id))) != id) {
-    return absl::NotFoundError(absl::StrCat("no record of mission '", id, "'"));
+    return absl::NotFoundError(absl::StrCat("no record of mission '", Utf8Abbrev(id), "'"));
   }
   const fs::path path = fs::path(dir) / (id + kSuffix);
   std::ifstream in(path, std::ios::binary);

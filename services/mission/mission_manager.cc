@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/image.h"
+#include "common/utf8.h"
 #include "services/graph/planner/planner.h"
 #include "services/mapping/belief_backend.h"
 #include "services/mapping/grid_belief.h"
@@ -128,6 +129,9 @@ struct MissionManager::Mission {
   std::map<int, std::function<void()>> listeners;
   int next_token = 1;
   std::thread thread;
+  // The sessions this mission created in the other services (the mission thread's): the only
+  // ones it drops when it ends. A session of its id that another client made is left alone.
+  bool owns_world = false, owns_map = false, owns_graph = false;
   std::thread::id runner;  // the thread running the mission, set (under mu) when it starts
   CallCancel llm_cancel;   // a Stop cancels the model's decision in flight
 
@@ -213,7 +217,7 @@ absl::StatusOr<std::shared_ptr<MissionManager::Mission>> MissionManager::Find(
           "and with state_dir its whole record is on disk"));
     }
     return absl::NotFoundError(
-        absl::StrCat("unknown mission '", id, "' (ListMissions shows them)"));
+        absl::StrCat("unknown mission '", Utf8Abbrev(id), "' (ListMissions shows them)"));
   }
   return it->second;
 }
@@ -262,8 +266,9 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec,
     return absl::InvalidArgumentError("limits.done_remaining_cells: must not be negative");
   }
   if (spec.mapping_backend != "grid" && spec.mapping_backend != "octomap") {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "mapping_backend: unknown backend '", spec.mapping_backend, "'; known: grid, octomap"));
+    return absl::InvalidArgumentError(absl::StrCat("mapping_backend: unknown backend '",
+                                                   Utf8Abbrev(spec.mapping_backend),
+                                                   "'; known: grid, octomap"));
   }
   if (absl::Status s = CheckPreferenceText(spec.preference); !s.ok()) return s;
   auto full = [this] {  // with mu_ held
@@ -423,9 +428,9 @@ void MissionManager::Run(std::shared_ptr<Mission> m) {
         m->final_nodes.push_back({n.position, n.utility, n.visited});
     }
   }
-  (void)ports_.graph->DropGraph(m->id);
-  (void)ports_.mapping->DropMap(m->id);
-  (void)ports_.simulation->DropWorld(m->id);
+  if (m->owns_graph) (void)ports_.graph->DropGraph(m->id);
+  if (m->owns_map) (void)ports_.mapping->DropMap(m->id);
+  if (m->owns_world) (void)ports_.simulation->DropWorld(m->id);
   {
     std::lock_guard<std::mutex> l(m->mu);
     m->finished = true;
@@ -497,14 +502,42 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     std::lock_guard<std::mutex> l(m.mu);
     return std::pair{m.snap.preference, m.preference ? m.preference->structured : nullptr};
   };
+  // Creates the mission's session in a service, with retries. A session of its id found at the
+  // first try is another client's (the ids are predictable): the mission fails and leaves it
+  // alone. One found after a try whose reply was lost is the mission's own: dropped and made
+  // again (for its reply).
+  auto create = [&](const char* service, bool& owned, auto&& make,
+                    auto&& drop) -> decltype(make()) {
+    bool unanswered = false;
+    auto r = Retry(m, service, [&] {
+      auto x = make();
+      if (StatusOf(x).code() == absl::StatusCode::kAlreadyExists && unanswered) {
+        (void)drop();
+        x = make();
+      }
+      if (Retryable(StatusOf(x))) unanswered = true;
+      return x;
+    });
+    if (StatusOf(r).ok() || unanswered) owned = true;
+    if (StatusOf(r).code() == absl::StatusCode::kAlreadyExists) {
+      return absl::FailedPreconditionError(
+          absl::StrCat(service, " already holds a session '", id,
+                       "' that this mission did not create (another client's?); it is left as it "
+                       "is"));
+    }
+    return r;
+  };
   // The graph session, with the preference in force now (the compiled planner's stages start
   // over when it is rebuilt).
   auto create_graph = [&] {
     const auto [text, structured] = CurrentPreference();
-    return Retry(m, "graph", [&] {
-      return ports_.graph->CreateGraph(id, graph_planner, spec.seed, h.ground_truth, text,
-                                       structured.get());
-    });
+    return create(
+        "graph", m.owns_graph,
+        [&] {
+          return ports_.graph->CreateGraph(id, graph_planner, spec.seed, h.ground_truth, text,
+                                           structured.get());
+        },
+        [&] { return ports_.graph->DropGraph(id); });
   };
   auto note = [&](const std::string& text) {
     {
@@ -555,16 +588,19 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     return Retry(m, service, f);
   };
 
-  absl::StatusOr<WorldSummary> world = Retry(
-      m, "simulation", [&] { return ports_.simulation->CreateWorld(id, spec.world, spec.motion); });
+  absl::StatusOr<WorldSummary> world = create(
+      "simulation", m.owns_world,
+      [&] { return ports_.simulation->CreateWorld(id, spec.world, spec.motion); },
+      [&] { return ports_.simulation->DropWorld(id); });
   if (!world.ok()) return world.status();
   h.world = *world;
-  if (absl::Status s = Retry(m, "mapping",
-                             [&] {
-                               return ports_.mapping->CreateMap(
-                                   id, spec.mapping_backend, world->width, world->height,
-                                   world->origin_x, world->origin_y, nullptr);
-                             });
+  if (absl::Status s = create(
+          "mapping", m.owns_map,
+          [&] {
+            return ports_.mapping->CreateMap(id, spec.mapping_backend, world->width, world->height,
+                                             world->origin_x, world->origin_y, nullptr);
+          },
+          [&] { return ports_.mapping->DropMap(id); });
       !s.ok()) {
     return s;
   }

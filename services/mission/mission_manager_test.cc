@@ -431,6 +431,40 @@ TEST_F(MissionManagerTest, AMapThatDoesNotLoadIsInvalidArgumentAtStart) {
   EXPECT_EQ(manager_.List().size(), before) << "no mission, no id spent";
 }
 
+// Mission ids are predictable: a session another client made under the next one is not the
+// mission's to drop. The mission fails, saying so; what it made itself it drops.
+TEST_F(MissionManagerTest, ASessionAnotherClientMadeUnderTheMissionsIdIsLeftAlone) {
+  ASSERT_TRUE(sim_core_.CreateWorld("m-0001", {.seed = 5}, MotionMode::kGraphJump).ok());
+  absl::StatusOr<std::string> id = manager_.Start(Spec(1, "nearest"));
+  ASSERT_TRUE(id.ok()) << id.status();
+  ASSERT_EQ(*id, "m-0001");
+  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 60000));
+  absl::StatusOr<MissionSnapshot> s = manager_.Get(*id);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(s->state, MissionState::kFailed);
+  EXPECT_NE(s->message.find("simulation already holds a session 'm-0001' that this mission did "
+                            "not create"),
+            std::string::npos)
+      << s->message;
+  EXPECT_TRUE(sim_core_.GetCoverage("m-0001").ok()) << "the other client's world is still there";
+
+  ASSERT_TRUE(map_core_.CreateMap("m-0002", "grid", 10, 10, 0, 0).ok());
+  id = manager_.Start(Spec(1, "nearest"));
+  ASSERT_TRUE(id.ok()) << id.status();
+  ASSERT_EQ(*id, "m-0002");
+  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 60000));
+  s = manager_.Get(*id);
+  ASSERT_TRUE(s.ok());
+  EXPECT_EQ(s->state, MissionState::kFailed);
+  EXPECT_NE(s->message.find("mapping already holds a session 'm-0002'"), std::string::npos)
+      << s->message;
+  absl::StatusOr<Cell> size = map_core_.Size("m-0002");
+  ASSERT_TRUE(size.ok()) << "the other client's map is still there";
+  EXPECT_EQ(size->c, 10);
+  EXPECT_EQ(sim_core_.GetCoverage("m-0002").status().code(), absl::StatusCode::kNotFound)
+      << "the world the mission made is dropped";
+}
+
 TEST_F(MissionManagerTest, SeveralMissionsRunConcurrently) {
   std::vector<std::string> ids;
   for (uint64_t seed : {5, 6, 7}) {

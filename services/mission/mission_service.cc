@@ -11,6 +11,7 @@
 #include "services/mission/mission_archive.h"
 #include "services/preference/preference_proto.h"
 #include "services/prompt/prompt_proto.h"
+#include "services/simulation/simulation_core.h"
 
 namespace helm {
 
@@ -261,6 +262,7 @@ grpc::ServerUnaryReactor* MissionService::StartMission(grpc::CallbackServerConte
         if (req->world().map_path().empty()) {
           return absl::InvalidArgumentError("world.map_path: must not be empty");
         }
+        if (absl::Status s = CheckMapPath(req->world().map_path()); !s.ok()) return s;
         spec.world.map_path = req->world().map_path();
         break;
       case v1::WorldSource::kGeneratorSeed:

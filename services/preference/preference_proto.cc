@@ -130,6 +130,7 @@ absl::Status ReadPreferenceRegions(bool present, const v1::StructuredPreference&
                                    std::optional<StructuredPreference>* out) {
   constexpr char kField[] = "preference_regions";
   out->reset();
+  if (absl::Status s = CheckPreferenceText(text); !s.ok()) return s;
   std::optional<StructuredPreference> r;
   if (absl::Status s = ReadOptionalPreference(present, p, kField, &r); !s.ok() || !r) return s;
   if (absl::Status valid = ValidatePreference(*r); !valid.ok()) {

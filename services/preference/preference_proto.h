@@ -27,7 +27,8 @@ absl::Status ReadOptionalPreference(bool present, const v1::StructuredPreference
 // A request's optional `preference_regions` (a preference resolved to world metres, see
 // InWorldFrame): `out` gets it, with the request's words `text`, when `present`, nothing
 // otherwise. INVALID_ARGUMENT naming the field ("preference_regions.stages[0].regions[1]: …") when
-// it fails ValidatePreference or a region is not in the world frame.
+// it fails ValidatePreference or a region is not in the world frame, and when `text` fails
+// CheckPreferenceText (over 4,000 bytes, not UTF-8, only whitespace: what no mission sends).
 absl::Status ReadPreferenceRegions(bool present, const v1::StructuredPreference& p,
                                    const std::string& text,
                                    std::optional<StructuredPreference>* out);

@@ -84,5 +84,19 @@ TEST(PreferenceProtoTest, OversizedTextWordsAndNamesAreRefusedAndQuotedShort) {
   EXPECT_LT(valid.message().size(), 300u);
 }
 
+// The prompt and the gateway's Decide read a request's words and regions here: the words have the
+// limits every other path has (a 3,000-token prompt cannot hold 875,000 tokens of preference).
+TEST(PreferenceProtoTest, ARequestsWordsHaveThePreferenceLimits) {
+  std::optional<StructuredPreference> out;
+  absl::Status s =
+      ReadPreferenceRegions(false, v1::StructuredPreference(), std::string(5000, 'p'), &out);
+  ASSERT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("preference: 5000 bytes"), std::string::npos) << s;
+  EXPECT_EQ(ReadPreferenceRegions(false, v1::StructuredPreference(), "  ", &out).code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(ReadPreferenceRegions(false, v1::StructuredPreference(), "", &out).ok());
+  EXPECT_TRUE(ReadPreferenceRegions(false, v1::StructuredPreference(), "the left half", &out).ok());
+}
+
 }  // namespace
 }  // namespace helm

@@ -1,6 +1,7 @@
 #include "services/prompt/prompt_core.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -129,9 +130,17 @@ absl::StatusOr<ComposedPrompt> PromptComposer::Compose(const PromptInput& in) co
     const PromptEdge& e = in.edges[k];
     auto a = index.find(e.a);
     auto b = index.find(e.b);
-    if (a == index.end() || b == index.end() || !(e.length_m >= 0)) {
+    if (a == index.end() || b == index.end()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "edges[", k, "]: node ", a == index.end() ? e.a : e.b, " is not one of the nodes"));
+    }
+    if (!std::isfinite(e.length_m) || e.length_m < 0) {
       return absl::InvalidArgumentError(
-          absl::StrCat("edges[", k, "]: names an unknown node or has a negative length"));
+          absl::StrCat("edges[", k, "].length_m: ", e.length_m, " is not a finite length >= 0"));
+    }
+    if (e.a == e.b) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("edges[", k, "]: joins node ", e.a, " to itself"));
     }
     adj[a->second].push_back({b->second, e.length_m});
     adj[b->second].push_back({a->second, e.length_m});

@@ -1,5 +1,8 @@
 #include "services/prompt/prompt_core.h"
 
+#include <cmath>
+#include <limits>
+
 #include "absl/strings/str_format.h"
 #include "gtest/gtest.h"
 
@@ -131,7 +134,17 @@ TEST(PromptComposerTest, RejectsMalformedGraphs) {
   EXPECT_EQ(composer.Compose(in).status().code(), absl::StatusCode::kInvalidArgument);
   in.robot = {0, 0};
   in.edges = {{0, 7, 4.0}};
+  EXPECT_EQ(composer.Compose(in).status().message(), "edges[0]: node 7 is not one of the nodes");
+  in.nodes.push_back({1, {4, 0}, 3, false});
+  in.edges = {{0, 1, std::numeric_limits<double>::infinity()}};
+  EXPECT_EQ(composer.Compose(in).status().message(),
+            "edges[0].length_m: inf is not a finite length >= 0");
+  in.edges = {{0, 1, std::nan("")}};
   EXPECT_EQ(composer.Compose(in).status().code(), absl::StatusCode::kInvalidArgument);
+  in.edges = {{1, 1, 0.0}};
+  EXPECT_EQ(composer.Compose(in).status().message(), "edges[0]: joins node 1 to itself");
+  in.edges = {{0, 1, 4.0}};
+  EXPECT_TRUE(composer.Compose(in).ok());
 }
 
 TEST(PromptComposerTest, TrimsFarNodesToTheBudgetAndSaysSo) {

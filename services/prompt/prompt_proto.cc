@@ -1,5 +1,6 @@
 #include "services/prompt/prompt_proto.h"
 
+#include "absl/strings/str_cat.h"
 #include "common/rpc/convert.h"
 
 namespace helm {
@@ -38,7 +39,14 @@ absl::Status ReadRobotAndNodes(const v1::Point2& robot,
                                Point2* robot_out, std::vector<PromptNode>* nodes_out) {
   *robot_out = rpc::FromProto(robot);
   if (absl::Status s = rpc::CheckPoint(*robot_out, "robot"); !s.ok()) return s;
-  for (const v1::GraphNode& n : nodes) nodes_out->push_back(FromProto(n));
+  for (int k = 0; k < nodes.size(); ++k) {
+    // A count of observable frontier points (types.proto).
+    if (nodes[k].utility() < 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("nodes[", k, "].utility: ", nodes[k].utility(), " is negative"));
+    }
+    nodes_out->push_back(FromProto(nodes[k]));
+  }
   return rpc::CheckPoints(
       *nodes_out, [](const PromptNode& n) { return n.position; }, "nodes");
 }

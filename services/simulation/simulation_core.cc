@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "common/utf8.h"
 #include "services/simulation/lidar.h"
 
@@ -42,12 +43,26 @@ absl::Status SimulationCore::InsideMapsDir(const std::filesystem::path& p,
   return absl::OkStatus();
 }
 
+absl::Status CheckMapPath(const std::string& path, const char* field) {
+  constexpr size_t kMaxPathBytes = 4096;
+  if (path.size() > kMaxPathBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": ", path.size(), " bytes; at most ", kMaxPathBytes));
+  }
+  if (const size_t nul = path.find('\0'); nul != std::string::npos) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": a NUL byte at byte ", nul, " (after '",
+                                                   Utf8Abbrev(path.substr(0, nul)), "')"));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<WorldSummary> SimulationCore::CreateWorld(const std::string& session,
                                                          const WorldSpec& spec, MotionMode motion) {
   absl::StatusOr<World> world;
   if (spec.seed.has_value()) {
     world = GenerateWorld(*spec.seed);
   } else if (!spec.map_path.empty()) {
+    if (absl::Status s = CheckMapPath(spec.map_path); !s.ok()) return s;
     std::filesystem::path p(spec.map_path);
     if (p.is_relative() && !options_.maps_dir.empty())
       p = std::filesystem::path(options_.maps_dir) / p;
@@ -107,6 +122,11 @@ absl::StatusOr<FollowResult> SimulationCore::Follow(const std::string& session,
   Session& s = (*entry)->value;
   if (auto repeat = s.last_follow.Repeat(sequence, "follow")) return *repeat;
   if (path.empty()) return absl::InvalidArgumentError("path: must hold at least one waypoint");
+  if (path.size() > kMaxFollowWaypoints) {
+    return absl::InvalidArgumentError(absl::StrCat("path: ", path.size(), " waypoints; at most ",
+                                                   kMaxFollowWaypoints,
+                                                   " a call (send a longer path in parts)"));
+  }
   const Grid& gt = s.world.ground_truth;
   for (size_t i = 0; i < path.size(); ++i) {
     const Cell c = gt.CellOf(path[i]);
@@ -115,6 +135,24 @@ absl::StatusOr<FollowResult> SimulationCore::Follow(const std::string& session,
       return absl::InvalidArgumentError(absl::StrCat("path[", i, "] (", path[i].x, ", ", path[i].y,
                                                      ") is not a free cell of '", s.world.name,
                                                      "'"));
+    }
+  }
+  if (s.motion == MotionMode::kContinuous) {
+    // A scan every sense period of driving: bounded, so that a short request cannot ask for a
+    // reply of hundreds of megabytes (a 4 MB request holds 600,000 waypoints).
+    const RobotModel& m = options_.robot;
+    double length = 0;
+    Point2 at = s.pose;
+    for (const Point2& wp : path) {
+      length += Distance(at, wp);
+      at = wp;
+    }
+    const double scans = std::floor(length / m.max_speed_mps / m.sense_period_s) + 1;
+    if (scans > kMaxFollowScans) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "path: %.1f m of driving takes %.0f scans (one every %.1f m); at most %d a call (send a "
+          "longer path in parts)",
+          length, scans, m.max_speed_mps * m.sense_period_s, kMaxFollowScans));
     }
   }
   FollowResult out;

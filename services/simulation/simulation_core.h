@@ -73,6 +73,18 @@ struct Coverage {
   double explored_ratio = 0;
 };
 
+// The most waypoints one Follow takes, and (continuous mode) the most scans its driving may take:
+// 128 scans, 127 m at the default 2 m/s and a scan every 0.5 s — a mission's move is one hop of
+// the graph (at most about 12 m), and 128 scans with rays are about 3 MB, under the 4 MB a gRPC
+// client receives by default.
+inline constexpr size_t kMaxFollowWaypoints = 4096;
+inline constexpr int kMaxFollowScans = 128;
+
+// A map path as a caller gives it: INVALID_ARGUMENT, naming `field`, for one with a NUL byte (the
+// file system would read only what comes before it, and the rest would still name the world) or
+// longer than 4,096 bytes (PATH_MAX).
+absl::Status CheckMapPath(const std::string& path, const char* field = "world.map_path");
+
 class SimulationCore {
  public:
   explicit SimulationCore(SimulationOptions options = {});

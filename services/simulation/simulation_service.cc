@@ -29,7 +29,7 @@ absl::StatusOr<SimulationOptions> SimulationOptionsFrom(const Config& config) {
   return o;
 }
 
-using rpc::Unary;
+using rpc::BlockingUnary;
 
 namespace {
 
@@ -42,7 +42,7 @@ MotionMode FromProto(v1::MotionMode m) {
 grpc::ServerUnaryReactor* SimulationService::CreateWorld(grpc::CallbackServerContext* ctx,
                                                          const v1::CreateWorldRequest* req,
                                                          v1::WorldInfo* resp) {
-  return Unary(ctx, "CreateWorld", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "CreateWorld", &blocking_, [this, req, resp]() -> absl::Status {
     if (!v1::MotionMode_IsValid(req->motion())) {
       return absl::InvalidArgumentError("motion: unknown motion mode");
     }
@@ -79,7 +79,7 @@ grpc::ServerUnaryReactor* SimulationService::CreateWorld(grpc::CallbackServerCon
 grpc::ServerUnaryReactor* SimulationService::Sense(grpc::CallbackServerContext* ctx,
                                                    const v1::SessionRequest* req,
                                                    v1::SenseReply* resp) {
-  return Unary(ctx, "Sense", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "Sense", &blocking_, [this, req, resp]() -> absl::Status {
     absl::StatusOr<SenseResult> r = core_->Sense(req->session_id());
     if (!r.ok()) return r.status();
     rpc::ToProto(r->scan, r->grid_width, resp->mutable_scan());
@@ -91,7 +91,7 @@ grpc::ServerUnaryReactor* SimulationService::Sense(grpc::CallbackServerContext* 
 grpc::ServerUnaryReactor* SimulationService::Follow(grpc::CallbackServerContext* ctx,
                                                     const v1::FollowRequest* req,
                                                     v1::FollowReply* resp) {
-  return Unary(ctx, "Follow", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "Follow", &blocking_, [this, req, resp]() -> absl::Status {
     std::vector<Point2> path;
     for (const v1::Point2& p : req->path()) path.push_back(rpc::FromProto(p));
     absl::StatusOr<FollowResult> r = core_->Follow(req->session_id(), path, req->sequence());
@@ -109,7 +109,7 @@ grpc::ServerUnaryReactor* SimulationService::Follow(grpc::CallbackServerContext*
 grpc::ServerUnaryReactor* SimulationService::GetGroundTruth(grpc::CallbackServerContext* ctx,
                                                             const v1::SessionRequest* req,
                                                             v1::Grid* resp) {
-  return Unary(ctx, "GetGroundTruth", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "GetGroundTruth", &blocking_, [this, req, resp]() -> absl::Status {
     absl::StatusOr<Grid> gt = core_->GroundTruth(req->session_id());
     if (!gt.ok()) return gt.status();
     rpc::ToProto(*gt, resp);
@@ -120,7 +120,7 @@ grpc::ServerUnaryReactor* SimulationService::GetGroundTruth(grpc::CallbackServer
 grpc::ServerUnaryReactor* SimulationService::GetCoverage(grpc::CallbackServerContext* ctx,
                                                          const v1::SessionRequest* req,
                                                          v1::CoverageReply* resp) {
-  return Unary(ctx, "GetCoverage", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "GetCoverage", &blocking_, [this, req, resp]() -> absl::Status {
     absl::StatusOr<Coverage> c = core_->GetCoverage(req->session_id());
     if (!c.ok()) return c.status();
     resp->set_free_cells_seen(c->free_cells_seen);
@@ -134,7 +134,7 @@ grpc::ServerUnaryReactor* SimulationService::GetCoverage(grpc::CallbackServerCon
 grpc::ServerUnaryReactor* SimulationService::DropWorld(grpc::CallbackServerContext* ctx,
                                                        const v1::SessionRequest* req,
                                                        v1::DropReply* resp) {
-  return Unary(ctx, "DropWorld", [&]() -> absl::Status {
+  return BlockingUnary(ctx, "DropWorld", &blocking_, [this, req, resp]() -> absl::Status {
     if (req->session_id().empty())
       return absl::InvalidArgumentError("session_id: must not be empty");
     resp->set_existed(core_->DropWorld(req->session_id()));

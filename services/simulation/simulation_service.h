@@ -3,6 +3,7 @@
 #define HELM_SERVICES_SIMULATION_SIMULATION_SERVICE_H_
 
 #include "common/config.h"
+#include "common/rpc/blocking_pool.h"
 #include "helm/v1/simulation.grpc.pb.h"
 #include "services/simulation/simulation_core.h"
 
@@ -33,6 +34,10 @@ class SimulationService final : public v1::SimulationService::CallbackService {
 
  private:
   SimulationCore* core_;
+  // Every handler runs here, not on gRPC's callback threads: a call waiting for its session's
+  // lock (behind a long call on the same session) would hold a callback thread, and with the few
+  // there are held, every service of the process stops answering, health checks included.
+  rpc::BlockingPool blocking_{"simulation", rpc::ServiceThreads(), 4096};
 };
 
 }  // namespace helm

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Static checks of the deployment files (no Docker engine needed):
 #   - docker-compose.yml parses and validates (default profile and with every optional profile);
+#   - the mission service keeps its records (HELM_STATE_DIR) in the named volume mission-state;
 #   - deploy/docker/Dockerfile is multi-stage (two FROM lines) and runs as a non-root USER;
 #   - deploy/prometheus/prometheus.yml names all six metrics endpoints.
 # Exits 0 when all pass, 1 otherwise.
@@ -37,6 +38,20 @@ check "docker-compose config -q (profiles local-llm, monitoring)" \
   compose --profile local-llm --profile monitoring config -q
 check "deploy/llm.env.example works as --env-file" \
   docker-compose --env-file deploy/llm.env.example -f docker-compose.yml config -q
+
+# The resolved file goes straight into the parser, never to the terminal (it holds the resolved
+# environment).
+mission_state_in_volume() {
+  compose config | /usr/bin/python3 -c '
+import sys, yaml
+config = yaml.safe_load(sys.stdin)
+mission = config["services"]["mission"]
+state_dir = mission.get("environment", {}).get("HELM_STATE_DIR")
+mounts = [v.rsplit(":rw", 1)[0] for v in mission.get("volumes", [])]
+sys.exit(0 if state_dir and "mission-state" in (config.get("volumes") or {})
+         and f"mission-state:{state_dir}" in mounts else 1)'
+}
+check "mission: HELM_STATE_DIR is the named volume mission-state" mission_state_in_volume
 
 dockerfile=deploy/docker/Dockerfile
 from_count=$(grep -cE '^[[:space:]]*FROM[[:space:]]' "$dockerfile" || true)

@@ -1,9 +1,10 @@
 """Starts and stops the real `helm-all` server for the Python tests (shared by the test files).
 
 helm_all(log_dir, extra_args) is a context manager: it picks six free ports, starts helm-all on
-them, waits until the mission port accepts connections, yields the ports (mission first, then
-simulation, mapping, graph, prompt, llm_gateway), and on exit stops the server with SIGTERM —
-failing the test if it has to be killed.
+them, waits until every port accepts connections, yields the ports (mission first, then
+simulation, mapping, graph, prompt, llm_gateway; a list whose `proc` is the server's Popen, for
+tests that stop it themselves), and on exit stops the server with SIGTERM — failing the test if
+it has to be killed.
 """
 
 import contextlib
@@ -14,7 +15,6 @@ import subprocess
 import time
 from pathlib import Path
 
-import grpc
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
@@ -69,6 +69,14 @@ def write_dare_map(path, rooms=3, room_px=120):
     Path(path).write_bytes(png)
 
 
+class Ports(list):
+    """The six ports, and the server's process as `proc`."""
+
+    def __init__(self, ports, proc):
+        super().__init__(ports)
+        self.proc = proc
+
+
 def log_tail(path, limit=4000):
     try:
         return Path(path).read_text(errors="replace")[-limit:]
@@ -87,27 +95,29 @@ def helm_all(log_dir, extra_args=()):
         cmd += [f"--{name}_port", str(port)]
     cmd += [str(a) for a in extra_args]
     log_path = Path(log_dir) / "helm-all.log"
-    address = f"127.0.0.1:{ports[0]}"
     with open(log_path, "wb") as log:
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
                                 stdin=subprocess.DEVNULL, cwd=str(REPO))
     try:
+        # Plain TCP connects, to each of the six ports in turn (grpc.channel_ready_future leaves
+        # a polling thread behind that raises "Channel closed!" once the channel is closed: a
+        # warning in whichever test comes next).
         deadline = time.monotonic() + READY_TIMEOUT_S
-        with grpc.insecure_channel(address) as channel:
-            while True:
-                if proc.poll() is not None:
-                    pytest.fail(f"helm-all exited with {proc.returncode} before serving:\n"
-                                f"{' '.join(cmd)}\n{log_tail(log_path)}")
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    pytest.fail(f"helm-all not ready at {address} after {READY_TIMEOUT_S:g} s:\n"
-                                f"{log_tail(log_path)}")
-                try:
-                    grpc.channel_ready_future(channel).result(timeout=min(0.5, left))
-                    break
-                except grpc.FutureTimeoutError:
-                    pass
-        yield ports
+        waiting = list(ports)
+        while waiting:
+            if proc.poll() is not None:
+                pytest.fail(f"helm-all exited with {proc.returncode} before serving:\n"
+                            f"{' '.join(cmd)}\n{log_tail(log_path)}")
+            left = deadline - time.monotonic()
+            if left <= 0:
+                pytest.fail(f"helm-all not serving on 127.0.0.1:{waiting[0]} after "
+                            f"{READY_TIMEOUT_S:g} s:\n{log_tail(log_path)}")
+            try:
+                socket.create_connection(("127.0.0.1", waiting[0]), timeout=min(0.5, left)).close()
+                waiting.pop(0)
+            except OSError:
+                time.sleep(0.05)
+        yield Ports(ports, proc)
     finally:
         if proc.poll() is None:
             proc.send_signal(signal.SIGTERM)

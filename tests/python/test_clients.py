@@ -9,6 +9,7 @@ Run: cd <repo> && /usr/bin/python3 -m pytest -q tests/python
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -27,22 +28,43 @@ SCRIPT_TIMEOUT_S = 30.0
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 sys.path.insert(0, str(CLIENT_DIR))
-from helm_client import MissionClient, MissionState  # noqa: E402
+import helm_mission  # noqa: E402
+from helm_client import (HelmError, MissionClient, MissionEvent, MissionState,  # noqa: E402
+                         mission_pb2)
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from helm_server import free_ports, helm_all  # noqa: E402
 
 
 # -- helpers --------------------------------------------------------------------------------------
-def run_script(script, *args, address=None, timeout=SCRIPT_TIMEOUT_S):
+def script_cmd(script, *args, address=None):
     cmd = [PYTHON, str(script)]
     if address is not None:
         cmd += ["--address", address]
-    cmd += [str(a) for a in args]
+    return cmd + [a if isinstance(a, bytes) else str(a) for a in args]  # bytes: not UTF-8
+
+
+def script_env():
     env = dict(os.environ)
     env.pop("HELM_MISSION_ADDRESS", None)
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env,
+    return env
+
+
+def run_script(script, *args, address=None, timeout=SCRIPT_TIMEOUT_S):
+    return subprocess.run(script_cmd(script, *args, address=address), capture_output=True,
+                          text=True, errors="replace", timeout=timeout, env=script_env(),
                           cwd=str(REPO))
+
+
+def args_id(args):
+    """A test id: the script's name and its arguments (bytes as escapes, '' for empty)."""
+    def word(x):
+        if isinstance(x, Path):
+            return x.name
+        if isinstance(x, bytes):
+            return ascii(x)[2:-1]
+        return str(x) or "''"
+    return " ".join(word(x) for x in args)
 
 
 def describe(proc):
@@ -106,8 +128,60 @@ def test_bad_usage_exits_2(args):
     assert "usage:" in proc.stderr
 
 
+# Each option is checked when the arguments are parsed, and the error names it.
+BAD_OPTION_VALUES = [
+    ([HELM_MISSION, "--timeout", "inf", "list"], "argument --timeout: must be > 0"),
+    ([HELM_MISSION, "--timeout", "1e400", "list"], "argument --timeout: must be > 0"),
+    ([HELM_MISSION, "--timeout", "nan", "list"], "argument --timeout: must be > 0"),
+    ([HELM_MISSION, "list", "--timeout", "-1"], "argument --timeout: must be > 0"),
+    ([HELM_MISSION, "list", "--timeout", "2e6"], "at most 1000000: '2e6'"),
+    ([SET_PREFERENCE, "m-0001", "x", "--timeout", "inf"], "argument --timeout: must be > 0"),
+    ([HELM_MISSION, "start", "--generate", "1", "--max-moves", "99999999999"],
+     "argument --max-moves: must be in 0..2147483647 (int32): '99999999999'"),
+    ([HELM_MISSION, "start", "--generate", "1", "--step-interval-ms", "2147483648"],
+     "argument --step-interval-ms: must be in 0..2147483647 (int32)"),
+    ([HELM_MISSION, "start", "--generate", "18446744073709551616"],
+     "argument --generate: must be in 0..18446744073709551615 (uint64)"),
+    ([HELM_MISSION, "start", "--generate", "1", "--seed", "-1"],
+     "argument --seed: must be in 0..18446744073709551615 (uint64): '-1'"),
+    ([HELM_MISSION, "watch", "m-0001", "--every", "-2"], "argument --every: must be in 0.."),
+    ([SET_PREFERENCE, "m-0001", "x", "--after-step", "99999999999"],
+     "argument --after-step: must be in 0..2147483647"),
+    ([HELM_MISSION, "start", "--generate", "0x10"], "argument --generate: not a decimal integer"),
+    ([HELM_MISSION, "start", "--generate", "1_0"], "argument --generate: not a decimal integer"),
+    ([HELM_MISSION, "start", "--generate", " 1"], "argument --generate: not a decimal integer"),
+    ([SET_PREFERENCE, "m-0001", "x", "--after-step", "1e3"],
+     "argument --after-step: not a decimal integer"),
+    ([HELM_MISSION, "start", "--generate", "1", "--preference", b"left \xff"],
+     "argument --preference: not valid UTF-8: 'left \\xff'"),
+    ([HELM_MISSION, "start", "--map", b"\xff.png"], "argument --map: not valid UTF-8"),
+    ([HELM_MISSION, "status", b"m-\xff"], "argument MISSION_ID: not valid UTF-8"),
+    ([SET_PREFERENCE, "m-0001", b"\xff"], "argument TEXT: not valid UTF-8: '\\xff'"),
+    ([HELM_MISSION, "--address", "", "list"], "argument --address: must not be empty"),
+    ([HELM_MISSION, "--address", b"\xff:1", "list"], "argument --address: not valid UTF-8"),
+    ([SET_PREFERENCE, "--address", "", "m-0001", "x"], "argument --address: must not be empty"),
+    ([HELM_MISSION, "watch", "m-0001", "--stream-timeout", "-1"],
+     "argument --stream-timeout: must be >= 0"),
+    ([HELM_MISSION, "watch", "m-0001", "--stream-timeout", "nan"],
+     "argument --stream-timeout: must be >= 0"),
+    ([HELM_MISSION, "watch", "m-0001", "--stream-timeout", "inf"],
+     "argument --stream-timeout: must be >= 0"),
+]
+
+
+@pytest.mark.parametrize("args, says",
+                         [pytest.param(a, says, id=args_id(a)) for a, says in BAD_OPTION_VALUES])
+def test_bad_option_values_exit_2_naming_the_option(args, says):
+    proc = run_script(*args)
+    assert proc.returncode == 2, describe(proc)
+    assert "usage:" in proc.stderr and says in proc.stderr, describe(proc)
+    assert "Traceback" not in proc.stderr, describe(proc)
+
+
 @pytest.mark.parametrize("args", [
     [HELM_MISSION, "start", "--generate", "3"],
+    [HELM_MISSION, "start", "--generate", "010", "--max-moves", "+0400"],  # decimal, zeros: fine
+    [HELM_MISSION, "--timeout", "0.5", "watch", "m-0001", "--stream-timeout", "0"],
     [HELM_MISSION, "status", "m-0001"],
     [HELM_MISSION, "watch", "m-0001"],
     [HELM_MISSION, "list"],
@@ -310,3 +384,106 @@ def test_llm_mission_through_the_client(server, tmp_path):
     assert report.returncode == 0, describe(report)
     assert re.search(r"language model\s+\d+ questions \(local\), \d+ calls, 0 fallbacks",
                      report.stdout), describe(report)
+
+
+# -- watch when the mission service goes away -----------------------------------------------------
+class _Stream:
+    def __init__(self, events):
+        self._events = iter(events)
+
+    def __iter__(self):
+        return self._events
+
+    def cancel(self):
+        pass
+
+
+class _ShutDownService:
+    """The mission service as `watch` sees it while it shuts down: GetMission answers once, the
+    stream delivers `events`, and every later GetMission is UNAVAILABLE."""
+
+    def __init__(self, events):
+        self.events = events
+        self.gets = 0
+
+    def get(self, mission_id):
+        self.gets += 1
+        if self.gets > 1:
+            raise HelmError("UNAVAILABLE", "failed to connect to all addresses")
+        return mission_pb2.MissionStatus(mission_id=mission_id, max_moves=512,
+                                         state=MissionState.MISSION_STATE_RUNNING)
+
+    def watch(self, mission_id, timeout_s):
+        return _Stream(self.events)
+
+
+def watch_in_process(service, capsys):
+    """`helm_mission.py watch m-0007 --plain`, run in this process against `service`."""
+    args = helm_mission.build_parser().parse_args(["watch", "m-0007", "--plain"])
+    code = helm_mission.run_command(helm_mission.PROG,
+                                    lambda _client, a: helm_mission.cmd_watch(service, a), args)
+    return code, capsys.readouterr()
+
+
+def event(kind, state, step, message=""):
+    return MissionEvent(mission_id="m-0007", kind=kind, state=state, step=step,
+                        travel_distance_m=4.0 * step, explored_ratio=0.01 * step, message=message)
+
+
+@pytest.mark.parametrize("state, message, code, final", [
+    (MissionState.MISSION_STATE_STOPPED, "stopped: the mission service is shutting down", 1,
+     "final state: stopped after 1 steps, 4.00 m, 1.00 % explored "
+     "(stopped: the mission service is shutting down)"),
+    (MissionState.MISSION_STATE_SUCCEEDED, "", 0,
+     "final state: succeeded after 1 steps, 4.00 m, 1.00 % explored"),
+], ids=["stopped", "succeeded"])
+def test_watch_takes_the_exit_code_from_the_final_event_when_the_service_is_gone(
+        state, message, code, final, capsys):
+    service = _ShutDownService([
+        event(MissionEvent.KIND_STARTED, MissionState.MISSION_STATE_RUNNING, 0),
+        event(MissionEvent.KIND_STEP, MissionState.MISSION_STATE_RUNNING, 1),
+        event(MissionEvent.KIND_FINISHED, state, 1, message),
+    ])
+    rc, out = watch_in_process(service, capsys)
+    assert rc == code, out
+    assert service.gets == 2  # it did ask, and the answer was UNAVAILABLE
+    assert out.out.splitlines()[-1] == final, out
+    assert out.err == "", out
+
+
+def test_watch_without_a_final_event_reports_the_failed_call(capsys):
+    # The stream ended early (no KIND_FINISHED) and the service is gone: exit 4, as for any
+    # call that cannot connect.
+    service = _ShutDownService(
+        [event(MissionEvent.KIND_STEP, MissionState.MISSION_STATE_RUNNING, 1)])
+    rc, out = watch_in_process(service, capsys)
+    assert rc == 4, out
+    assert "helm_mission: error: UNAVAILABLE" in out.err, out
+
+
+def test_watch_exits_1_when_the_mission_service_shuts_down(tmp_path):
+    # SIGTERM: the service stops its missions ("stopped: the mission service is shutting down"),
+    # their streams end with the final event, then the server goes: GetMission is UNAVAILABLE.
+    with helm_all(tmp_path) as ports:
+        address = f"127.0.0.1:{ports[0]}"
+        with MissionClient(address, timeout_s=10) as client:
+            mission_id = client.start(generator_seed=7, planner="nearest", step_interval_ms=100)
+        watcher = subprocess.Popen(script_cmd(HELM_MISSION, "watch", mission_id, address=address),
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                   env=script_env(), cwd=str(REPO))
+        try:
+            first_step = ""
+            while not first_step.startswith("step "):  # it follows the mission
+                first_step = watcher.stdout.readline()
+                assert first_step, watcher.stderr.read()
+            ports.proc.send_signal(signal.SIGTERM)
+            assert ports.proc.wait(timeout=10) == 0
+            out, err = watcher.communicate(timeout=SCRIPT_TIMEOUT_S)
+        finally:
+            if watcher.poll() is None:
+                watcher.kill()
+                watcher.wait()
+    assert watcher.returncode == 1, f"rc={watcher.returncode}\n{out}\n{err}"
+    assert "finished: stopped - stopped: the mission service is shutting down" in out, out
+    assert out.splitlines()[-1].startswith("final state: stopped after "), out
+    assert err == "", err

@@ -49,3 +49,29 @@ def test_a_closed_port_is_not_serving():
 def test_an_overlong_service_name_is_a_usage_error():
     done = healthcheck("--service", "x" * 200, "127.0.0.1:1")
     assert done.returncode == 2 and "longer than 127 bytes" in done.stderr
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--wait", "nan", "127.0.0.1:1"], "argument --wait: must be in 0..86400 seconds: 'nan'"),
+    (["--wait", "inf", "127.0.0.1:1"], "argument --wait: must be in 0..86400 seconds: 'inf'"),
+    (["--wait", "1e300", "127.0.0.1:1"], "argument --wait: must be in 0..86400 seconds"),
+    (["--wait", "-1", "127.0.0.1:1"], "argument --wait: must be in 0..86400 seconds: '-1'"),
+    (["--wait", "soon", "127.0.0.1:1"], "argument --wait: not a number: 'soon'"),
+    (["--service", b"\xff", "127.0.0.1:1"], "argument --service: not valid UTF-8: '\\xff'"),
+    ([b"\xff:1"], "argument HOST:PORT: not valid UTF-8: '\\xff:1'"),
+    ([""], "argument HOST:PORT: must not be empty"),
+    (["127.0.0.1:1", ""], "argument HOST:PORT: must not be empty"),
+], ids=["wait-nan", "wait-inf", "wait-huge", "wait-negative", "wait-word", "service-not-utf8",
+        "address-not-utf8", "address-empty", "second-address-empty"])
+def test_bad_arguments_are_usage_errors(args, says):
+    done = subprocess.run([PYTHON, str(HEALTHCHECK), *args], capture_output=True, timeout=30)
+    stderr = done.stderr.decode(errors="replace")
+    assert done.returncode == 2, stderr
+    assert "usage:" in stderr and says in stderr, stderr
+    assert "Traceback" not in stderr, stderr
+
+
+def test_wait_zero_is_one_try():
+    (port,) = free_ports(1)
+    done = healthcheck("--wait", "0", f"127.0.0.1:{port}")
+    assert done.returncode == 1 and f"not serving: 127.0.0.1:{port}" in done.stderr

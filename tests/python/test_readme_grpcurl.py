@@ -1,7 +1,9 @@
 """Sends the README's grpcurl commands, exactly as written, to a real `helm-all` server.
 
-The commands are the `grpcurl ` lines inside the README's fenced code blocks. They go through our
-own reflection client (reflection_client.py), since grpcurl itself is not installed. The server
+The commands are the `grpcurl ` lines inside the README's fenced code blocks, and the
+`NAME=$(grpcurl ... | FILTER)` lines that keep a reply's field in a shell variable: the filter runs
+(bash) on the reply, and `$NAME` in a later body is replaced by what it printed. They go through
+our own reflection client (reflection_client.py), since grpcurl itself is not installed. The server
 runs on free ports (the README's 50051..50056 are mapped onto them) with the shared DARE maps
 when ../shared/maps/dare_train exists; without them, with a maps folder holding a small map of
 our own named "1.png" (helm_server.write_dare_map), so every command is asserted either way. The
@@ -15,6 +17,7 @@ import json
 import os
 import re
 import shlex
+import subprocess
 import sys
 from pathlib import Path
 
@@ -37,17 +40,41 @@ from reflection_client import (BodyParseError, ReflectionClient, RpcError,  # no
 
 
 # -- the README's commands ------------------------------------------------------------------------
+# NAME=$(grpcurl ... | FILTER): the reply goes through FILTER into $NAME.
+CAPTURE = re.compile(r"(?P<var>[A-Za-z_][A-Za-z0-9_]*)=\$\((?P<command>grpcurl .*?) \| "
+                     r"(?P<filter>.+)\)")
+VARIABLE = re.compile(r"\$(?:\{(\w+)\}|(\w+))")
+
+
 def readme_grpcurl_lines(path=README):
-    """Every line inside a fenced code block that starts with 'grpcurl ', in order."""
+    """Every line inside a fenced code block that starts with 'grpcurl ' or captures one's
+    reply (NAME=$(grpcurl ...)), in order."""
     lines, fenced = [], False
     for line in path.read_text(encoding="utf-8").splitlines():
         stripped = line.strip()
         if stripped.startswith("```"):
             fenced = not fenced
             continue
-        if fenced and stripped.startswith("grpcurl "):
+        if fenced and (stripped.startswith("grpcurl ") or CAPTURE.fullmatch(stripped)):
             lines.append(stripped)
     return lines
+
+
+def split_capture(line):
+    """(grpcurl command, variable or None, filter or None)."""
+    match = CAPTURE.fullmatch(line)
+    if not match:
+        return line, None, None
+    return match.group("command"), match.group("var"), match.group("filter")
+
+
+def substitute(body, variables, line):
+    """$NAME / ${NAME} in a body, from the variables captured so far."""
+    def value(match):
+        name = match.group(1) or match.group(2)
+        assert name in variables, f"${name} is used before a line sets it: {line}"
+        return variables[name]
+    return VARIABLE.sub(value, body) if body is not None else None
 
 
 def parse_grpcurl(line):
@@ -85,7 +112,7 @@ COMMANDS_LINES = readme_grpcurl_lines()
 
 def test_readme_lists_the_grpcurl_commands():
     assert len(COMMANDS_LINES) == EXPECTED_COMMANDS, COMMANDS_LINES
-    commands = [parse_grpcurl(line) for line in COMMANDS_LINES]
+    commands = [parse_grpcurl(split_capture(line)[0]) for line in COMMANDS_LINES]
     assert all(c["plaintext"] for c in commands)
     assert all(c["port"] in README_PORTS for c in commands)
     assert commands[0]["target"] == "list" and commands[0]["body"] is None
@@ -127,10 +154,13 @@ def mission_address(server):
 @pytest.fixture(scope="module")
 def readme_results(server):
     """Sends the README's commands in order; one outcome per command, in README order:
-    {"command", "services" | "responses" (parsed JSON), "error" (RpcError or None)}."""
-    outcomes = []
+    {"command", "services" | "responses" (parsed JSON), "error" (RpcError or None), and for a
+    line that captures the reply, "captured": (variable, value)}."""
+    outcomes, variables = [], {}
     for line in COMMANDS_LINES:
-        command = parse_grpcurl(line)
+        grpcurl_line, variable, shell_filter = split_capture(line)
+        command = parse_grpcurl(grpcurl_line)
+        command["body"] = substitute(command["body"], variables, line)
         outcome = {"command": command, "error": None}
         with ReflectionClient(local_address(command, server), plaintext=command["plaintext"],
                               stream_timeout=WATCH_TIMEOUT_S) as client:
@@ -143,6 +173,13 @@ def readme_results(server):
                     texts = e.responses
                     outcome["error"] = e
                 outcome["responses"] = [json.loads(t) for t in texts]
+        if variable:  # the README's filter, on the reply as grpcurl prints it
+            done = subprocess.run(["bash", "-c", shell_filter],
+                                  input="".join(t + "\n" for t in texts), capture_output=True,
+                                  text=True, timeout=10)
+            assert done.returncode == 0, f"{shell_filter}: {done.stderr}"
+            variables[variable] = done.stdout.strip()
+            outcome["captured"] = (variable, variables[variable])
         outcomes.append(outcome)
     return outcomes
 
@@ -165,10 +202,34 @@ def test_list(readme_results):
     assert "grpc.health.v1.Health" in listed["services"]
 
 
+def captured_id(readme_results):
+    (captured,) = [r["captured"] for r in readme_results if "captured" in r]
+    return captured[1]
+
+
 def test_start_mission_returns_ids_in_order(readme_results, server):
     starts = outcomes_for(readme_results, "StartMission")
     assert len(starts) == 2
     assert [only_response(s, server).get("missionId") for s in starts] == ["m-0001", "m-0002"]
+    # Where a preference is given, the planner reads it.
+    for start in starts:
+        body = json.loads(start["command"]["body"])
+        if body.get("preference"):
+            assert body.get("planner") in ("compiled", "llm"), start["command"]["line"]
+
+
+def test_the_started_missions_id_is_captured_from_the_reply(readme_results):
+    (captured,) = [r for r in readme_results if "captured" in r]
+    assert captured["command"]["target"] == "helm.v1.MissionService/StartMission"
+    assert captured["captured"] == ("ID", captured["responses"][0]["missionId"]), captured
+    assert json.loads(captured["command"]["body"])["planner"] == "compiled"
+    # Every later mission_id is the captured one, none written out.
+    later = readme_results[readme_results.index(captured) + 1:]
+    ids = [json.loads(r["command"]["body"])["mission_id"] for r in later
+           if r["command"]["body"] and "mission_id" in json.loads(r["command"]["body"])]
+    assert ids and set(ids) == {captured["captured"][1]}, ids
+    assert all('"$ID"' in r["command"]["line"] for r in later
+               if '"mission_id"' in r["command"]["line"])
 
 
 def test_watch_mission_streams_events(readme_results):
@@ -180,20 +241,22 @@ def test_watch_mission_streams_events(readme_results):
         assert error.code == grpc.StatusCode.DEADLINE_EXCEEDED, str(error)
     events = watch["responses"]
     assert len(events) >= 1, f"no event within {WATCH_TIMEOUT_S:g} s ({error})"
-    assert all(e.get("missionId") == "m-0002" for e in events), events[:3]
+    assert all(e.get("missionId") == captured_id(readme_results) for e in events), events[:3]
 
 
 def test_set_preference(readme_results, server):
     (setp,) = outcomes_for(readme_results, "SetPreference")
     reply = only_response(setp, server)
-    assert reply.get("understood"), reply
+    # The mission is compiled: the words became a region, compiled by the rules (local backend).
+    assert reply.get("understood") == "first the bottom-right corner", reply
+    assert reply.get("source") == "rules", reply
     assert "appliesFromStep" in reply, reply
 
 
 def test_get_mission_shows_the_new_preference(readme_results, server):
     (get,) = outcomes_for(readme_results, "GetMission")
     status = only_response(get, server)
-    assert status.get("missionId") == "m-0002", status
+    assert status.get("missionId") == captured_id(readme_results), status
     assert status.get("preference") == "now the bottom-right corner", status
 
 

@@ -2,6 +2,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "common/utf8.h"
 #include "services/graph/planner/internal.h"
 
 namespace helm {
@@ -36,8 +37,9 @@ absl::StatusOr<std::unique_ptr<PlannerInterface>> CreatePlanner(const std::strin
   if (name == "tare_local") return MakeTareLocal(options.seed);
   if (name == "optimal") return MakeOptimal(options.seed);
   if (name == "compiled") return MakeCompiled(options.preference);
-  return absl::InvalidArgumentError(absl::StrCat(
-      "unknown planner '", name, "'; known planners: ", absl::StrJoin(PlannerNames(), ", ")));
+  return absl::InvalidArgumentError(
+      absl::StrCat("unknown planner '", Utf8Abbrev(name),
+                   "'; known planners: ", absl::StrJoin(PlannerNames(), ", ")));
 }
 
 }  // namespace helm

@@ -4,7 +4,7 @@ target_include_directories(helm_bench_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOU
 target_link_libraries(helm_bench_lib PUBLIC mission_core Threads::Threads PRIVATE helm_warnings)
 
 add_executable(helm-bench helm_bench/main.cc)
-target_link_libraries(helm-bench PRIVATE helm_bench_lib helm_warnings)
+target_link_libraries(helm-bench PRIVATE helm_bench_lib spdlog::spdlog helm_warnings)
 
 helm_add_test(helm_bench_test
   SOURCES helm_bench/bench_test.cc

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
 #include "spdlog/spdlog.h"
 
 namespace helm::rpc {
@@ -18,7 +19,8 @@ std::map<std::string, std::string> CommonDefaults(const ServiceDefinition& def) 
 
 int RunServiceMain(const ServiceDefinition& def, int argc, char** argv) {
   BlockTerminationSignals();
-  const std::string program = absl::StrCat("helm-", def.name);
+  // The binary's name: "helm-llm-gateway" for the service "llm_gateway".
+  const std::string program = absl::StrCat("helm-", absl::StrReplaceAll(def.name, {{"_", "-"}}));
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {

@@ -235,7 +235,8 @@ absl::Status CheckBaseUrl(const std::string& url) {
   if (has(CURLUPART_USER) || has(CURLUPART_PASSWORD)) {
     return absl::InvalidArgumentError(
         "base_url: credentials in the URL (user:password@) are not accepted; give the key as "
-        "api_key (HELM_LLM_API_KEY or a key file), which is kept out of logs and replies");
+        "llm_api_key (HELM_LLM_API_KEY, or llm_api_key_file), which is kept out of logs and "
+        "replies");
   }
   if (!has(CURLUPART_HOST)) {
     return absl::InvalidArgumentError(absl::StrCat("base_url: ", named, " names no host", example));

@@ -1,15 +1,21 @@
 #include "tools/helm_bench/bench.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
+#include <system_error>
 #include <thread>
 
 #include "absl/strings/match.h"
@@ -18,6 +24,7 @@
 #include "absl/strings/str_replace.h"
 #include "absl/strings/str_split.h"
 #include "services/mission/episode_render.h"
+#include "tools/cli_flags.h"
 #include "tools/helm_bench/reentry_bound.h"
 
 namespace helm::bench {
@@ -81,6 +88,16 @@ std::string CsvQuote(const std::string& s) {
   return out + "\"";
 }
 
+// A CSV field as it is, or quoted when it holds a separator, a quote or a line break (a map named
+// "a,b.png" would otherwise shift the columns after it).
+std::string CsvField(const std::string& s) {
+  return s.find_first_of(",\"\r\n") == std::string::npos ? s : CsvQuote(s);
+}
+
+// Whether the episode's figures within DARE's 128-move cap are known: it ran that far or ended by
+// itself (a --max-moves below 128 can stop it before).
+bool KnownAtDareCap(const EpisodeResult& r) { return !r.hit_move_cap || r.moves >= kDareMoveCap; }
+
 // Left-aligns s in a field of `width` characters, counting UTF-8 code points (for "±").
 std::string Pad(const std::string& s, int width) {
   int chars = 0;
@@ -128,6 +145,69 @@ absl::StatusOr<std::vector<std::string>> ListMaps(const std::string& dir) {
   }
   std::sort(names.begin(), names.end());  // string order, as the original lists them
   return names;
+}
+
+absl::Status WriteOutputFile(const std::string& path,
+                             const std::function<void(std::ostream&)>& write) {
+  std::ofstream out(path);
+  if (!out) {
+    return absl::PermissionDeniedError(
+        absl::StrCat("cannot write '", path, "': ", std::strerror(errno)));
+  }
+  // A full disk (or /dev/full) shows as a failed write, midway or only when the rest is flushed.
+  errno = 0;
+  write(out);
+  out.flush();
+  if (out) out.close();
+  if (!out) {
+    return absl::DataLossError(
+        absl::StrCat("cannot write '", path, "': ", errno ? std::strerror(errno) : "write failed"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckOutputFile(const std::string& flag, const std::string& path) {
+  const std::string why = cli::OutputFileProblem(flag, path);
+  return why.empty() ? absl::OkStatus() : absl::InvalidArgumentError(why);
+}
+
+absl::Status CheckRenderFolder(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--render: cannot create the folder '", dir, "': ", ec.message()));
+  }
+  if (!fs::is_directory(dir, ec)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--render: '", dir, "' is a file; give a folder for the pictures"));
+  }
+  // A folder can exist and still refuse files (read-only, /proc): find out before every episode
+  // warns about its pictures.
+  const fs::path probe = fs::path(dir) / absl::StrCat(".helm-bench-probe-", ::getpid());
+  {
+    std::ofstream out(probe);
+    if (!out) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--render: the folder '", dir,
+          "' takes no pictures (creating a file in it failed: ", std::strerror(errno), ")"));
+    }
+  }
+  fs::remove(probe, ec);
+  return absl::OkStatus();
+}
+
+void RunWorkers(int count, const std::function<void()>& work) {
+  std::vector<std::thread> threads;
+  for (int j = 0; j < count; ++j) {
+    try {
+      threads.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;  // the system has no more threads for us: the ones started share the queue
+    }
+  }
+  if (threads.empty()) work();
+  for (std::thread& t : threads) t.join();
 }
 
 absl::StatusOr<std::unique_ptr<PlannerInterface>> CreateBenchPlanner(const std::string& name,
@@ -282,10 +362,9 @@ std::vector<EpisodeRow> RunAll(const std::vector<MapEntry>& maps, const RunOptio
       }
     }
   };
-  const int jobs = std::max(1, options.jobs);
-  std::vector<std::thread> threads;
-  for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
-  for (std::thread& t : threads) t.join();
+  // No more threads than episodes: each would only find the queue empty.
+  RunWorkers(static_cast<int>(std::clamp<size_t>(rows.size(), 1, std::max(1, options.jobs))),
+             worker);
   if (options.progress && !rows.empty()) std::cerr << "\n";
   return rows;
 }
@@ -358,8 +437,10 @@ std::vector<PlannerSummary> SummariseAll(const std::vector<EpisodeRow>& rows,
       if (r.coverage_success(kDareMoveCap)) {
         ++s.capped128_successes;
         capped.push_back(r.coverage_done->distance);
-      } else {
+      } else if (KnownAtDareCap(r)) {
         capped.push_back(r.at_dare_cap.distance);
+      } else {
+        s.capped128_known = false;  // stopped by --max-moves before move 128, coverage not done
       }
       for (size_t i = 1; i < r.steps.size(); ++i) {
         decisions.push_back(r.steps[i].decision_ms);
@@ -370,7 +451,11 @@ std::vector<PlannerSummary> SummariseAll(const std::vector<EpisodeRow>& rows,
     s.distance = Summarise(dist);
     s.success_distance = Summarise(succ);
     s.utility_distance = Summarise(util);
-    s.capped128 = Summarise(capped);
+    if (s.capped128_known) {
+      s.capped128 = Summarise(capped);
+    } else {
+      s.capped128_successes = 0;
+    }
     s.moves = Summarise(moves);
     s.decision_ms_p50 = Percentile(decisions, 50);
     s.decision_ms_p99 = Percentile(decisions, 99);
@@ -384,9 +469,13 @@ std::vector<PlannerSummary> SummariseAll(const std::vector<EpisodeRow>& rows,
   }
   const auto opt = std::find_if(out.begin(), out.end(),
                                 [](const PlannerSummary& s) { return s.name == "optimal"; });
-  if (opt != out.end() && opt->distance.n > 0 && opt->distance.mean > 0) {
+  // Only between complete explorations: a capped episode counts where it stopped.
+  const auto finished_all = [](const PlannerSummary& s) {
+    return s.episodes > 0 && s.successes == s.episodes;
+  };
+  if (opt != out.end() && finished_all(*opt) && opt->distance.mean > 0) {
     for (PlannerSummary& s : out) {
-      if (s.distance.n > 0) s.gap_to_optimal = s.distance.mean / opt->distance.mean - 1.0;
+      if (finished_all(s)) s.gap_to_optimal = s.distance.mean / opt->distance.mean - 1.0;
     }
   }
   return out;
@@ -409,19 +498,21 @@ void SummarisePreference(const std::vector<EpisodeRow>& rows, std::vector<Planne
     std::vector<double> bounds;
     int at_bound = 0;
     for (const EpisodeRow& r : rows) {
-      if (r.planner != s.name || !r.result || !r.preference) continue;
-      const PreferenceFigures& with = *r.preference;
+      if (r.planner != s.name || !r.result) continue;
       auto it = none.find({r.map, r.seed});
+      // The overhead needs only the two runs: a preference without stages (only regions to
+      // avoid, say) has no figures of its own but still costs distance.
+      if (it != none.end() && r.result->coverage_done && it->second->result->coverage_done) {
+        overheads.push_back(
+            r.result->coverage_done->distance / it->second->result->coverage_done->distance - 1.0);
+      }
+      if (!r.preference) continue;
+      const PreferenceFigures& with = *r.preference;
       if (it != none.end() && it->second->preference) {
         const PreferenceFigures& without = *it->second->preference;
         if (with.initial_coverage < kNotSeenCoverage && with.d95 && without.d95 &&
             *without.d95 > 0) {
           ratios.push_back(*with.d95 / *without.d95);
-        }
-        if (r.result->coverage_done && it->second->result->coverage_done) {
-          overheads.push_back(r.result->coverage_done->distance /
-                                  it->second->result->coverage_done->distance -
-                              1.0);
         }
       }
       if (with.stage1_at_entry) {
@@ -478,7 +569,10 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int ma
     for (const PlannerSummary& s : ss) out << Pad(cell(s), w);
     out << "\n";
   };
-  auto ms = [](const Stats& st) { return absl::StrFormat("%.2f (%.2f)", st.mean, st.std_pop); };
+  // A figure over no episodes (all failed to run, none succeeded) is not 0: "-".
+  auto ms = [](const Stats& st) {
+    return st.n ? absl::StrFormat("%.2f (%.2f)", st.mean, st.std_pop) : std::string("-");
+  };
   out << absl::StrFormat(
       "Travel distance to complete exploration, %d maps, seeds 1..%d for randomised planners.\n"
       "Headline: coverage test (<= %d free cells unknown), move cap %d; mean (population std), "
@@ -491,24 +585,44 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int ma
                             : std::string("-");
   });
   row("success", [](const PlannerSummary& s) {
-    return absl::StrFormat("%d/%d (%.0f%%)", s.successes, s.episodes, s.success_rate * 100);
+    return s.episodes
+               ? absl::StrFormat("%d/%d (%.0f%%)", s.successes, s.episodes, s.success_rate * 100)
+               : std::string("0/0");
   });
-  row("sample std (N-1)",
-      [](const PlannerSummary& s) { return absl::StrFormat("%.2f", s.distance.std_sample); });
+  row("sample std (N-1)", [](const PlannerSummary& s) {
+    return s.distance.n > 1 ? absl::StrFormat("%.2f", s.distance.std_sample) : std::string("-");
+  });
   row("min / median / max", [](const PlannerSummary& s) {
-    return absl::StrFormat("%.0f/%.0f/%.0f", s.distance.min, s.distance.median, s.distance.max);
+    return s.distance.n ? absl::StrFormat("%.0f/%.0f/%.0f", s.distance.min, s.distance.median,
+                                          s.distance.max)
+                        : std::string("-");
   });
   row("mean over successes", [&](const PlannerSummary& s) { return ms(s.success_distance); });
-  row("moves (mean)",
-      [](const PlannerSummary& s) { return absl::StrFormat("%.1f", s.moves.mean); });
+  row("moves (mean)", [](const PlannerSummary& s) {
+    return s.moves.n ? absl::StrFormat("%.1f", s.moves.mean) : std::string("-");
+  });
   row("paper's figure", [](const PlannerSummary& s) {
     return s.published ? absl::StrFormat("%.2f", *s.published) : std::string("-");
   });
-  out << "\nWithin DARE's 128-move cap (distance at coverage-done or after move 128):\n";
-  row("capped distance, m (± std)", [&](const PlannerSummary& s) { return ms(s.capped128); });
-  row("success within 128", [](const PlannerSummary& s) {
-    return absl::StrFormat("%d/%d", s.capped128_successes, s.episodes);
-  });
+  const auto known128 = [](const PlannerSummary& s) { return s.capped128_known; };
+  if (std::none_of(ss.begin(), ss.end(), known128)) {
+    out << absl::StrFormat(
+        "\nWithin DARE's 128-move cap: not measured (--max-moves %d stopped episodes before move "
+        "128)\n",
+        o.episode.max_moves);
+  } else {
+    out << "\nWithin DARE's 128-move cap (distance at coverage-done or after move 128"
+        << (std::all_of(ss.begin(), ss.end(), known128)
+                ? std::string()
+                : absl::StrFormat("; -: --max-moves %d stopped an episode before move 128",
+                                  o.episode.max_moves))
+        << "):\n";
+    row("capped distance, m (± std)", [&](const PlannerSummary& s) { return ms(s.capped128); });
+    row("success within 128", [](const PlannerSummary& s) {
+      return s.capped128_known ? absl::StrFormat("%d/%d", s.capped128_successes, s.episodes)
+                               : std::string("-");
+    });
+  }
   out << "\nUtility test (sum of utilities = 0), same runs:\n";
   row("distance, m (± std)", [&](const PlannerSummary& s) { return ms(s.utility_distance); });
   row("success", [](const PlannerSummary& s) {
@@ -516,18 +630,38 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int ma
   });
   out << "\nSpeed (this machine):\n";
   row("decision ms p50 / p99", [](const PlannerSummary& s) {
-    return absl::StrFormat("%.2f / %.2f", s.decision_ms_p50, s.decision_ms_p99);
+    return s.episodes ? absl::StrFormat("%.2f / %.2f", s.decision_ms_p50, s.decision_ms_p99)
+                      : std::string("-");
   });
   row("whole step ms p50 / p99", [](const PlannerSummary& s) {
-    return absl::StrFormat("%.2f / %.2f", s.step_ms_p50, s.step_ms_p99);
+    return s.episodes ? absl::StrFormat("%.2f / %.2f", s.step_ms_p50, s.step_ms_p99)
+                      : std::string("-");
   });
-  row("episode s (median)",
-      [](const PlannerSummary& s) { return absl::StrFormat("%.3f", s.episode_wall_s_median); });
+  row("episode s (median)", [](const PlannerSummary& s) {
+    return s.episodes ? absl::StrFormat("%.3f", s.episode_wall_s_median) : std::string("-");
+  });
   row("total episode s", [](const PlannerSummary& s) { return absl::StrFormat("%.1f", s.wall_s); });
-  if (o.compiled && std::any_of(ss.begin(), ss.end(), [](const PlannerSummary& s) {
-        return s.d95_ratio_median || s.distance_overhead_median ||
-               s.stage1_coverage_at_entry_median;
-      })) {
+  const bool has_twins = std::any_of(ss.begin(), ss.end(), [](const PlannerSummary& s) {
+    return absl::EndsWith(s.name, "/none");
+  });
+  if (o.compiled && o.compiled->stages.empty()) {
+    // Nothing to explore first: D95, the curves and the stage figures all measure stage 1.
+    out << "\nPreference \"" << o.compiled->text << "\" understood as: " << o.compiled->Understood()
+        << "\n(it names no region to explore first, so there is no D95 ratio or stage-1 figure: "
+           "those measure\n the coverage of stage 1's regions; "
+        << (has_twins ? "overhead against the same planner without it, median over maps)\n"
+                      : "--compare-none adds the distance overhead)\n");
+    if (has_twins) {
+      row("distance overhead", [&](const PlannerSummary& s) {
+        return s.distance_overhead_median
+                   ? absl::StrFormat("%.1f %%", *s.distance_overhead_median * 100)
+                   : std::string("-");
+      });
+    }
+  } else if (o.compiled && std::any_of(ss.begin(), ss.end(), [](const PlannerSummary& s) {
+               return s.d95_ratio_median || s.distance_overhead_median ||
+                      s.stage1_coverage_at_entry_median;
+             })) {
     const bool twins = std::any_of(ss.begin(), ss.end(), [](const PlannerSummary& s) {
       return s.d95_ratio_median || s.distance_overhead_median;
     });
@@ -598,11 +732,13 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int ma
 
 void WriteJson(std::ostream& out, const std::vector<PlannerSummary>& ss,
                const std::vector<Failure>& failures, const RunOptions& o) {
-  auto stats = [](const Stats& s) {
+  // A statistic over no values is null, not 0 (and the sample std needs two).
+  auto num = [](bool known, double v) { return known ? JsonNumber(v) : std::string("null"); };
+  auto stats = [&](const Stats& s) {
     return absl::StrCat(
-        "{\"n\":", s.n, ",\"mean\":", JsonNumber(s.mean), ",\"std\":", JsonNumber(s.std_pop),
-        ",\"std_sample\":", JsonNumber(s.std_sample), ",\"min\":", JsonNumber(s.min),
-        ",\"median\":", JsonNumber(s.median), ",\"max\":", JsonNumber(s.max), "}");
+        "{\"n\":", s.n, ",\"mean\":", num(s.n > 0, s.mean), ",\"std\":", num(s.n > 0, s.std_pop),
+        ",\"std_sample\":", num(s.n > 1, s.std_sample), ",\"min\":", num(s.n > 0, s.min),
+        ",\"median\":", num(s.n > 0, s.median), ",\"max\":", num(s.n > 0, s.max), "}");
   };
   auto opt = [](const std::optional<double>& v) {
     return v ? JsonNumber(*v) : std::string("null");
@@ -617,23 +753,23 @@ void WriteJson(std::ostream& out, const std::vector<PlannerSummary>& ss,
       << ",\"seeds\":" << std::max(1, o.seeds) << ",\"planners\":[";
   for (size_t i = 0; i < ss.size(); ++i) {
     const PlannerSummary& s = ss[i];
+    const bool ran = s.episodes > 0;
     out << (i ? "," : "") << "{\"name\":\"" << JsonEscape(s.name) << "\""
         << ",\"episodes\":" << s.episodes << ",\"errors\":" << s.errors
-        << ",\"successes\":" << s.successes << ",\"success_rate\":" << JsonNumber(s.success_rate)
-        << ",\"distance_mean\":" << JsonNumber(s.distance.mean)
-        << ",\"distance_std\":" << JsonNumber(s.distance.std_pop)
-        << ",\"distance_std_sample\":" << JsonNumber(s.distance.std_sample)
+        << ",\"successes\":" << s.successes << ",\"success_rate\":" << num(ran, s.success_rate)
+        << ",\"distance_mean\":" << num(s.distance.n > 0, s.distance.mean)
+        << ",\"distance_std\":" << num(s.distance.n > 0, s.distance.std_pop)
+        << ",\"distance_std_sample\":" << num(s.distance.n > 1, s.distance.std_sample)
         << ",\"distance\":" << stats(s.distance)
         << ",\"success_distance\":" << stats(s.success_distance)
-        << ",\"moves_mean\":" << JsonNumber(s.moves.mean)
-        << ",\"decision_ms_p50\":" << JsonNumber(s.decision_ms_p50)
-        << ",\"decision_ms_p99\":" << JsonNumber(s.decision_ms_p99)
-        << ",\"step_ms_p50\":" << JsonNumber(s.step_ms_p50)
-        << ",\"step_ms_p99\":" << JsonNumber(s.step_ms_p99)
-        << ",\"wall_s\":" << JsonNumber(s.wall_s)
-        << ",\"episode_wall_s_median\":" << JsonNumber(s.episode_wall_s_median)
-        << ",\"capped128\":{\"distance\":" << stats(s.capped128)
-        << ",\"successes\":" << s.capped128_successes << "}"
+        << ",\"moves_mean\":" << num(s.moves.n > 0, s.moves.mean)
+        << ",\"decision_ms_p50\":" << num(ran, s.decision_ms_p50)
+        << ",\"decision_ms_p99\":" << num(ran, s.decision_ms_p99)
+        << ",\"step_ms_p50\":" << num(ran, s.step_ms_p50)
+        << ",\"step_ms_p99\":" << num(ran, s.step_ms_p99) << ",\"wall_s\":" << JsonNumber(s.wall_s)
+        << ",\"episode_wall_s_median\":" << num(ran, s.episode_wall_s_median)
+        << ",\"capped128\":{\"distance\":" << stats(s.capped128) << ",\"successes\":"
+        << (s.capped128_known ? absl::StrCat(s.capped128_successes) : std::string("null")) << "}"
         << ",\"utility_test\":{\"distance\":" << stats(s.utility_distance)
         << ",\"successes\":" << s.utility_successes << "}"
         << ",\"gap_to_optimal\":" << opt(s.gap_to_optimal)
@@ -678,7 +814,8 @@ void WriteCsv(std::ostream& out, const std::vector<EpisodeRow>& rows, int max_mo
          "pref_stage1_at_entry,pref_reentries,pref_stage1_parts,pref_stage2_parts,"
          "pref_exploring_reentries,pref_reentries_bound\n";
   for (const EpisodeRow& row : rows) {
-    out << row.map_index << "," << row.map << "," << row.planner << "," << row.seed << ",";
+    out << row.map_index << "," << CsvField(row.map) << "," << CsvField(row.planner) << ","
+        << row.seed << ",";
     // The preference's figures, empty without one.
     std::string pref = ",,,,,,,";
     if (row.preference) {
@@ -702,10 +839,15 @@ void WriteCsv(std::ostream& out, const std::vector<EpisodeRow>& rows, int max_mo
     std::vector<double> d;
     for (size_t i = 1; i < r.steps.size(); ++i) d.push_back(r.steps[i].decision_ms);
     const bool past128 = r.moves >= kDareMoveCap;
+    // Within 128 moves: empty where --max-moves stopped the episode before it could tell.
+    auto within128 = [&](bool success) {
+      return success || KnownAtDareCap(r) ? absl::StrCat(success) : std::string();
+    };
     out << r.moves << "," << mark(r.coverage_done) << "," << mark(r.utility_done) << ","
         << absl::StrFormat("%.5f", r.final_explored_ratio) << "," << r.final_remaining << ","
         << r.coverage_success(max_moves) << "," << r.utility_success(max_moves) << ","
-        << r.coverage_success(kDareMoveCap) << "," << r.utility_success(kDareMoveCap) << ","
+        << within128(r.coverage_success(kDareMoveCap)) << ","
+        << within128(r.utility_success(kDareMoveCap)) << ","
         << (past128 ? absl::StrFormat("%.3f", r.at_dare_cap.distance) : "") << ","
         << (past128 ? absl::StrCat(r.remaining_at_dare_cap) : "") << ","
         << absl::StrFormat("%.3f", Percentile(d, 50)) << ",," << pref << "\n";
@@ -718,10 +860,204 @@ void WriteCurves(std::ostream& out, const std::vector<EpisodeRow>& rows) {
     if (!row.preference) continue;
     const auto& curve = row.preference->curve;
     for (size_t i = 0; i < curve.size(); ++i) {
-      out << row.map << "," << row.planner << "," << row.seed << "," << i << ","
+      out << CsvField(row.map) << "," << CsvField(row.planner) << "," << row.seed << "," << i << ","
           << absl::StrFormat("%.3f,%.5f", curve[i].first, curve[i].second) << "\n";
     }
   }
+}
+
+absl::StatusOr<CommandLine> ParseCommandLine(const std::vector<std::string>& args) {
+  CommandLine c;
+  c.options.planners = {"nearest"};
+  c.options.jobs =
+      static_cast<int>(std::clamp<long long>(std::thread::hardware_concurrency(), 1, kMaxJobs));
+  auto bad = [](const std::string& message) { return absl::InvalidArgumentError(message); };
+  std::set<std::string> given;  // the options that appeared, for the conflicts below
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "-h" || a == "--help") {
+      c.help = true;
+      return c;
+    }
+    if (a == "--quiet" || a == "--compare-none") {
+      given.insert(a);
+      if (a == "--quiet") c.options.progress = false;
+      if (a == "--compare-none") c.compare_none = true;
+      continue;
+    }
+    if (const std::string why = cli::ArgumentProblem(
+            a, i + 1 < args.size() ? args[i + 1].c_str() : nullptr,
+            {"--maps", "--map", "--replay", "--csv", "--curves", "--json", "--render",
+             "--llm-base-url", "--llm-model", "--preference", "--template-dir", "--llm-timeout-ms",
+             "--planner", "--limit", "--generate", "--seed", "--jobs", "--seeds", "--max-moves"});
+        !why.empty()) {
+      return bad(why);
+    }
+    // The second one would silently win.
+    if (!given.insert(a).second) return bad("option " + a + " given twice");
+    const std::string& v = args[++i];
+    long long n = 0;
+    if (a == "--maps") {
+      c.maps_dir = v;
+    } else if (a == "--map") {
+      c.map_file = v;
+    } else if (a == "--replay") {
+      c.replay = v;
+    } else if (a == "--csv") {
+      c.csv = v;
+    } else if (a == "--curves") {
+      c.curves = v;
+    } else if (a == "--json") {
+      c.json = v;
+    } else if (a == "--render") {
+      c.render = v;
+    } else if (a == "--llm-base-url") {
+      c.llm.base_url = v;
+      c.llm_endpoint = true;
+    } else if (a == "--llm-model") {
+      c.llm.model = v;
+      c.llm_endpoint = true;
+    } else if (a == "--preference") {
+      c.options.preference = v;
+    } else if (a == "--template-dir") {
+      c.template_dir = v;
+    } else if (a == "--llm-timeout-ms") {
+      if (!cli::ParseInt(v, 1, 3600000, &n)) {
+        return bad("option --llm-timeout-ms expects milliseconds in [1, 3600000], got '" + v + "'");
+      }
+      c.llm.timeout_ms = static_cast<int>(n);
+    } else if (a == "--planner") {
+      c.options.planners = absl::StrSplit(v, ',', absl::SkipEmpty());
+      if (c.options.planners.empty()) return bad("--planner needs at least one name");
+      // A planner named twice would run (and count) every episode twice.
+      for (size_t p = 0; p < c.options.planners.size(); ++p) {
+        if (std::find(c.options.planners.begin(), c.options.planners.begin() + p,
+                      c.options.planners[p]) != c.options.planners.begin() + p) {
+          return bad("planner '" + c.options.planners[p] + "' named twice in --planner");
+        }
+      }
+    } else {
+      // --limit, --generate, --seed, --jobs, --seeds, --max-moves.
+      const long long lo = a == "--seed" ? 0 : 1;
+      const long long hi = a == "--seed"        ? (1LL << 62)
+                           : a == "--max-moves" ? 100000
+                           : a == "--generate"  ? kMaxGenerate
+                           : a == "--jobs"      ? kMaxJobs
+                                                : 1000000;
+      if (!cli::ParseInt(v, lo, hi, &n)) {
+        return bad("option " + a + " expects an integer in [" + std::to_string(lo) + ", " +
+                   std::to_string(hi) + "], got '" + v + "'");
+      }
+      if (a == "--limit") c.limit = n;
+      if (a == "--generate") c.generate = n;
+      if (a == "--seed") c.seed = n;
+      if (a == "--jobs") c.options.jobs = static_cast<int>(n);
+      if (a == "--seeds") c.options.seeds = static_cast<int>(n);
+      if (a == "--max-moves") c.options.episode.max_moves = static_cast<int>(n);
+    }
+  }
+  c.options.render_dir = c.render;
+
+  if (given.count("--replay") || given.count("--map")) {
+    if (c.replay.empty() || c.map_file.empty()) return bad("--replay and --map go together");
+    for (const std::string& o : given) {
+      if (o != "--replay" && o != "--map" && o != "--quiet") {
+        return bad("--replay replays one trace on --map and takes no run option (got " + o + ")");
+      }
+    }
+    return c;
+  }
+  if (c.maps_dir.empty() == (c.generate < 0)) {
+    return bad("give exactly one of --maps DIR or --generate N");
+  }
+  if (given.count("--limit") && c.generate >= 0) {
+    return bad("--limit takes the first N maps of --maps DIR; with --generate N, N is the count");
+  }
+  if (given.count("--seed") && !c.maps_dir.empty()) {
+    return bad(
+        "--seed S numbers the dungeons of --generate N; the maps of --maps DIR have no seed (the "
+        "randomised planners' seeds are --seeds K)");
+  }
+  if (!c.options.preference.empty()) {
+    absl::StatusOr<StructuredPreference> p = CompilePreference(c.options.preference);
+    if (!p.ok()) return bad("--preference: " + std::string(p.status().message()));
+    c.options.compiled = std::make_shared<const StructuredPreference>(std::move(*p));
+  }
+  if (c.compare_none && !c.options.compiled) {
+    return bad("--compare-none needs --preference TEXT");
+  }
+  if (!c.curves.empty()) {
+    if (!c.options.compiled) {
+      return bad("--curves needs --preference TEXT (it is the preferred region's coverage)");
+    }
+    if (c.options.compiled->stages.empty()) {
+      return bad("--curves: the preference \"" + c.options.preference +
+                 "\" (understood as: " + c.options.compiled->Understood() +
+                 ") names no region to explore first, so there is no stage-1 coverage to plot");
+    }
+  }
+  for (const std::string& p : c.options.planners) {
+    if (absl::EndsWith(p, "/none") && p != "compiled/none" && p != "llm/none") {
+      return bad("planner '" + p +
+                 "': only compiled and llm run without the preference (/none); the others do not "
+                 "read it");
+    }
+  }
+  if (c.compare_none) {
+    std::vector<std::string> with_twins;
+    for (const std::string& p : c.options.planners) {
+      with_twins.push_back(p);
+      if (p == "compiled" || p == "llm") {
+        const std::string twin = p + "/none";
+        if (std::find(c.options.planners.begin(), c.options.planners.end(), twin) !=
+            c.options.planners.end()) {
+          return bad("planner '" + twin + "' named twice: --compare-none adds it beside " + p);
+        }
+        with_twins.push_back(twin);
+      }
+    }
+    if (with_twins.size() == c.options.planners.size()) {
+      return bad(
+          "--compare-none runs compiled or llm without the preference beside the run with it; "
+          "add one of them to --planner (the other planners do not read preferences)");
+    }
+    c.options.planners = with_twins;
+  }
+  const bool llm = std::any_of(c.options.planners.begin(), c.options.planners.end(),
+                               [](const std::string& p) { return p == "llm" || p == "llm/none"; });
+  for (const char* o : {"--llm-base-url", "--llm-model", "--llm-timeout-ms", "--template-dir"}) {
+    if (given.count(o) && !llm) {
+      return bad(std::string(o) + " is for the llm planner; add llm to --planner");
+    }
+  }
+  // The llm planner is checked by main, once the composer and the gateway exist.
+  for (const std::string& p : c.options.planners) {
+    if (p == "llm" || p == "llm/none") continue;
+    if (absl::StatusOr<std::unique_ptr<PlannerInterface>> pl = CreateBenchPlanner(p, 1, c.options);
+        !pl.ok()) {
+      return bad(std::string(pl.status().message()) + "; or llm");
+    }
+  }
+  // Two outputs into one file: the last written would be all there is of either.
+  const std::pair<const char*, const std::string*> outputs[] = {
+      {"--csv", &c.csv}, {"--json", &c.json}, {"--curves", &c.curves}, {"--render", &c.render}};
+  auto same_place = [](const std::string& x, const std::string& y) {
+    std::error_code ec;
+    const fs::path ax = fs::absolute(x, ec).lexically_normal();
+    const fs::path ay = fs::absolute(y, ec).lexically_normal();
+    return ax == ay;
+  };
+  for (size_t i = 0; i < std::size(outputs); ++i) {
+    for (size_t j = i + 1; j < std::size(outputs); ++j) {
+      if (!outputs[i].second->empty() && !outputs[j].second->empty() &&
+          same_place(*outputs[i].second, *outputs[j].second)) {
+        return bad(absl::StrCat(outputs[i].first, " '", *outputs[i].second, "' and ",
+                                outputs[j].first, " '", *outputs[j].second,
+                                "' name the same path"));
+      }
+    }
+  }
+  return c;
 }
 
 const char kTraceHeader[] =
@@ -740,6 +1076,12 @@ std::string TraceRow(const StepState& s) {
 }
 
 absl::Status ReplayTrace(const World& world, const std::string& trace_path, std::ostream& out) {
+  std::error_code ec;
+  if (fs::is_directory(trace_path, ec)) {
+    // Opening a folder succeeds and reads nothing: it would be called empty.
+    return absl::InvalidArgumentError(
+        absl::StrCat("trace '", trace_path, "' is a folder; give the trace's CSV file"));
+  }
   std::ifstream in(trace_path);
   if (!in) return absl::NotFoundError(absl::StrCat("cannot open trace '", trace_path, "'"));
   std::string line;

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -92,15 +93,21 @@ struct PlannerSummary {
   Stats success_distance;  // over successes only
   Stats utility_distance;  // utility-done distance, or where the loop stopped
   int utility_successes = 0;
-  Stats capped128;  // distance at coverage-done or after 128 moves, whichever first
+  // Distance at coverage-done or after 128 moves, whichever first, and the successes within 128
+  // moves: known only when every episode got that far or ended (not with --max-moves below 128
+  // and an episode stopped by it); n = 0 and capped128_known false otherwise.
+  Stats capped128;
   int capped128_successes = 0;
+  bool capped128_known = true;
   Stats moves;  // moves until coverage-done (or stop)
   double decision_ms_p50 = 0, decision_ms_p99 = 0;
   double step_ms_p50 = 0, step_ms_p99 = 0;  // decision + move + scan + graph update
   double wall_s = 0.0;                      // sum of episode wall times
   double episode_wall_s_median = 0.0;       // one episode, one core
-  std::optional<double> gap_to_optimal;     // mean / optimal mean − 1, when optimal ran
-  std::optional<double> published;          // the paper's Table 1 figure for this planner
+  // mean / optimal mean − 1, when optimal ran and both finished every episode (a capped
+  // episode's distance is where it stopped, which would make the gap look smaller than it is).
+  std::optional<double> gap_to_optimal;
+  std::optional<double> published;  // the paper's Table 1 figure for this planner
   // llm planner only: calls to the gateway (a re-ask counts), retries, fallbacks to the local
   // reasoner, the prompts' token estimates and the gateway's latency per decision.
   bool has_llm = false;
@@ -146,10 +153,53 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& summaries,
                 const RunOptions& options);
 void WriteJson(std::ostream& out, const std::vector<PlannerSummary>& summaries,
                const std::vector<Failure>& failures, const RunOptions& options);
-// Per-episode rows; with a preference, its per-map figures in the last four columns.
+// Per-episode rows; with a preference, its per-map figures in the last columns. Text fields are
+// quoted where they need it (RFC 4180: a comma, a quote or a line break), the error always.
 void WriteCsv(std::ostream& out, const std::vector<EpisodeRow>& rows, int max_moves);
 // With a preference: stage 1's coverage against travel distance, one row per step and episode.
 void WriteCurves(std::ostream& out, const std::vector<EpisodeRow>& rows);
+
+// Writes the file `path` with `write` and checks that all of it reached the disk: "cannot write
+// 'PATH': reason" (a full disk, an unwritable place) otherwise.
+absl::Status WriteOutputFile(const std::string& path,
+                             const std::function<void(std::ostream&)>& write);
+
+// Whether `path` can take an output file, found out before the run (the files are written at its
+// end): INVALID_ARGUMENT naming `flag` when it is a folder or cannot be created. Leaves no file
+// behind that was not there.
+absl::Status CheckOutputFile(const std::string& flag, const std::string& path);
+// Creates the --render folder if needed and checks that a file can be written in it.
+absl::Status CheckRenderFolder(const std::string& dir);
+
+// Runs `work` on up to `count` threads and waits for them: `work` takes its items from a shared
+// queue, so fewer threads do the same work. When the system refuses a thread, the ones started
+// go on alone (and with none, the calling thread does the work) rather than ending the program.
+void RunWorkers(int count, const std::function<void()>& work);
+
+// ----- helm-bench's command line -----
+
+inline constexpr long long kMaxGenerate = 10000;  // every world is held in memory (~60 KB each)
+inline constexpr long long kMaxJobs = 1024;
+
+// One helm-bench invocation, parsed and checked against itself.
+struct CommandLine {
+  bool help = false;
+  std::string maps_dir, map_file, replay, csv, json, render, curves;
+  std::string template_dir = "services/prompt/templates";
+  long long limit = -1, generate = -1, seed = 1;
+  bool compare_none = false;
+  OpenAiOptions llm;
+  bool llm_endpoint = false;  // --llm-base-url or --llm-model given: the "openai" backend
+  // Planners (with --compare-none's "/none" twins), jobs, seeds, move cap, progress and the
+  // preference with its compiled form; the llm planner's composer and gateway are main's (they
+  // read files and the environment).
+  RunOptions options;
+};
+
+// Parses helm-bench's arguments (without the program name). INVALID_ARGUMENT with the message
+// for the person: an unknown option or a bad value, an option or a planner given twice, options
+// that conflict or would be ignored. Reads no file: whether the paths are usable is main's check.
+absl::StatusOr<CommandLine> ParseCommandLine(const std::vector<std::string>& args);
 
 // The reference traces' header and one row in their exact format (§13).
 extern const char kTraceHeader[];

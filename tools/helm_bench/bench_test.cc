@@ -3,8 +3,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -179,16 +182,43 @@ const std::vector<EpisodeRow>& TinyRows() {
 // ----- Summarise and Percentile -----
 
 TEST(CliFlagsTest, ArgumentProblemsAreNamedForWhatTheyAre) {
-  EXPECT_EQ(cli::ArgumentProblem("--maps", true, {"--maps", "--json"}), "");
-  EXPECT_EQ(cli::ArgumentProblem("--maps", false, {"--maps"}),
+  EXPECT_EQ(cli::ArgumentProblem("--maps", "dir", {"--maps", "--json"}), "");
+  EXPECT_EQ(cli::ArgumentProblem("--maps", nullptr, {"--maps"}),
             "option --maps needs a value (see --help)");
-  EXPECT_EQ(cli::ArgumentProblem("--bogus", true, {"--maps"}),
+  EXPECT_EQ(cli::ArgumentProblem("--bogus", "x", {"--maps"}),
             "unknown option '--bogus' (see --help)");
-  EXPECT_EQ(cli::ArgumentProblem("--bogus", false, {"--maps"}),
+  EXPECT_EQ(cli::ArgumentProblem("--bogus", nullptr, {"--maps"}),
             "unknown option '--bogus' (see --help)")
       << "not 'needs a value'";
-  EXPECT_EQ(cli::ArgumentProblem("extra", false, {"--maps"}),
+  EXPECT_EQ(cli::ArgumentProblem("extra", nullptr, {"--maps"}),
             "unexpected argument 'extra' (options start with --; see --help)");
+}
+
+TEST(CliFlagsTest, AnOptionIsNotTakenAsTheValueBeforeIt) {
+  // `--json --quiet` wrote a file named "--quiet"; `--json ""` meant no file at all.
+  EXPECT_EQ(cli::ArgumentProblem("--json", "--quiet", {"--json"}),
+            "option --json needs a value, got the option '--quiet' (see --help)");
+  EXPECT_EQ(cli::ArgumentProblem("--json", "", {"--json"}),
+            "option --json needs a value, got an empty one (see --help)");
+  EXPECT_EQ(cli::ArgumentProblem("--seed", "-1", {"--seed"}), "") << "a negative number is a value";
+  EXPECT_EQ(cli::ArgumentProblem("--json", "./--quiet", {"--json"}), "");
+}
+
+TEST(CliFlagsTest, OutputFileProblemNamesFoldersAndLeavesNoFile) {
+  const fs::path dir = ScratchDir();
+  EXPECT_EQ(cli::OutputFileProblem("--json", dir.string()),
+            "--json: '" + dir.string() + "' is a folder; give a file name");
+  const fs::path missing = dir / "no" / "such" / "out.json";
+  EXPECT_NE(cli::OutputFileProblem("--json", missing.string()).find("--json: cannot write"),
+            std::string::npos);
+  const fs::path fresh = dir / "out.json";
+  EXPECT_EQ(cli::OutputFileProblem("--json", fresh.string()), "");
+  EXPECT_FALSE(fs::exists(fresh)) << "the check must not leave a file for a run that may not come";
+  WriteFile(fresh, "kept");
+  EXPECT_EQ(cli::OutputFileProblem("--json", fresh.string()), "");
+  EXPECT_EQ(FileLines(fresh), std::vector<std::string>{"kept"})
+      << "an existing file stays as it is";
+  fs::remove_all(dir);
 }
 
 TEST(BenchTest, SummariseEvenCount) {
@@ -550,6 +580,26 @@ TEST(BenchTest, TheLlmPlannerRunsOnTheLocalReasonerAndReportsItsCalls) {
   }
 }
 
+TEST(BenchTest, RunAllStartsNoMoreThreadsThanEpisodes) {
+  // --jobs 50000 on one map ended in std::system_error ("Resource temporarily unavailable").
+  RunOptions o = TinyOptions();
+  o.planners = {"nearest"};
+  o.jobs = 1000000;
+  const std::vector<EpisodeRow> rows = RunAll(TinyMaps(), o);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const EpisodeRow& r : rows) EXPECT_TRUE(r.result.has_value()) << r.error;
+}
+
+TEST(BenchTest, RunWorkersDoesTheWorkWithAnyCount) {
+  for (int count : {0, 1, 3}) {
+    std::atomic<int> next{0}, done{0};
+    RunWorkers(count, [&] {
+      for (int i = next++; i < 10; i = next++) ++done;
+    });
+    EXPECT_EQ(done.load(), 10) << count << " workers";
+  }
+}
+
 // ----- WriteJson, WriteCsv -----
 
 TEST(BenchTest, WriteJsonHasPlannersAndFailures) {
@@ -782,6 +832,42 @@ TEST(BenchTest, SummarisePreferenceGivesTheStagedFiguresWithoutATwin) {
   EXPECT_EQ(out[0].preference_maps, 0);
 }
 
+TEST(BenchTest, SummarisePreferenceMeasuresTheOverheadWithoutStages) {
+  // "avoid the bottom-left corner": no stage, so no figures per row — but both runs exist, and
+  // the overhead is their distances.
+  std::vector<EpisodeRow> rows;
+  for (const auto& [planner, dist] :
+       {std::pair{"compiled", 120.0}, std::pair{"compiled/none", 100.0}}) {
+    EpisodeRow r;
+    r.map = "a.png";
+    r.planner = planner;
+    r.seed = 1;
+    r.result = EpisodeResult{};
+    r.result->coverage_done = DoneMark{.moves = 10, .distance = dist};
+    rows.push_back(std::move(r));
+  }
+  std::vector<PlannerSummary> out(2);
+  out[0].name = "compiled";
+  out[1].name = "compiled/none";
+  SummarisePreference(rows, &out);
+  ASSERT_TRUE(out[0].distance_overhead_median.has_value());
+  EXPECT_NEAR(*out[0].distance_overhead_median, 0.2, 1e-12);
+  EXPECT_FALSE(out[0].d95_ratio_median.has_value());
+
+  RunOptions o = TinyOptions();
+  absl::StatusOr<StructuredPreference> p = CompilePreference("avoid the bottom-left corner");
+  ASSERT_TRUE(p.ok()) << p.status();
+  ASSERT_TRUE(p->stages.empty());
+  o.compiled = std::make_shared<const StructuredPreference>(*p);
+  std::ostringstream table;
+  PrintTable(table, out, 1, o);
+  EXPECT_NE(table.str().find("no region to explore first, so there is no D95 ratio"),
+            std::string::npos)
+      << table.str();
+  EXPECT_NE(table.str().find("distance overhead             20.0 %"), std::string::npos)
+      << table.str();
+}
+
 TEST(BenchTest, WriteCurvesListsEachStepOfEachEpisodeWithAPreference) {
   std::vector<EpisodeRow> rows(2);
   rows[0].map = "a.png";
@@ -813,6 +899,280 @@ TEST(BenchTest, WriteCsvErrorFieldEscapesQuotes) {
   const size_t error = ColumnOf(CsvFields(lines[0]), "error");
   ASSERT_LT(error, f.size());
   EXPECT_EQ(f[error], rows[0].error) << lines[1];
+}
+
+TEST(BenchTest, WriteOutputFileReportsAFullDisk) {
+  // /dev/full opens fine and refuses the bytes at the flush: the run said nothing and exited 0.
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  const absl::Status s =
+      WriteOutputFile("/dev/full", [](std::ostream& out) { out << std::string(100000, 'x'); });
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(std::string(s.message()).find("cannot write '/dev/full'"), std::string::npos) << s;
+  EXPECT_NE(std::string(s.message()).find(std::strerror(ENOSPC)), std::string::npos) << s;
+}
+
+TEST(BenchTest, WriteOutputFileWritesAndNamesAnUnwritablePath) {
+  const fs::path dir = ScratchDir();
+  ASSERT_TRUE(
+      WriteOutputFile((dir / "a.txt").string(), [](std::ostream& out) { out << "hi\n"; }).ok());
+  EXPECT_EQ(FileLines(dir / "a.txt"), std::vector<std::string>{"hi"});
+  const absl::Status s = WriteOutputFile((dir / "no" / "a.txt").string(), [](std::ostream&) {});
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(std::string(s.message()).find("cannot write"), std::string::npos) << s;
+  fs::remove_all(dir);
+}
+
+TEST(BenchTest, CheckRenderFolderCreatesItOrSaysWhyNot) {
+  const fs::path dir = ScratchDir();
+  const fs::path fresh = dir / "pics" / "deeper";
+  EXPECT_TRUE(CheckRenderFolder(fresh.string()).ok());
+  EXPECT_TRUE(fs::is_directory(fresh));
+  EXPECT_TRUE(fs::is_empty(fresh)) << "the probe file is removed";
+  WriteFile(dir / "file", "x");
+  const absl::Status on_file = CheckRenderFolder((dir / "file").string());
+  EXPECT_EQ(on_file.code(), absl::StatusCode::kInvalidArgument) << on_file;
+  EXPECT_NE(std::string(on_file.message()).find("--render"), std::string::npos) << on_file;
+  // A folder that exists and takes no files (every episode warned, and the run exited 0).
+  if (fs::is_directory("/proc/self")) {
+    const absl::Status proc = CheckRenderFolder("/proc/self");
+    EXPECT_EQ(proc.code(), absl::StatusCode::kInvalidArgument) << proc;
+    EXPECT_NE(std::string(proc.message()).find("'/proc/self' takes no pictures"), std::string::npos)
+        << proc;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(BenchTest, WriteCsvQuotesAMapNameWithAComma) {
+  std::vector<EpisodeRow> rows(1);
+  rows[0].map = "a,b.png";
+  rows[0].planner = "nearest";
+  rows[0].error = "no";
+  rows[0].preference = PreferenceFigures{.curve = {{0.0, 0.0}}};
+  std::ostringstream csv, curves;
+  WriteCsv(csv, rows, 512);
+  WriteCurves(curves, rows);
+  for (const std::string& text : {csv.str(), curves.str()}) {
+    const std::vector<std::string> lines = Lines(text);
+    ASSERT_EQ(lines.size(), 2u) << text;
+    const std::vector<std::string> header = CsvFields(lines[0]);
+    const std::vector<std::string> f = CsvFields(lines[1]);
+    EXPECT_EQ(f.size(), header.size()) << lines[1];
+    ASSERT_LT(ColumnOf(header, "map_file"), f.size());
+    EXPECT_EQ(f[ColumnOf(header, "map_file")], "a,b.png") << lines[1];
+    EXPECT_EQ(f[ColumnOf(header, "planner")], "nearest");
+  }
+  EXPECT_NE(csv.str().find("\n0,\"a,b.png\",nearest,"), std::string::npos) << csv.str();
+  EXPECT_NE(curves.str().find("\n\"a,b.png\",nearest,"), std::string::npos) << curves.str();
+}
+
+TEST(BenchTest, NoFigureOverNoEpisodes) {
+  // Only bad maps (no episode) and only capped episodes (no success): null and "-", not 0.
+  std::vector<MapEntry> maps = TinyMaps();
+  RunOptions o = TinyOptions();
+  o.planners = {"nearest"};
+  o.episode.max_moves = 3;
+  const std::vector<EpisodeRow> rows = RunAll(maps, o);
+  std::vector<PlannerSummary> ss = SummariseAll(rows, {"nearest"}, 3);
+  const std::vector<PlannerSummary> none = SummariseAll({}, {"greedy"}, 3);
+  ss.push_back(none[0]);
+  std::ostringstream json;
+  WriteJson(json, ss, {}, o);
+  const std::string j = json.str();
+  EXPECT_TRUE(JsonBracketsBalance(j)) << j;
+  const std::string no_stats =
+      "{\"n\":0,\"mean\":null,\"std\":null,\"std_sample\":null,\"min\":null,\"median\":null,"
+      "\"max\":null}";
+  EXPECT_NE(j.find("\"success_distance\":" + no_stats), std::string::npos) << j;
+  EXPECT_NE(j.find("\"name\":\"greedy\",\"episodes\":0,\"errors\":0,\"successes\":0,"
+                   "\"success_rate\":null,\"distance_mean\":null,\"distance_std\":null,"
+                   "\"distance_std_sample\":null,\"distance\":" +
+                   no_stats),
+            std::string::npos)
+      << j;
+  EXPECT_NE(j.find("\"moves_mean\":null,\"decision_ms_p50\":null"), std::string::npos) << j;
+  std::ostringstream table;
+  PrintTable(table, ss, 2, o);
+  const std::string t = table.str();
+  EXPECT_EQ(t.find("0.00 (0.00)"), std::string::npos) << t;
+  EXPECT_NE(t.find("mean over successes           -"), std::string::npos) << t;
+  EXPECT_NE(t.find("success                       0/2 (0%)          0/0"), std::string::npos) << t;
+}
+
+TEST(BenchTest, TheDareCapFiguresNeedEpisodesThatGotThere) {
+  // With --max-moves 3 an unfinished episode says nothing about move 128.
+  RunOptions o = TinyOptions();
+  o.planners = {"nearest"};
+  o.episode.max_moves = 3;
+  const std::vector<EpisodeRow> rows = RunAll(TinyMaps(), o);
+  const std::vector<PlannerSummary> ss = SummariseAll(rows, {"nearest"}, 3);
+  ASSERT_EQ(ss.size(), 1u);
+  EXPECT_FALSE(ss[0].capped128_known);
+  EXPECT_EQ(ss[0].capped128.n, 0);
+  std::ostringstream table, json, csv;
+  PrintTable(table, ss, 2, o);
+  EXPECT_NE(table.str().find("Within DARE's 128-move cap: not measured (--max-moves 3 stopped "
+                             "episodes before move 128)"),
+            std::string::npos)
+      << table.str();
+  EXPECT_EQ(table.str().find("capped distance"), std::string::npos) << table.str();
+  WriteJson(json, ss, {}, o);
+  EXPECT_NE(json.str().find("\"capped128\":{\"distance\":{\"n\":0,\"mean\":null"),
+            std::string::npos)
+      << json.str();
+  EXPECT_NE(json.str().find("\"successes\":null}"), std::string::npos) << json.str();
+  WriteCsv(csv, rows, 3);
+  const std::vector<std::string> lines = Lines(csv.str());
+  ASSERT_EQ(lines.size(), 3u);
+  const std::vector<std::string> header = CsvFields(lines[0]);
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const std::vector<std::string> f = CsvFields(lines[i]);
+    EXPECT_EQ(f[ColumnOf(header, "success_coverage_cap128")], "") << lines[i];
+    EXPECT_EQ(f[ColumnOf(header, "success_utility_cap128")], "") << lines[i];
+    EXPECT_EQ(f[ColumnOf(header, "success_coverage_cap3")], "0") << lines[i];
+  }
+  // The default cap gets there: the section is back.
+  std::ostringstream full;
+  PrintTable(full, SummariseAll(TinyRows(), {"nearest", "tare_local"}, 512), 2, TinyOptions());
+  EXPECT_NE(full.str().find("capped distance, m"), std::string::npos) << full.str();
+}
+
+TEST(BenchTest, NoGapToOptimalFromUnfinishedEpisodes) {
+  // A capped episode counts where it stopped: its planner looked better than optimal (-39 %).
+  auto row = [](const std::string& planner, double dist, bool done) {
+    EpisodeRow r{.map = "m", .planner = planner};
+    EpisodeResult res;
+    if (done) res.coverage_done = DoneMark{10, dist};
+    res.moves = 10;
+    res.distance = dist;
+    res.hit_move_cap = !done;
+    r.result = res;
+    return r;
+  };
+  const std::vector<EpisodeRow> rows = {row("greedy", 50, false), row("greedy", 130, true),
+                                        row("optimal", 100, true), row("optimal", 100, true),
+                                        row("nearest", 150, true)};
+  const std::vector<PlannerSummary> ss = SummariseAll(rows, {"greedy", "optimal", "nearest"}, 10);
+  ASSERT_EQ(ss.size(), 3u);
+  EXPECT_FALSE(ss[0].gap_to_optimal.has_value()) << "greedy did not finish every episode";
+  ASSERT_TRUE(ss[2].gap_to_optimal.has_value());
+  EXPECT_NEAR(*ss[2].gap_to_optimal, 0.5, 1e-12);
+  const std::vector<PlannerSummary> unfinished_optimal = SummariseAll(
+      {row("optimal", 40, false), row("nearest", 150, true)}, {"optimal", "nearest"}, 10);
+  EXPECT_FALSE(unfinished_optimal[1].gap_to_optimal.has_value());
+}
+
+// ----- The command line -----
+
+// ParseCommandLine's refusal of `args`: its message ("" when it was accepted).
+std::string Refusal(const std::vector<std::string>& args) {
+  absl::StatusOr<CommandLine> c = ParseCommandLine(args);
+  if (c.ok()) return "";
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kInvalidArgument) << c.status();
+  return std::string(c.status().message());
+}
+
+TEST(CommandLineTest, AcceptsARunAndAReplay) {
+  absl::StatusOr<CommandLine> c =
+      ParseCommandLine({"--generate", "3", "--seed", "7", "--planner", "nearest,greedy", "--jobs",
+                        "2", "--json", "out.json", "--quiet"});
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->generate, 3);
+  EXPECT_EQ(c->seed, 7);
+  EXPECT_EQ(c->options.planners, (std::vector<std::string>{"nearest", "greedy"}));
+  EXPECT_EQ(c->options.jobs, 2);
+  EXPECT_EQ(c->json, "out.json");
+  EXPECT_FALSE(c->options.progress);
+  absl::StatusOr<CommandLine> r = ParseCommandLine({"--map", "1.png", "--replay", "t.csv"});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->replay, "t.csv");
+  absl::StatusOr<CommandLine> h = ParseCommandLine({"--bogus", "--help"});
+  EXPECT_FALSE(h.ok()) << "an unknown option before --help is still named";
+  ASSERT_TRUE(ParseCommandLine({"--help", "--bogus"}).ok());
+  EXPECT_TRUE(ParseCommandLine({"--help"})->help);
+}
+
+TEST(CommandLineTest, APlannerNamedTwiceIsRefused) {
+  // Each episode ran (and counted) twice.
+  EXPECT_EQ(Refusal({"--generate", "1", "--planner", "nearest,greedy,nearest"}),
+            "planner 'nearest' named twice in --planner");
+  EXPECT_EQ(Refusal({"--generate", "1", "--planner", "compiled,compiled/none", "--preference",
+                     "the bottom-left corner first", "--compare-none"}),
+            "planner 'compiled/none' named twice: --compare-none adds it beside compiled");
+  EXPECT_EQ(Refusal({"--generate", "1", "--planner", "compiled,compiled/none", "--preference",
+                     "the bottom-left corner first"}),
+            "")
+      << "without --compare-none the twin may be named";
+  EXPECT_NE(Refusal({"--generate", "1", "--planner", "nearest/none"}).find("only compiled and llm"),
+            std::string::npos);
+}
+
+TEST(CommandLineTest, AnOptionDoesNotSwallowTheNextOne) {
+  EXPECT_EQ(Refusal({"--generate", "1", "--json", "--quiet"}),
+            "option --json needs a value, got the option '--quiet' (see --help)");
+  EXPECT_EQ(Refusal({"--maps", "--quiet"}),
+            "option --maps needs a value, got the option '--quiet' (see --help)");
+  EXPECT_EQ(Refusal({"--generate", "1", "--json", ""}),
+            "option --json needs a value, got an empty one (see --help)");
+  EXPECT_EQ(Refusal({"--generate", "1", "--render", ""}),
+            "option --render needs a value, got an empty one (see --help)");
+  EXPECT_EQ(Refusal({"--generate", "1", "--json", "a.json", "--json", "b.json"}),
+            "option --json given twice");
+}
+
+TEST(CommandLineTest, NumbersHaveTheirDocumentedRanges) {
+  EXPECT_EQ(Refusal({"--generate", "10001"}),
+            "option --generate expects an integer in [1, 10000], got '10001'");
+  EXPECT_EQ(Refusal({"--generate", "10000"}), "");
+  EXPECT_EQ(Refusal({"--generate", "1", "--jobs", "50000"}),
+            "option --jobs expects an integer in [1, 1024], got '50000'");
+  EXPECT_EQ(Refusal({"--generate", "1", "--seed", "-1"}),
+            "option --seed expects an integer in [0, 4611686018427387904], got '-1'")
+      << "a negative value reaches the range check";
+}
+
+TEST(CommandLineTest, OptionsThatWouldBeIgnoredOrClashAreRefused) {
+  EXPECT_EQ(Refusal({"--generate", "2", "--limit", "1"}),
+            "--limit takes the first N maps of --maps DIR; with --generate N, N is the count");
+  EXPECT_NE(Refusal({"--maps", "dir", "--seed", "3"}).find("--seed S numbers the dungeons"),
+            std::string::npos);
+  EXPECT_EQ(Refusal({"--map", "1.png", "--replay", "t.csv", "--planner", "greedy"}),
+            "--replay replays one trace on --map and takes no run option (got --planner)");
+  EXPECT_EQ(Refusal({"--maps", "dir", "--map", "1.png", "--replay", "t.csv"}),
+            "--replay replays one trace on --map and takes no run option (got --maps)");
+  EXPECT_EQ(Refusal({"--map", "1.png", "--replay", "t.csv", "--quiet"}), "");
+  EXPECT_EQ(Refusal({"--replay", "t.csv"}), "--replay and --map go together");
+  EXPECT_EQ(Refusal({"--generate", "1", "--llm-model", "m"}),
+            "--llm-model is for the llm planner; add llm to --planner");
+  EXPECT_EQ(Refusal({"--generate", "1", "--template-dir", "t"}),
+            "--template-dir is for the llm planner; add llm to --planner");
+  EXPECT_EQ(Refusal({"--generate", "1", "--planner", "llm", "--template-dir", "t"}), "");
+  EXPECT_EQ(Refusal({"--generate", "1", "--json", "x", "--csv", "./x"}),
+            "--csv './x' and --json 'x' name the same path");
+  EXPECT_EQ(Refusal({"--generate", "1", "--json", "x", "--render", "d/../x"}),
+            "--json 'x' and --render 'd/../x' name the same path");
+  EXPECT_EQ(Refusal({"--generate", "1", "--maps", "dir"}),
+            "give exactly one of --maps DIR or --generate N");
+}
+
+TEST(CommandLineTest, CurvesNeedAStageToPlot) {
+  // The curves file had only its header, and nothing said why.
+  const std::string why = Refusal({"--generate", "1", "--planner", "compiled", "--preference",
+                                   "avoid the bottom-left corner", "--curves", "c.csv"});
+  EXPECT_NE(why.find("names no region to explore first"), std::string::npos) << why;
+  EXPECT_EQ(Refusal({"--generate", "1", "--planner", "compiled", "--preference",
+                     "the bottom-left corner first", "--curves", "c.csv"}),
+            "");
+}
+
+TEST(CommandLineTest, CompareNoneAddsTheTwins) {
+  absl::StatusOr<CommandLine> c =
+      ParseCommandLine({"--generate", "1", "--planner", "nearest,compiled", "--preference",
+                        "the bottom-left corner first", "--compare-none"});
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->options.planners,
+            (std::vector<std::string>{"nearest", "compiled", "compiled/none"}));
+  ASSERT_NE(c->options.compiled, nullptr);
+  EXPECT_EQ(c->options.compiled->stages.size(), 1u);
 }
 
 // ----- Traces -----
@@ -909,6 +1269,16 @@ TEST(BenchTest, ReplayMissingTraceIsNotFound) {
   const absl::Status s = ReplayTrace(Generated(1), path, out);
   EXPECT_EQ(s.code(), absl::StatusCode::kNotFound) << s;
   EXPECT_NE(std::string(s.message()).find(path), std::string::npos) << s;
+}
+
+TEST(BenchTest, ReplayOfAFolderSaysItIsAFolder) {
+  // It said "trace 'DIR' is empty".
+  const fs::path dir = ScratchDir();
+  std::ostringstream out;
+  const absl::Status s = ReplayTrace(Generated(1), dir.string(), out);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+  EXPECT_NE(std::string(s.message()).find("is a folder"), std::string::npos) << s;
+  fs::remove_all(dir);
 }
 
 TEST(BenchTest, ReplayWrongStartNamesTheLine) {

@@ -1,14 +1,16 @@
 // helm-bench: the benchmark CLI. See `helm-bench --help`.
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
+#include <functional>
 #include <iostream>
 #include <string>
-#include <thread>
+#include <utility>
 #include <vector>
 
-#include "absl/strings/str_split.h"
+#include "spdlog/sinks/stdout_color_sinks.h"
+#include "spdlog/spdlog.h"
 #include "tools/cli_flags.h"
 #include "tools/helm_bench/bench.h"
 
@@ -24,20 +26,23 @@ Usage:
   helm-bench --map FILE.png --replay TRACE.csv
 
   --maps DIR       DARE-format maps (*.png), taken in string-sorted order (episode i = entry i)
-  --limit N        only the first N maps of DIR
-  --generate N     N procedural dungeons, seeds S, S+1, ... (default S = 1)
-  --planner LIST   comma-separated: nearest, greedy, tare_local, optimal, compiled, llm
-                   (default nearest)
-  --jobs J         worker threads (default: number of cores)
+  --limit N        only the first N maps of DIR (not with --generate)
+  --generate N     N procedural dungeons, N <= 10000 (all are held in memory), seeds S, S+1, ...
+  --seed S         the first dungeon's seed (default 1; with --generate only)
+  --planner LIST   comma-separated, each once: nearest, greedy, tare_local, optimal, compiled,
+                   llm (default nearest)
+  --jobs J         worker threads, 1..1024 (default: number of cores; never more than episodes)
   --seeds K        seeds 1..K for the randomised planners (tare_local, optimal); default 1
-  --max-moves M    move cap (default 512; the original's cap of 128 is reported beside it)
+  --max-moves M    move cap (default 512; the original's cap of 128 is reported beside it,
+                   when the episodes get that far)
   --csv FILE       per-episode rows (protocol §12; with --preference also its per-map figures)
-  --curves FILE    with --preference: stage 1's coverage against travel distance, per step
-  --json FILE      per-planner summary and failures
+  --curves FILE    with --preference (one with a region first): stage 1's coverage against
+                   travel distance, per step
+  --json FILE      per-planner summary and failures (a figure over no episode is null)
   --render DIR     one PNG per episode: belief, trajectory, nodes by utility (+y up)
   --replay TRACE   replay a trace's recorded positions on --map FILE and print the per-step
-                   columns of the reference traces as CSV on stdout
-  --quiet          no progress line on stderr
+                   columns of the reference traces as CSV on stdout (no other option but --quiet)
+  --quiet          no progress line on stderr, and of the log (stderr) only errors
 
 The llm planner (the paper's: the sparse graph described to a model, which picks the next node):
   --llm-base-url URL   an OpenAI-compatible endpoint (e.g. https://api.deepseek.com); without it
@@ -55,8 +60,16 @@ The llm planner (the paper's: the sparse graph described to a model, which picks
                        measured the same way: the baseline), per map, and report the D95 ratio
                        and the distance overhead against them
   --template-dir DIR   the prompt templates (default services/prompt/templates)
+  (--llm-* and --template-dir only with llm in --planner.)
 
-Exit status: 0 when at least one episode ran; 2 for bad arguments; 1 when nothing could run.
+Each option at most once; a value may not be empty or start with "--" (write ./--x for such a
+file). Options that would be ignored or clash are refused: --limit with --generate, --seed with
+--maps, run options with --replay, two outputs naming one file.
+
+Exit status: 0 when at least one episode ran; 2 for bad arguments (also: a --maps folder that is
+missing or holds no .png, a --map or --replay file that is missing or a folder, an output file
+or --render folder that cannot be written); 1 when nothing could run, a map or trace could not
+be read, or an output could not be written at the end.
 )";
 
 int Fail(const std::string& msg, int code = 2) { return helm::cli::Fail("helm-bench", msg, code); }
@@ -66,203 +79,121 @@ int Fail(const std::string& msg, int code = 2) { return helm::cli::Fail("helm-be
 int main(int argc, char** argv) {
   using namespace helm;
   using namespace helm::bench;
-  std::string maps_dir, map_file, replay, csv, json, render, curves;
-  long long limit = -1, generate = -1, seed = 1,
-            jobs = std::max(1u, std::thread::hardware_concurrency());
-  RunOptions options;
-  options.planners = {"nearest"};
-  std::string template_dir = "services/prompt/templates";
-  bool compare_none = false;
-  OpenAiOptions llm;
-  std::vector<std::string> args(argv + 1, argv + argc);
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "-h" || a == "--help") {
-      std::cout << kUsage;
-      return 0;
-    }
-    if (a == "--quiet") {
-      options.progress = false;
-      continue;
-    }
-    if (a == "--compare-none") {
-      compare_none = true;
-      continue;
-    }
-    if (const std::string why = helm::cli::ArgumentProblem(
-            a, i + 1 < args.size(),
-            {"--maps", "--map", "--replay", "--csv", "--curves", "--json", "--render",
-             "--llm-base-url", "--llm-model", "--preference", "--template-dir", "--llm-timeout-ms",
-             "--planner", "--limit", "--generate", "--seed", "--jobs", "--seeds", "--max-moves"});
-        !why.empty()) {
-      return Fail(why);
-    }
-    const std::string& v = args[++i];
-    long long n = 0;
-    if (a == "--maps") {
-      maps_dir = v;
-    } else if (a == "--map") {
-      map_file = v;
-    } else if (a == "--replay") {
-      replay = v;
-    } else if (a == "--csv") {
-      csv = v;
-    } else if (a == "--curves") {
-      curves = v;
-    } else if (a == "--json") {
-      json = v;
-    } else if (a == "--render") {
-      render = v;
-    } else if (a == "--llm-base-url") {
-      llm.base_url = v;
-    } else if (a == "--llm-model") {
-      llm.model = v;
-    } else if (a == "--preference") {
-      options.preference = v;
-    } else if (a == "--template-dir") {
-      template_dir = v;
-    } else if (a == "--llm-timeout-ms") {
-      if (!helm::cli::ParseInt(v, 1, 3600000, &n)) {
-        return Fail("option --llm-timeout-ms expects milliseconds in [1, 3600000], got '" + v +
-                    "'");
-      }
-      llm.timeout_ms = static_cast<int>(n);
-    } else if (a == "--planner") {
-      options.planners = absl::StrSplit(v, ',', absl::SkipEmpty());
-      if (options.planners.empty()) return Fail("--planner needs at least one name");
-    } else if (a == "--limit" || a == "--generate" || a == "--seed" || a == "--jobs" ||
-               a == "--seeds" || a == "--max-moves") {
-      const long long lo = (a == "--seed") ? 0 : 1;
-      const long long hi = (a == "--seed") ? (1LL << 62) : (a == "--max-moves" ? 100000 : 1000000);
-      if (!helm::cli::ParseInt(v, lo, hi, &n)) {
-        return Fail("option " + a + " expects an integer in [" + std::to_string(lo) + ", " +
-                    std::to_string(hi) + "], got '" + v + "'");
-      }
-      if (a == "--limit") limit = n;
-      if (a == "--generate") generate = n;
-      if (a == "--seed") seed = n;
-      if (a == "--jobs") jobs = n;
-      if (a == "--seeds") options.seeds = static_cast<int>(n);
-      if (a == "--max-moves") options.episode.max_moves = static_cast<int>(n);
-    } else {
-      return Fail("unknown option '" + a + "' (see --help)");
-    }
-  }
-  options.jobs = static_cast<int>(jobs);
-  options.render_dir = render;
-
-  if (!replay.empty() || !map_file.empty()) {
-    if (replay.empty() || map_file.empty()) return Fail("--replay and --map go together");
-    absl::StatusOr<World> world = LoadDareMap(map_file);
-    if (!world.ok()) return Fail(std::string(world.status().message()), 1);
-    if (absl::Status s = ReplayTrace(*world, replay, std::cout); !s.ok()) {
-      return Fail(std::string(s.message()), 1);
-    }
+  absl::StatusOr<CommandLine> parsed = ParseCommandLine({argv + 1, argv + argc});
+  if (!parsed.ok()) return Fail(std::string(parsed.status().message()));
+  CommandLine& c = *parsed;
+  RunOptions& options = c.options;
+  if (c.help) {
+    std::cout << kUsage;
     return 0;
   }
-  if (maps_dir.empty() == (generate < 0))
-    return Fail("give exactly one of --maps DIR or --generate N");
-  if (!options.preference.empty()) {
-    absl::StatusOr<StructuredPreference> p = CompilePreference(options.preference);
-    if (!p.ok()) return Fail("--preference: " + std::string(p.status().message()));
-    options.compiled = std::make_shared<const StructuredPreference>(std::move(*p));
-  }
-  if (compare_none) {
-    if (options.preference.empty()) return Fail("--compare-none needs --preference TEXT");
-  }
-  if (!curves.empty() && options.preference.empty()) {
-    return Fail("--curves needs --preference TEXT (it is the preferred region's coverage)");
-  }
-  if (compare_none) {
-    std::vector<std::string> with_twins;
-    for (const std::string& p : options.planners) {
-      with_twins.push_back(p);
-      if (p == "compiled" || p == "llm") with_twins.push_back(p + "/none");
+  // The log (the llm gateway's warnings: an endpoint that fails, the local reasoner deciding
+  // instead) goes to stderr: stdout is the table. --quiet keeps only errors; the table counts the
+  // fallbacks.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("helm-bench"));
+  if (!options.progress) spdlog::set_level(spdlog::level::err);
+  // stdout may be a full disk or a closed pipe: the table (or the replay) must not vanish quietly.
+  auto stdout_ok = [] {
+    std::cout.flush();
+    return std::cout ? 0 : Fail("cannot write to stdout", 1);
+  };
+
+  if (!c.replay.empty()) {
+    for (const auto& [flag, path] :
+         {std::pair{"--map", &c.map_file}, std::pair{"--replay", &c.replay}}) {
+      std::error_code ec;
+      if (std::filesystem::is_directory(*path, ec)) {
+        return Fail(std::string(flag) + ": '" + *path + "' is a folder; give a file");
+      }
+      if (!std::filesystem::exists(*path, ec)) {
+        return Fail(std::string(flag) + ": no file '" + *path + "'");
+      }
     }
-    if (with_twins.size() == options.planners.size()) {
-      return Fail(
-          "--compare-none runs compiled or llm without the preference beside the run with it; "
-          "add one of them to --planner (the other planners do not read preferences)");
+    absl::StatusOr<World> world = LoadDareMap(c.map_file);
+    if (!world.ok()) return Fail(std::string(world.status().message()), 1);
+    if (absl::Status s = ReplayTrace(*world, c.replay, std::cout); !s.ok()) {
+      return Fail(std::string(s.message()), 1);
     }
-    options.planners = with_twins;
+    return stdout_ok();
+  }
+
+  // The inputs first: a bad folder must not leave output files behind.
+  std::vector<std::string> names;
+  if (!c.maps_dir.empty()) {
+    absl::StatusOr<std::vector<std::string>> listed = ListMaps(c.maps_dir);
+    // A folder that is missing or holds no map is the argument's fault (exit 2); maps that fail
+    // to decode are skipped, and only "nothing ran" is 1.
+    if (!listed.ok()) return Fail("--maps: " + std::string(listed.status().message()));
+    names = std::move(*listed);
   }
   if (std::find(options.planners.begin(), options.planners.end(), "llm") !=
-      options.planners.end()) {
-    absl::StatusOr<PromptComposer> composer = PromptComposer::FromDirectory(template_dir);
+          options.planners.end() ||
+      std::find(options.planners.begin(), options.planners.end(), "llm/none") !=
+          options.planners.end()) {
+    absl::StatusOr<PromptComposer> composer = PromptComposer::FromDirectory(c.template_dir);
     if (!composer.ok()) {
       return Fail(std::string(composer.status().message()) + " (see --template-dir)");
     }
     options.composer = std::make_shared<const PromptComposer>(std::move(*composer));
     LlmGatewayOptions g;
-    if (!llm.base_url.empty() || !llm.model.empty()) {
+    if (c.llm_endpoint) {
       g.backend = "openai";
-      g.openai = llm;
+      g.openai = c.llm;
       if (const char* key = std::getenv("HELM_LLM_API_KEY")) g.openai.api_key = key;
     }
     absl::StatusOr<LlmGateway> gateway = LlmGateway::Create(g);
     if (!gateway.ok()) return Fail("--llm-*: " + std::string(gateway.status().message()));
     options.gateway = std::make_shared<const LlmGateway>(std::move(*gateway));
-  }
-  for (const std::string& p : options.planners) {
-    if (absl::StatusOr<std::unique_ptr<PlannerInterface>> pl = CreateBenchPlanner(p, 1, options);
-        !pl.ok()) {
-      return Fail(p == "llm" ? std::string(pl.status().message())
-                             : std::string(pl.status().message()) + "; or llm");
+    for (const std::string& p : options.planners) {
+      if (absl::StatusOr<std::unique_ptr<PlannerInterface>> pl = CreateBenchPlanner(p, 1, options);
+          !pl.ok()) {
+        return Fail(std::string(pl.status().message()));
+      }
     }
-  }
-  if (!render.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(render, ec);
-    if (ec) return Fail("cannot create render folder '" + render + "': " + ec.message());
   }
   // The output files are written at the end: find out now, not after the run, that one cannot be.
-  for (const auto& [flag, path] :
-       {std::pair{"--csv", &csv}, std::pair{"--json", &json}, std::pair{"--curves", &curves}}) {
+  for (const auto& [flag, path] : {std::pair{"--csv", &c.csv}, std::pair{"--json", &c.json},
+                                   std::pair{"--curves", &c.curves}}) {
     if (path->empty()) continue;
-    std::error_code ec;
-    if (std::filesystem::is_directory(*path, ec)) {
-      return Fail(std::string(flag) + ": '" + *path + "' is a folder; give a file name");
+    if (absl::Status s = CheckOutputFile(flag, *path); !s.ok()) {
+      return Fail(std::string(s.message()));
     }
-    if (!std::ofstream(*path, std::ios::app)) {
-      return Fail(std::string(flag) + ": cannot write '" + *path + "'");
-    }
+  }
+  if (!c.render.empty()) {
+    if (absl::Status s = CheckRenderFolder(c.render); !s.ok())
+      return Fail(std::string(s.message()));
   }
 
   std::vector<MapEntry> maps;
-  if (!maps_dir.empty()) {
-    absl::StatusOr<std::vector<std::string>> names = ListMaps(maps_dir);
-    if (!names.ok()) return Fail(std::string(names.status().message()), 1);
-    const size_t n = limit > 0 ? std::min<size_t>(limit, names->size()) : names->size();
+  if (!c.maps_dir.empty()) {
+    const size_t n = c.limit > 0 ? std::min<size_t>(c.limit, names.size()) : names.size();
     maps.resize(n);
     for (size_t i = 0; i < n; ++i) {
       maps[i].index = static_cast<int>(i);
-      maps[i].name = (*names)[i];
-      maps[i].path = (std::filesystem::path(maps_dir) / (*names)[i]).string();
+      maps[i].name = names[i];
+      maps[i].path = (std::filesystem::path(c.maps_dir) / names[i]).string();
     }
   } else {
-    maps.resize(generate);
-    for (long long i = 0; i < generate; ++i) {
+    maps.resize(c.generate);
+    for (long long i = 0; i < c.generate; ++i) {
       maps[i].index = static_cast<int>(i);
-      maps[i].name = GeneratedWorldName(seed + i);
+      maps[i].name = GeneratedWorldName(c.seed + i);
     }
   }
   // Decode maps on the worker threads too.
   {
     std::atomic<size_t> next{0};
-    auto load = [&]() {
+    RunWorkers(static_cast<int>(std::min<size_t>(options.jobs, maps.size())), [&]() {
       for (size_t i = next++; i < maps.size(); i = next++) {
         absl::StatusOr<World> w =
-            maps[i].path.empty() ? GenerateWorld(seed + i) : LoadDareMap(maps[i].path);
+            maps[i].path.empty() ? GenerateWorld(c.seed + i) : LoadDareMap(maps[i].path);
         if (w.ok()) {
           maps[i].world = std::move(*w);
         } else {
           maps[i].error = std::string(w.status().message());
         }
       }
-    };
-    std::vector<std::thread> threads;
-    for (int j = 0; j < options.jobs; ++j) threads.emplace_back(load);
-    for (std::thread& t : threads) t.join();
+    });
   }
   int loaded = 0;
   for (const MapEntry& m : maps) {
@@ -283,23 +214,19 @@ int main(int argc, char** argv) {
     std::cout << "\nFailures (" << failures.size() << "):\n";
     for (const Failure& f : failures) std::cout << "  " << f.map << ": " << f.error << "\n";
   }
-  if (!json.empty()) {
-    std::ofstream out(json);
-    if (!out) return Fail("cannot write --json file '" + json + "'", 1);
-    WriteJson(out, summaries, failures, options);
-  }
-  if (!csv.empty()) {
-    std::ofstream out(csv);
-    if (!out) return Fail("cannot write --csv file '" + csv + "'", 1);
-    WriteCsv(out, rows, options.episode.max_moves);
-  }
-  if (!curves.empty()) {
-    std::ofstream out(curves);
-    if (!out) return Fail("cannot write --curves file '" + curves + "'", 1);
-    WriteCurves(out, rows);
-  }
+  int status = stdout_ok();
+  auto write = [&](const char* flag, const std::string& path,
+                   const std::function<void(std::ostream&)>& w) {
+    if (path.empty()) return;
+    if (absl::Status s = WriteOutputFile(path, w); !s.ok()) {
+      status = Fail(std::string(flag) + ": " + std::string(s.message()), 1);
+    }
+  };
+  write("--json", c.json, [&](std::ostream& out) { WriteJson(out, summaries, failures, options); });
+  write("--csv", c.csv, [&](std::ostream& out) { WriteCsv(out, rows, options.episode.max_moves); });
+  write("--curves", c.curves, [&](std::ostream& out) { WriteCurves(out, rows); });
   int ran = 0;
   for (const EpisodeRow& r : rows) ran += r.result ? 1 : 0;
   if (ran == 0) return Fail("no episode ran", 1);
-  return 0;
+  return status;
 }

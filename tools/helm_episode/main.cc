@@ -1,7 +1,9 @@
 // helm-episode: runs one exploration episode in-process and shows it as it goes — one line per
 // decision (or every Nth), the final figures, and a picture. See `helm-episode --help`.
+#include <algorithm>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "absl/strings/str_format.h"
 #include "services/mission/episode.h"
@@ -13,11 +15,11 @@ namespace {
 
 constexpr char kUsage[] = R"(helm-episode — one exploration episode, step by step
 
-Usage: helm-episode (--map FILE.png | --generate SEED) [--planner NAME] [--seed S]
+Usage: helm-episode [--map FILE.png | --generate SEED] [--planner NAME] [--seed S]
                     [--max-moves M] [--every N] [--render FILE.png] [--preference TEXT]
 
   --map FILE.png   a DARE-format map
-  --generate SEED  a procedural dungeon with this seed (default: --generate 1)
+  --generate SEED  a procedural dungeon with this seed (without --map or --generate: seed 1)
   --planner NAME   nearest, greedy, tare_local, optimal or compiled (default tare_local)
   --seed S         planner seed for the randomised planners (default 1)
   --max-moves M    move cap (default 512)
@@ -25,6 +27,13 @@ Usage: helm-episode (--map FILE.png | --generate SEED) [--planner NAME] [--seed 
   --render FILE    write the episode picture (belief, trajectory, nodes; +y up)
   --preference T   the person's preference for the compiled planner, e.g. "explore the
                    bottom-left corner first" (an unusable text is an error)
+
+Each option at most once; a value may not be empty or start with "--".
+
+Exit status: 0 when the coverage test was reached; 3 when the episode ended without it (the move
+cap, or the utility test first; said on stderr); 1 when the map could not be loaded, the episode
+failed or the picture could not be written; 2 for bad arguments (also a --render file that cannot
+be created, checked before the episode runs).
 )";
 
 int Fail(const std::string& msg, int code = 2) {
@@ -38,6 +47,7 @@ int main(int argc, char** argv) {
   std::string map_file, planner_name = "tare_local", render, preference;
   long long generate = 1, seed = 1, max_moves = kDefaultMoveCap, every = 10;
   bool generate_given = false;
+  std::vector<std::string> given;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
@@ -45,12 +55,17 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (const std::string why =
-            helm::cli::ArgumentProblem(a, i + 1 < argc,
+            helm::cli::ArgumentProblem(a, i + 1 < argc ? argv[i + 1] : nullptr,
                                        {"--map", "--planner", "--render", "--preference",
                                         "--generate", "--seed", "--max-moves", "--every"});
         !why.empty()) {
       return Fail(why);
     }
+    // The second one would silently win.
+    if (std::find(given.begin(), given.end(), a) != given.end()) {
+      return Fail("option " + a + " given twice");
+    }
+    given.push_back(a);
     const std::string v = argv[++i];
     if (a == "--map" || a == "--generate") {
       if (a == "--map" ? generate_given : !map_file.empty()) {
@@ -78,8 +93,7 @@ int main(int argc, char** argv) {
       return Fail("unknown option '" + a + "' (see --help)");
     }
   }
-  absl::StatusOr<World> world = map_file.empty() ? GenerateWorld(generate) : LoadDareMap(map_file);
-  if (!world.ok()) return Fail(std::string(world.status().message()), 1);
+  // The arguments first (exit 2), then the map (exit 1); the picture's path before the episode.
   std::shared_ptr<const StructuredPreference> compiled;
   if (!preference.empty()) {
     if (planner_name != "compiled") {
@@ -94,6 +108,13 @@ int main(int argc, char** argv) {
   absl::StatusOr<std::unique_ptr<PlannerInterface>> planner =
       CreatePlanner(planner_name, {.seed = static_cast<uint64_t>(seed), .preference = compiled});
   if (!planner.ok()) return Fail(std::string(planner.status().message()));
+  if (!render.empty()) {
+    if (const std::string why = helm::cli::OutputFileProblem("--render", render); !why.empty()) {
+      return Fail(why);
+    }
+  }
+  absl::StatusOr<World> world = map_file.empty() ? GenerateWorld(generate) : LoadDareMap(map_file);
+  if (!world.ok()) return Fail(std::string(world.status().message()), 1);
 
   std::cout << absl::StrFormat("world %s: %d free cells (%.0f m²), start at (0, 0); planner %s\n",
                                world->name, world->free_cells,
@@ -146,5 +167,16 @@ int main(int argc, char** argv) {
     }
     std::cout << "picture: " << render << "\n";
   }
-  return e.coverage_done ? 0 : 3;
+  if (!e.coverage_done) {
+    // Exit 3 is not an error of the tool, but a script should not have to parse stdout for it.
+    return Fail(e.hit_move_cap
+                    ? absl::StrFormat("coverage test not reached within --max-moves %d (%d free "
+                                      "cells still unknown)",
+                                      max_moves, e.final_remaining)
+                    : absl::StrFormat("coverage test not reached: the episode ended after %d moves "
+                                      "(utility test) with %d free cells still unknown",
+                                      e.moves, e.final_remaining),
+                3);
+  }
+  return 0;
 }

@@ -683,7 +683,7 @@ void PrintTable(std::ostream& out, const std::vector<PlannerSummary>& ss, int ma
                  ? absl::StrFormat("%.1f %%", *s.distance_overhead_median * 100)
                  : std::string("-");
     });
-    row("stage-1 coverage at stage-2 entry",
+    row("stage-1 coverage, 2 entered",
         [&](const PlannerSummary& s) { return pref(s.stage1_coverage_at_entry_median, "%.2f"); });
     row("re-entries into stage 1",
         [&](const PlannerSummary& s) { return pref(s.reentries_median, "%.0f"); });

@@ -321,87 +321,165 @@ bool IsFiller(const std::string& w) {
 }
 
 bool IsStopword(const std::string& w) {
-  static const std::set<std::string> k = {"the",          "a",
-                                          "an",           "of",
-                                          "map",          "robot",
-                                          "should",       "must",
-                                          "please",       "explore",
-                                          "explores",     "exploring",
-                                          "exploration",  "explored",
-                                          "investigate",  "investigating",
-                                          "cover",        "covering",
-                                          "go",           "going",
-                                          "head",         "move",
-                                          "to",           "towards",
-                                          "toward",       "first",
-                                          "firstly",      "initially",
-                                          "start",        "starting",
-                                          "begin",        "beginning",
-                                          "with",         "and",
-                                          "on",           "in",
-                                          "at",           "into",
-                                          "those",        "that",
-                                          "this",         "these",
-                                          "it",           "its",
-                                          "is",           "are",
-                                          "be",           "i",
-                                          "we",           "you",
-                                          "want",         "would",
-                                          "like",         "let's",
-                                          "lets",         "let",
-                                          "us",           "particularly",
-                                          "especially",   "mainly",
-                                          "mostly",       "primarily",
-                                          "focus",        "focusing",
-                                          "prioritize",   "prioritise",
-                                          "prioritizing", "prioritising",
-                                          "priority",     "give",
-                                          "more",         "attention",
-                                          "look",         "check",
-                                          "search",       "searching",
-                                          "all",          "everything",
-                                          "rest",         "remaining",
-                                          "other",        "whole",
-                                          "entire",       "from",
-                                          "for",          "by",
-                                          "there",        "of",
-                                          "then",         "its",
-                                          "as",           "much",
-                                          "possible",     "try",
-                                          "make",         "sure",
-                                          "can",          "could",
-                                          "now",          "instead",
-                                          "also",         "too",
-                                          "do",           "does",
-                                          "done",         "finish",
-                                          "finishing",    "complete",
-                                          "completing",   "area",
-                                          "areas",        "region",
-                                          "regions",      "part",
-                                          "parts",        "space",
-                                          "places",       "place",
-                                          "once",         "efficiently",
-                                          "thoroughly",   "carefully",
-                                          "quickly",      "preferably",
-                                          "ideally",      "possibly",
-                                          "perhaps",      "maybe",
-                                          "kindly",       "just",
-                                          "simply",       "finished",
-                                          "ok",           "okay",
-                                          "so",           "think",
-                                          "hey",          "hi",
-                                          "hello",        "thanks",
-                                          "thank",        "pls",
-                                          "plz",          "u",
-                                          "great",        "job",
-                                          "good",         "probably",
-                                          "i'd",          "i'll",
-                                          "we'll",        "we'd",
-                                          "well",         "alright",
-                                          "cool",         "yeah",
-                                          "yes",          "continue",
-                                          "proceed",      "concentrate",
-                                          "prefer",       "preferred",
+  static const std::set<std::string> k = {"the",
+                                          "a",
+                                          "an",
+                                          "of",
+                                          "map",
+                                          "robot",
+                                          "should",
+                                          "must",
+                                          "please",
+                                          "explore",
+                                          "explores",
+                                          "exploring",
+                                          "exploration",
+                                          "explored",
+                                          "investigate",
+                                          "investigating",
+                                          "cover",
+                                          "covering",
+                                          "go",
+                                          "going",
+                                          "head",
+                                          "move",
+                                          "to",
+                                          "towards",
+                                          "toward",
+                                          "first",
+                                          "firstly",
+                                          "initially",
+                                          "start",
+                                          "starting",
+                                          "begin",
+                                          "beginning",
+                                          "with",
+                                          "and",
+                                          "on",
+                                          "in",
+                                          "at",
+                                          "into",
+                                          "those",
+                                          "that",
+                                          "this",
+                                          "these",
+                                          "it",
+                                          "its",
+                                          "is",
+                                          "are",
+                                          "be",
+                                          "i",
+                                          "we",
+                                          "you",
+                                          "want",
+                                          "would",
+                                          "like",
+                                          "let's",
+                                          "lets",
+                                          "let",
+                                          "us",
+                                          "particularly",
+                                          "especially",
+                                          "focus",
+                                          "focusing",
+                                          "prioritize",
+                                          "prioritise",
+                                          "prioritizing",
+                                          "prioritising",
+                                          "priority",
+                                          "give",
+                                          "more",
+                                          "attention",
+                                          "look",
+                                          "check",
+                                          "search",
+                                          "searching",
+                                          "all",
+                                          "everything",
+                                          "rest",
+                                          "remaining",
+                                          "other",
+                                          "whole",
+                                          "entire",
+                                          "from",
+                                          "for",
+                                          "by",
+                                          "there",
+                                          "of",
+                                          "then",
+                                          "its",
+                                          "as",
+                                          "much",
+                                          "possible",
+                                          "try",
+                                          "make",
+                                          "sure",
+                                          "can",
+                                          "could",
+                                          "now",
+                                          "instead",
+                                          "also",
+                                          "too",
+                                          "do",
+                                          "does",
+                                          "done",
+                                          "finish",
+                                          "finishing",
+                                          "complete",
+                                          "completing",
+                                          "area",
+                                          "areas",
+                                          "region",
+                                          "regions",
+                                          "part",
+                                          "parts",
+                                          "space",
+                                          "places",
+                                          "place",
+                                          "once",
+                                          "efficiently",
+                                          "thoroughly",
+                                          "carefully",
+                                          "quickly",
+                                          "preferably",
+                                          "ideally",
+                                          "possibly",
+                                          "perhaps",
+                                          "maybe",
+                                          "kindly",
+                                          "just",
+                                          "simply",
+                                          "finished",
+                                          "ok",
+                                          "okay",
+                                          "so",
+                                          "think",
+                                          "hey",
+                                          "hi",
+                                          "hello",
+                                          "thanks",
+                                          "thank",
+                                          "pls",
+                                          "plz",
+                                          "u",
+                                          "great",
+                                          "job",
+                                          "good",
+                                          "probably",
+                                          "i'd",
+                                          "i'll",
+                                          "we'll",
+                                          "we'd",
+                                          "well",
+                                          "alright",
+                                          "cool",
+                                          "yeah",
+                                          "yes",
+                                          "continue",
+                                          "proceed",
+                                          "concentrate",
+                                          "prefer",
+                                          "preferred",
                                           "both"};
   return k.count(w) > 0;
 }
@@ -409,7 +487,8 @@ bool IsStopword(const std::string& w) {
 // The token "a bit of" and its kin become ("a_bit_of", "some_time_in"): the region after it
 // weighs less.
 bool IsLessMarker(const std::string& w) {
-  return w.rfind("a_bit", 0) == 0 || w.rfind("a_little_", 0) == 0 || w.rfind("some_", 0) == 0;
+  return w.rfind("a_bit", 0) == 0 || w.rfind("a_little", 0) == 0 || w.rfind("some_", 0) == 0 ||
+         w == "less_of" || w == "briefly";
 }
 
 // Words that start a later stage when they lead a clause ("then the right half"); the ones in
@@ -606,7 +685,29 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\bbeware\\s+of\\b|\\bwatch\\s+out\\s+for\\b|\\bsteer\\s+clear\\s+of\\b|\\bstay\\s+"
          "clear\\s+of\\b",
          " avoid "},
-        {"\\bde-?prioriti[sz]e\\b|\\bspend\\s+less\\s+time\\s+(?:in|on|at)\\b", " avoid "},
+        {"\\bde-?prioriti[sz]e\\b", " avoid "},
+        // Less of a region (weighed below the rest, not kept out of): "spend less time in the
+        // bottom half", "not much time in the left half", "don't spend too long in the centre".
+        {"\\b(?:(?:do\\s+not|don'?t)\\s+spend\\s+(?:too\\s+)?(?:much|long|a\\s+lot\\s+of)(?:\\s+"
+         "time)?|"
+         "(?:spend\\s+)?(?:less|not\\s+much|barely\\s+any|hardly\\s+any)(?:\\s+time)?)\\s+"
+         "(?:in|on|at|of|with)\\s+(?=(?:the\\s+)?(?:left|right|top|bottom|upper|lower|north|south|"
+         "east|west|centre|center|middle)\\b)",
+         " less_of "},
+        // "little time in …" (not "a little time in …", which is some).
+        {"(^|[,.;:!?]\\s*)little(?:\\s+time)?\\s+(?:in|on|at|of|with)\\s+(?=(?:the\\s+)?"
+         "(?:left|right|top|bottom|upper|lower|north|south|east|west|centre|center|middle)\\b)",
+         "$1 less_of "},
+        {"\\bspend\\s+little(?:\\s+time)?\\s+(?:in|on|at|of|with)\\s+(?=(?:the\\s+)?"
+         "(?:left|right|top|bottom|upper|lower|north|south|east|west|centre|center|middle)\\b)",
+         " less_of "},
+        {"\\b(and|but)\\s+little(?:\\s+time)?\\s+(?:in|on|at|of|with)\\s+(?=(?:the\\s+)?"
+         "(?:left|right|top|bottom|upper|lower|north|south|east|west|centre|center|middle)\\b)",
+         " $1 less_of "},
+        {"\\b(?:spend\\s+)?most\\s+(?:of\\s+(?:the|your|its)\\s+)?time\\s+(?:in|on|at)\\b",
+         " mostly "},
+        // "only a bit of the right half": a weight, not a confinement.
+        {"\\bonly\\s+(?=(?:a\\s+(?:little\\s+)?bit|a\\s+little|some|briefly)\\b)", " "},
         // Weights among a stage's regions: "mostly the left half, a bit of the right half".
         {"\\bfor\\s+the\\s+most\\s+part\\b|\\bmost\\s+of\\s+the\\s+time\\b", " mostly "},
         {"\\bleave\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,"
@@ -730,7 +831,7 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          " ($1, $2) "},
         // Not a negation.
         {"\\bnot\\s+(?:only|just)\\b", " "},
-        {"\\bbut\\s+also\\b", " and "},
+        {"\\bbut\\s+also\\b", " , also "},
         // Negated skip-verbs ask for the place: "don't skip the centre".
         {"\\b(?:don'?t|do\\s+not|never|not)\\s+(?:skip|ignore|miss|forget|neglect|overlook)\\w{0,"
          "12}"
@@ -987,6 +1088,16 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   if (std::smatch m; std::regex_search(s, m, kOtherUnit)) {
     return Refused(text, absl::StrCat("distances are in metres, not \"", m[1].str(),
                                       "\"; e.g. \"within 15 m of (20, -10)\""));
+  }
+  static const std::regex kPercent(
+      "\\b\\d{1,3}(?:\\.\\d{1,6})?\\s*(?:%|percent\\b|per\\s+cent\\b)");
+  if (std::smatch m; std::regex_search(s, m, kPercent)) {
+    return Refused(
+        text,
+        absl::StrCat("a percentage (\"", m.str(),
+                     "\") is neither a region I can name nor a share I can read; name the "
+                     "region (\"the top half\", \"the box from (0, 0) to (20, 10)\") or weigh "
+                     "regions in words: \"mostly the left half, a bit of the right half\""));
   }
   static const std::regex kNotANumber("\\(\\s*[^(),]{0,40}\\b(?:nan|inf|infinity)\\b");
   if (std::regex_search(s, kNotANumber)) {
@@ -1487,6 +1598,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       continue;
     }
     if (w == "confine") {
+      // "mostly stay in the left half": the left half weighed first, the rest not kept out of.
+      if (prev == "mostly" || prev == "mainly" || prev == "primarily" || prev == "largely" ||
+          prev == "chiefly" || prev == "predominantly") {
+        continue;
+      }
       clause_confine = true;
       avoiding = false;
       continue;
@@ -1601,8 +1717,20 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     const bool most_marker = w == "mostly" || w == "mainly" || w == "primarily" || w == "chiefly" ||
                              w == "largely" || w == "predominantly";
     if (!avoiding && most_marker && !clause_positive.empty() && clause_ends) {
-      // "the top half mostly, and …": the regions before it in its clause.
-      for (const Region& r : clause_positive) weighted.emplace_back(r.name, w);
+      // "the top half mostly, and …": the region before it.
+      weighted.emplace_back(clause_positive.back().name, w);
+      continue;
+    }
+    const bool trailing_less = w == "briefly" || ((w == "bit" || w == "little") && prev == "a");
+    if (!avoiding && trailing_less && !clause_positive.empty() && clause_ends) {
+      // "the right half only briefly", "the left half a bit": less of the region before it.
+      const std::string name = clause_positive.back().name;
+      for (PreferenceStage& st : stages) {
+        for (Region& q : st.regions) {
+          if (q.name == name) q.weight = kLessWeight;
+        }
+      }
+      weighted.emplace_back(name, w == "briefly" ? "briefly" : absl::StrCat("a_", w));
       continue;
     }
     if (!avoiding && (less_marker || most_marker)) {
@@ -1616,11 +1744,14 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
           !before.empty() && std::any_of(cur.begin(), cur.end(), [&](const Region& r) {
             return r.name == before.back().name;
           });
-      const bool before_less =
-          in_stage && std::any_of(weighted.begin(), weighted.end(), [&](const auto& m) {
-            return m.first == before.back().name && IsLessMarker(m.second);
-          });
-      if (most_marker && in_stage && !before_less && (prev == "," || IsClauseBreak(prev))) {
+      // Not after a region itself weighed ("a bit of the top, mostly the left half", "mostly the
+      // left half, mostly the right half": side by side).
+      const bool before_weighed =
+          in_stage && std::any_of(weighted.begin(), weighted.end(),
+                                  [&](const auto& m) { return m.first == before.back().name; });
+      const bool leads = prev == "," || IsClauseBreak(prev) ||
+                         (prev == "and" && i >= 2 && (t[i - 2] == "," || IsClauseBreak(t[i - 2])));
+      if (most_marker && in_stage && !before_weighed && leads) {
         narrow_from = before.back();
       } else {
         clause_weight = less_marker ? kLessWeight : 1.0;
@@ -1926,6 +2057,21 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
                        [&](const Region& r) { return r.weight != st.regions.front().weight; });
   };
   for (PreferenceStage& st : p.stages) {
+    // "less of the right half" alone: the rest of the map is what there is more of.
+    const bool all_less_of =
+        !st.regions.empty() &&
+        std::all_of(st.regions.begin(), st.regions.end(),
+                    [&](const Region& r) { return marker_of(r.name) == "less_of"; });
+    if (all_less_of) {
+      absl::StatusOr<PreferenceStage> rest = RestOfTheMap(st);
+      if (!rest.ok()) {
+        return Refused(text,
+                       absl::StrCat("less of ", TheRegionName(st.regions[0]),
+                                    " needs what to explore more, and ", rest.status().message(),
+                                    "; say e.g. \"mostly the left half, a bit of the centre\""));
+      }
+      st.regions.insert(st.regions.begin(), rest->regions.begin(), rest->regions.end());
+    }
     const bool any_mostly = std::any_of(st.regions.begin(), st.regions.end(), [&](const Region& r) {
       const std::string m = marker_of(r.name);
       return !m.empty() && !IsLessMarker(m);

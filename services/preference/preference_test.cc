@@ -358,7 +358,24 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"explore the right half, mostly the top",
              "stages: [top half of the right half] then [right half]", ""},
         Case{"a bit of the left half", "stages: [left half]", "a bit of"},
-        Case{"mostly avoid the centre", "avoid: [centre]", "mostly"}));
+        Case{"mostly avoid the centre", "avoid: [centre]", "mostly"},
+        // A probe of 270 weighed phrasings: less of a region is a weight beside the rest of the map
+        // (it was kept out of, or put first); "mostly" softens "stay in"; "only a bit of" and
+        // trailing "a bit" / "briefly" weigh; "mostly" in an avoid is reported.
+        Case{"spend less time in the bottom half", "stages: [top half + bottom half (weight 0.3)]",
+             ""},
+        Case{"not much time in the left half", "stages: [right half + left half (weight 0.3)]", ""},
+        Case{"mostly stay in the left half", "stages: [left half]", ""},
+        Case{"mostly the left half, only a bit of the right half",
+             "stages: [left half + right half (weight 0.3)]", ""},
+        Case{"cover the left half well, the right half only briefly",
+             "stages: [left half + right half (weight 0.3)]", ""},
+        Case{"mostly the left half but also the right half",
+             "stages: [left half + right half (weight 0.3)]", ""},
+        Case{"the right half, and mostly the top",
+             "stages: [top half of the right half] then [right half]", ""},
+        Case{"a little time in the centre", "stages: [centre]", "a little time in"},
+        Case{"avoid mostly the centre", "avoid: [centre]", "mostly"}));
 
 TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   for (const char* text : {"", "   ", "explore the kitchen first", "hurry up please!!", "42"}) {
@@ -381,7 +398,9 @@ TEST(CompilerTest, WordsThatWouldTurnTheMeaningAroundAreRefusedNotIgnored) {
       {"ignore unexplored regions", "comes with a negation"},
       {"left half? no", "\"no\" may turn a part of it around"},
       {"the left half is not", "\"not\" comes after the region"},
-      {"top 30% of the map", "\"30\" is a number or measure"},
+      {"top 30% of the map", "a percentage (\"30%\") is neither a region"},
+      {"80% left, 20% right", "weigh regions in words: \"mostly the left half, a bit of"},
+      {"don't spend too long in the centre", "less of the centre needs what to explore more"},
       {"leftmost quarter", "\"quarter\" is a number or measure"},
       {"east of x=5", "is a number or measure"},
       {"go to (20, -10)", "(20, -10) is a point, not a region"},

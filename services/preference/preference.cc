@@ -1120,7 +1120,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     static const std::regex kLess(
         "\\b(?:a\\s+(?:little\\s+)?bit(?:\\s+of)?|(?:a\\s+little|some)(?:\\s+(?:time|while))?\\s+"
         "(?:of|in|on|at))\\s+(?=(?:the\\s+)?(?:left|right|top|bottom|upper|lower|north|south|east|"
-        "west|centre|center|middle)\\b)");
+        "west|centre|center|middle|rest|remainder|remaining|everything\\s+else)\\b)");
     std::string out;
     size_t last = 0;
     for (auto it = std::sregex_iterator(s.begin(), s.end(), kLess); it != std::sregex_iterator();
@@ -1320,8 +1320,9 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   std::string clause_weight_words;
   bool clause_weight_used = false;
   std::vector<std::pair<std::string, std::string>> weighted;  // region name, marker words
-  bool retract_next = false;             // "never mind the centre": the next region is taken back
-  std::vector<std::string> later_names;  // "X later" with nothing before: X's regions
+  std::optional<size_t> less_rest_stage;  // "…, a bit of the rest": that stage's rest, weighed
+  bool retract_next = false;              // "never mind the centre": the next region is taken back
+  std::vector<std::string> later_names;   // "X later" with nothing before: X's regions
   // Regions said to come last ("…, but the bottom-right corner last", "finally the …").
   std::vector<std::string> marked_last;
   bool stage_is_last = false;
@@ -1644,7 +1645,9 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       clause_start = 0;
       continue;
     }
-    if (w == "rest" || w == "elsewhere" || (w == "everything" && next == "else")) {
+    if (w == "rest" || w == "elsewhere" || w == "remainder" ||
+        (w == "remaining" && (IsFiller(next) || next == "map" || next == "space")) ||
+        (w == "everything" && next == "else")) {
       if (avoiding) {
         // "explore the left half and avoid the rest": stay in what was named.
         for (const PreferenceStage& st : stages) {
@@ -1653,6 +1656,10 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         if (!avoided_since_trigger) avoid_pending = false;
       } else if (stages.back().regions.empty()) {
         rest_stage = stages.size() - 1;  // "the rest first, then the left half"
+      } else if (clause_weight && *clause_weight < 1.0) {
+        // "mostly the left half, a bit of the rest": the rest of this stage's map, weighed less.
+        less_rest_stage = stages.size() - 1;
+        clause_weight_used = true;
       }
       if (w == "everything") ++i;
       continue;
@@ -1956,6 +1963,20 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       refusal = std::string(left.status().message());
     } else {
       p.avoid = std::move(*left);
+    }
+  }
+  if (less_rest_stage && *less_rest_stage < stages.size() && refusal.empty()) {
+    PreferenceStage& st = stages[*less_rest_stage];
+    absl::StatusOr<PreferenceStage> rest = RestOfTheMap(st);
+    if (!rest.ok()) {
+      refusal = absl::StrCat("\"a bit of the rest\": ", rest.status().message(),
+                             "; name it, e.g. \"mostly the left half, a bit of the right half\"");
+    } else {
+      for (Region& r : rest->regions) {
+        r.weight = kLessWeight;
+        weighted.emplace_back(r.name, "a_bit_of");
+        st.regions.push_back(std::move(r));
+      }
     }
   }
   for (PreferenceStage& st : stages) {

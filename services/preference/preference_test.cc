@@ -375,7 +375,15 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"the right half, and mostly the top",
              "stages: [top half of the right half] then [right half]", ""},
         Case{"a little time in the centre", "stages: [centre]", "a little time in"},
-        Case{"avoid mostly the centre", "avoid: [centre]", "mostly"}));
+        Case{"avoid mostly the centre", "avoid: [centre]", "mostly"},
+        Case{"mostly the left half, a bit of the rest",
+             "stages: [left half + right half (weight 0.3)]", ""},
+        Case{
+            "the top-left corner, and a bit of everything else",
+            "stages: [top-left corner + right half (weight 0.3) + bottom-left corner (weight 0.3)]",
+            ""},
+        Case{"explore the left half first and then the remaining area",
+             "stages: [left half] then [right half]", ""}));
 
 TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   for (const char* text : {"", "   ", "explore the kitchen first", "hurry up please!!", "42"}) {
@@ -401,6 +409,8 @@ TEST(CompilerTest, WordsThatWouldTurnTheMeaningAroundAreRefusedNotIgnored) {
       {"top 30% of the map", "a percentage (\"30%\") is neither a region"},
       {"80% left, 20% right", "weigh regions in words: \"mostly the left half, a bit of"},
       {"don't spend too long in the centre", "less of the centre needs what to explore more"},
+      {"mostly the centre, a bit of the rest",
+       "\"a bit of the rest\": the rest of the map beside the centre"},
       {"leftmost quarter", "\"quarter\" is a number or measure"},
       {"east of x=5", "is a number or measure"},
       {"go to (20, -10)", "(20, -10) is a point, not a region"},

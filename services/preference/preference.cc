@@ -666,6 +666,8 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\b3rd\\b|\\bthirdly\\b", " next "},
         {"\\b(?:both|the\\s+two|2)\\s+(left|right|top|bottom|upper|lower)\\s+corners\\b",
          " $1 half "},
+        {"\\b(left|right|top|bottom|upper|lower)\\s+(?:two|2)\\s+corners\\b", " $1 half "},
+        {"\\b(left|right)[\\s-]?hand(?:ed)?\\b", " $1 "},
         // Avoid, said other ways.
         {"\\b(?:there\\s+is\\s+)?no\\s+need\\s+to\\s+(?:explore|go\\s+to|go\\s+into|visit|cover)"
          "\\b",
@@ -1321,6 +1323,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   bool clause_weight_used = false;
   std::vector<std::pair<std::string, std::string>> weighted;  // region name, marker words
   std::optional<size_t> less_rest_stage;  // "…, a bit of the rest": that stage's rest, weighed
+  std::string which_one;                  // a "corner", "half" or "side" no direction word named
   bool retract_next = false;              // "never mind the centre": the next region is taken back
   std::vector<std::string> later_names;   // "X later" with nothing before: X's regions
   // Regions said to come last ("…, but the bottom-right corner last", "finally the …").
@@ -1905,12 +1908,26 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       }
       continue;
     }
+    static const std::set<std::string> kWhichOne = {"corner", "corners", "quadrant", "quadrants",
+                                                    "half",   "halves",  "side",     "sides",
+                                                    "wing",   "wings"};
+    if (kWhichOne.count(w)) {
+      // "finally the corners", "the other half": a part of the map no direction names (a region
+      // word takes its filler with it, so this one stands alone). Said after any other reason.
+      if (which_one.empty()) which_one = w;
+      continue;
+    }
     if (w == "," || IsStopword(w) || IsFiller(w)) continue;
     if (w == "or" && avoiding) continue;  // "avoid the left half or the top-right corner": both
     note_unused(w, i);
   }
   end_clause();
   close_after();
+  if (refusal.empty() && !which_one.empty()) {
+    refusal = absl::StrCat("\"", which_one, "\" does not say which; name ",
+                           which_one.back() == 's' ? "them" : "it",
+                           ", e.g. \"the top-left corner\", \"the right half\"");
+  }
   if (!before_later.empty()) {
     // "before the left half, explore the right half": the left half after what followed.
     PreferenceStage later;

@@ -383,7 +383,9 @@ INSTANTIATE_TEST_SUITE_P(
             "stages: [top-left corner + right half (weight 0.3) + bottom-left corner (weight 0.3)]",
             ""},
         Case{"explore the left half first and then the remaining area",
-             "stages: [left half] then [right half]", ""}));
+             "stages: [left half] then [right half]", ""},
+        Case{"explore the upper left-hand corner", kTL, ""},
+        Case{"explore the right two corners", "stages: [right half]", ""}));
 
 TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   for (const char* text : {"", "   ", "explore the kitchen first", "hurry up please!!", "42"}) {
@@ -409,6 +411,8 @@ TEST(CompilerTest, WordsThatWouldTurnTheMeaningAroundAreRefusedNotIgnored) {
       {"top 30% of the map", "a percentage (\"30%\") is neither a region"},
       {"80% left, 20% right", "weigh regions in words: \"mostly the left half, a bit of"},
       {"don't spend too long in the centre", "less of the centre needs what to explore more"},
+      {"the centre first, then the corners", "\"corners\" does not say which"},
+      {"explore the left half, then the other half", "\"half\" does not say which"},
       {"mostly the centre, a bit of the rest",
        "\"a bit of the rest\": the rest of the map beside the centre"},
       {"leftmost quarter", "\"quarter\" is a number or measure"},

@@ -1,7 +1,9 @@
 #include "services/llm_gateway/llm_core.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
@@ -109,6 +111,26 @@ int PreferredChoice(const DecideInput& in, const StructuredPreference& p, std::s
                  DistanceToRegions(*regions, world, c.position) <= kNearM;
     }
   }
+  // A serving candidate counts its region's weight against the stage's heaviest ("mostly the left
+  // half, a bit of the right half": one in the right half 0.3 of its utility per metre); near the
+  // regions but outside, the nearest one's.
+  double heaviest = 0;
+  if (regions) {
+    for (const PreferenceRegion& r : *regions) heaviest = std::max(heaviest, r.weight);
+  }
+  auto weight_at = [&](const Point2& q) {
+    double w = 0, nearest = std::numeric_limits<double>::infinity();
+    for (const PreferenceRegion& r : *regions) {
+      const double d = DistanceToRegion(r, world, q);
+      if (d < nearest - 1e-9) {
+        nearest = d;
+        w = r.weight;
+      } else if (d <= nearest + 1e-9) {
+        w = std::max(w, r.weight);
+      }
+    }
+    return heaviest > 0 ? w / heaviest : 1.0;
+  };
   int best = -1;
   double best_score = 0;
   bool best_avoided = true;
@@ -122,6 +144,7 @@ int PreferredChoice(const DecideInput& in, const StructuredPreference& p, std::s
       if (serving) {
         if (c.utility <= 0 || r > kNearM) continue;  // only the candidates that serve it
         if (r > 0) score *= kNearFactor;
+        score *= weight_at(c.position);
       } else {
         score = -(c.distance_m + kHead * r) + 1e-3 * c.utility;
       }

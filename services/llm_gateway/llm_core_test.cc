@@ -106,6 +106,28 @@ TEST(LocalReasonerTest, PicksTheCandidateInThePreferredRegionOverASlightlyBetter
   EXPECT_EQ(LocalDecide(in).choice, (Point2{-4, 0}));
 }
 
+TEST(LocalReasonerTest, WeighsAStagesRegions) {
+  // One stage, both sides: A (4, 0) in the east at weight 0.3, B (-4, 0) in the west at 1.
+  DecideInput in = TwoCandidates();
+  StructuredPreference p;
+  p.text = "mostly the west, a bit of the east";
+  PreferenceRegion west = Box("left half", -40, -30, 0, 20);
+  PreferenceRegion east = Box("right half", 0, -30, 40, 20);
+  east.weight = 0.3;
+  p.stages.push_back({{west, east}});
+  in.preference_regions = p;
+  EXPECT_EQ(LocalDecide(in).choice, (Point2{-4, 0})) << "A's 10 counts 3 against B's 8";
+  // Much better in the lighter half wins: 30 x 0.3 = 9 > 8.
+  in.candidates[0].utility = 30;
+  EXPECT_EQ(LocalDecide(in).choice, (Point2{4, 0}));
+  // The same weights given as 2 and 0.6 mean the same.
+  in.preference_regions->stages[0].regions[0].weight = 2;
+  in.preference_regions->stages[0].regions[1].weight = 0.6;
+  EXPECT_EQ(LocalDecide(in).choice, (Point2{4, 0}));
+  in.candidates[0].utility = 20;  // 6 < 8
+  EXPECT_EQ(LocalDecide(in).choice, (Point2{-4, 0}));
+}
+
 TEST(LocalReasonerTest, HeadsForAStageNoCandidateIsNearYet) {
   DecideInput in = TwoCandidates();
   in.nodes.push_back({4, {-70, 0}, 5, false});  // utility left in the far region

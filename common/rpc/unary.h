@@ -57,7 +57,7 @@ grpc::ServerUnaryReactor* Unary(grpc::CallbackServerContext* context, const char
 // The same for a body that may block for long: it runs on `pool`, and the callback thread is
 // free at once. The body runs after the handler returned, so it must hold what it uses by value
 // (the request, reply and context pointers stay valid until the reactor finishes). A full pool
-// is RESOURCE_EXHAUSTED.
+// is UNAVAILABLE ("busy … retry later"): transient, and what callers (the mission) retry.
 template <typename Body>
 grpc::ServerUnaryReactor* BlockingUnary(grpc::CallbackServerContext* context, const char* method,
                                         BlockingPool* pool, Body body) {
@@ -66,7 +66,7 @@ grpc::ServerUnaryReactor* BlockingUnary(grpc::CallbackServerContext* context, co
     reactor->Finish(ToGrpcStatus(internal::RunBody(method, body)));
   });
   if (!queued) {
-    reactor->Finish(grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+    reactor->Finish(grpc::Status(grpc::StatusCode::UNAVAILABLE,
                                  std::string(method) +
                                      ": busy: " + std::to_string(pool->threads()) +
                                      " calls running and " + std::to_string(pool->max_waiting()) +

@@ -8,6 +8,8 @@
 #include <map>
 #include <queue>
 #include <sstream>
+#include <tuple>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -106,6 +108,20 @@ absl::StatusOr<PromptComposer> PromptComposer::FromDirectory(const std::string& 
   absl::StatusOr<PromptTemplate> questioner =
       PromptTemplate::Load((d / "task_questioner.txt").string(), QuestionerPlaceholders());
   if (!questioner.ok()) return questioner.status();
+  // What a model cannot do without: the graph, the choices, the person's words (an empty or
+  // foreign template would load, and every decision would be a guess).
+  for (const auto& [t, file, needed] :
+       {std::tuple{&*describer, "graph_describer.txt", std::vector<std::string>{"nodes", "edges"}},
+        std::tuple{&*questioner, "task_questioner.txt",
+                   std::vector<std::string>{"graph_description", "candidates", "preference"}}}) {
+    for (const std::string& name : needed) {
+      if (!t->placeholders().count(name)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("template '", (d / file).string(), "' has no {", name,
+                         "}; the prompt needs it (see services/prompt/templates/)"));
+      }
+    }
+  }
   if (default_budget <= 0) return absl::InvalidArgumentError("token budget must be positive");
   return PromptComposer(std::move(*describer), std::move(*questioner), default_budget);
 }

@@ -1,6 +1,10 @@
 #include "services/prompt/prompt_core.h"
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 
 #include "absl/strings/str_format.h"
@@ -124,6 +128,24 @@ TEST(PromptComposerTest, WithoutAnUnderstoodPreferenceNothingIsAdded) {
   std::string expected = none->messages[1].content;
   expected.replace(expected.find("None: explore efficiently."), 26, in.preference);
   EXPECT_EQ(words->messages[1].content, expected);
+}
+
+TEST(PromptComposerTest, ATemplateWithoutWhatTheModelNeedsIsRefusedAtLoad) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / absl::StrFormat("helm_tpl_%d", ::getpid());
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy_file(std::filesystem::path(HELM_TEMPLATE_DIR) / "graph_describer.txt",
+                             dir / "graph_describer.txt");
+  std::ofstream(dir / "task_questioner.txt") << "Pick one: {candidates}\n";
+  absl::StatusOr<PromptComposer> c = PromptComposer::FromDirectory(dir.string());
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(c.status().message().find("task_questioner.txt' has no {graph_description}"),
+            std::string::npos)
+      << c.status();
+  std::ofstream(dir / "task_questioner.txt", std::ios::trunc) << "";
+  EXPECT_EQ(PromptComposer::FromDirectory(dir.string()).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(PromptComposerTest, RejectsMalformedGraphs) {

@@ -1101,6 +1101,28 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
                      "region (\"the top half\", \"the box from (0, 0) to (20, 10)\") or weigh "
                      "regions in words: \"mostly the left half, a bit of the right half\""));
   }
+  // "twice as much time in the left half as in the right half": a ratio the rule weights (1 and
+  // 0.3) cannot hold; read as an order it was "the left half, then the right half".
+  // ("the left half as much as possible" is a half, not a ratio.) Bounded repeats: std::regex
+  // recurses once per repetition (LongRunsCompileOnASmallStack).
+  static const std::regex kRatio(
+      "\\b(?:twice|thrice|(?:two|three|four|five|ten|\\d{1,3})\\s{1,8}times|half)\\s{1,8}as"
+      "\\s{1,8}(?:much|long|many|often|little)\\b");
+  const bool has_as = s.find(" as ") != std::string::npos;  // (std::regex is slow: skip it)
+  for (auto it = has_as ? std::sregex_iterator(s.begin(), s.end(), kRatio) : std::sregex_iterator();
+       it != std::sregex_iterator(); ++it) {
+    const std::smatch& m = *it;
+    if (m.str().rfind("half", 0) == 0) {
+      size_t end = static_cast<size_t>(m.position());
+      while (end > 0 && s[end - 1] == ' ') --end;
+      size_t begin = end;
+      while (begin > 0 && absl::ascii_isalpha(static_cast<unsigned char>(s[begin - 1]))) --begin;
+      if (DirectionOf(s.substr(begin, end - begin)).axis != 0) continue;
+    }
+    return Refused(text, absl::StrCat("a ratio (\"", m.str(),
+                                      "\") is a share I cannot weigh exactly; weigh regions in "
+                                      "words: \"mostly the left half, a bit of the right half\""));
+  }
   static const std::regex kNotANumber("\\(\\s*[^(),]{0,40}\\b(?:nan|inf|infinity)\\b");
   if (std::regex_search(s, kNotANumber)) {
     return Refused(
@@ -1874,6 +1896,36 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         };
         auto at = std::find_if(stages.begin(), stages.end(), holds);
         if (at != stages.end()) {
+          // The lighter region of a weighted stage narrows in place, at its weight ("mostly the
+          // left half, a bit of the right half, especially the top": a bit of the top of the
+          // right half), not ahead of the stage's heavier regions.
+          auto wide = std::find_if(at->regions.begin(), at->regions.end(),
+                                   [&](const Region& q) { return q.name == wider; });
+          if (wide->weight < 1.0) {
+            std::string marker;
+            for (auto& m : weighted) {
+              if (m.first == wider) marker = m.second;
+            }
+            if (marker == "less_of") {
+              // "less time in the left half, especially the top": less of the top, or of all but
+              // it? Either reading is a guess.
+              if (refusal.empty()) {
+                refusal = absl::StrCat("less of ", TheRegionName(w0), ", and especially ",
+                                       TheRegionName(*sub),
+                                       ": less of that part or more of it? Name the part to "
+                                       "explore less, e.g. \"less time in ",
+                                       TheRegionName(*sub), "\"");
+              }
+              continue;
+            }
+            const double weight = wide->weight;
+            *wide = *sub;
+            wide->weight = weight;
+            for (auto& m : weighted) {
+              if (m.first == wider) m.first = wide->name;
+            }
+            continue;
+          }
           const size_t k = static_cast<size_t>(at - stages.begin());
           stages.insert(stages.begin() + static_cast<long>(k), PreferenceStage{{*sub}});
           continue;

@@ -385,7 +385,14 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"explore the left half first and then the remaining area",
              "stages: [left half] then [right half]", ""},
         Case{"explore the upper left-hand corner", kTL, ""},
-        Case{"explore the right two corners", "stages: [right half]", ""}));
+        Case{"explore the right two corners", "stages: [right half]", ""},
+        // "especially" after the lighter region narrows it in place, at its weight (it put the
+        // top of the right half first).
+        Case{"mostly the left half, a bit of the right half, especially the top",
+             "stages: [left half + top half of the right half (weight 0.3)]", ""},
+        Case{"go to the left half as much as possible", "stages: [left half]", ""},
+        Case{"a bit of the right half, especially the top, and mostly the left half",
+             "stages: [top half of the right half (weight 0.3) + left half]", ""}));
 
 TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   for (const char* text : {"", "   ", "explore the kitchen first", "hurry up please!!", "42"}) {
@@ -444,6 +451,9 @@ TEST(CompilerTest, WordsThatWouldTurnTheMeaningAroundAreRefusedNotIgnored) {
       {"explore within 10 ft of (5, 5)", "distances are in metres, not \"ft\""},
       {"within 10 m of (nan, 5)", "a coordinate is not a number"},
       {"don't go further than 15 m from (0, 0)", "to stay in the area within 15 m of (0, 0)"},
+      {"spend less time in the left half, especially the top", "less of that part or more of it?"},
+      {"twice as much time in the left half as in the right half", "a ratio (\"twice as much\")"},
+      {"half as much time in the centre", "weigh regions in words"},
   };
   for (const auto& [text, why] : kCases) {
     absl::StatusOr<StructuredPreference> p = CompilePreference(text);

@@ -52,6 +52,30 @@ std::string Utf8Prefix(std::string_view s, size_t max_bytes) {
   return out;
 }
 
+std::string Printable(std::string_view s, size_t max_bytes) {
+  const std::string text = Utf8Prefix(s, max_bytes);
+  std::string out;
+  out.reserve(text.size());
+  static constexpr char kHex[] = "0123456789abcdef";
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c >= 0x20 && c != 0x7f) {
+      out.push_back(ch);
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else {
+      out += "\\x";
+      out.push_back(kHex[c >> 4]);
+      out.push_back(kHex[c & 15]);
+    }
+  }
+  return out;
+}
+
 std::string Utf8Abbrev(std::string_view s, size_t max_bytes) {
   std::string out = Utf8Prefix(s, max_bytes);
   if (out.size() < s.size()) out += "\u2026";

@@ -19,6 +19,11 @@ std::string Utf8Prefix(std::string_view s, size_t max_bytes = std::string_view::
 // about 8 KB does not fit gRPC's metadata: the caller would get RESOURCE_EXHAUSTED instead).
 std::string Utf8Abbrev(std::string_view s, size_t max_bytes = 60);
 
+// `s` for a log line or a status message that quotes text from outside (an endpoint's reply): as
+// Utf8Prefix(s, max_bytes), with every control character (C0, DEL) written as an escape ("\\n",
+// "\\x1b"), so that the text cannot start a line of its own in a log or move a terminal's cursor.
+std::string Printable(std::string_view s, size_t max_bytes = std::string_view::npos);
+
 }  // namespace helm
 
 #endif  // HELM_COMMON_UTF8_H_

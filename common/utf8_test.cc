@@ -41,5 +41,13 @@ TEST(Utf8PrefixTest, ReplacesMalformedBytes) {
   EXPECT_EQ(Utf8Prefix("ok\xf0\x9f\x99\x82"), "ok🙂");
 }
 
+TEST(PrintableTest, EscapesControlCharactersSoTheTextStaysOnItsLine) {
+  EXPECT_EQ(Printable("plain caf\u00e9"), "plain caf\u00e9");
+  EXPECT_EQ(Printable("a\nb\r\tc"), "a\\nb\\r\\tc");
+  EXPECT_EQ(Printable(std::string("x\x1b[31my\0z\x7f", 10)), "x\\x1b[31my\\x00z\\x7f");
+  EXPECT_EQ(Printable("\xff"), "?");         // not UTF-8
+  EXPECT_EQ(Printable("abcdef", 3), "abc");  // cut as Utf8Prefix cuts
+}
+
 }  // namespace
 }  // namespace helm

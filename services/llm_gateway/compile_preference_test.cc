@@ -378,5 +378,40 @@ TEST(CompilePreferenceTest, AModelSlowerThanTheCallersDeadlineLeavesItToTheRules
   EXPECT_EQ(c->structured.Summary(), "stages: [bottom-right corner]");
 }
 
+// A number no double holds (nlohmann throws out_of_range, not parse_error, for it) is an answer
+// that cannot be read: the rules compile the words. It was INTERNAL, and in helm-all it failed
+// StartMission.
+TEST(CompilePreferenceTest, ANumberNoDoubleHoldsFallsBackToTheRules) {
+  std::string answer = kBottomRight;
+  answer.replace(answer.find("\"x0\": 0.5"), 9, "\"x0\": 1e400");
+  FakeOpenAiServer server({Completion(answer)});
+  absl::StatusOr<PreferenceCompileOutput> c =
+      OpenAi(server, "json_schema").CompilePreference("explore the bottom-right corner first");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->source, "rules");
+  EXPECT_TRUE(c->fallback);
+  EXPECT_NE(c->fallback_reason.find("number overflow"), std::string::npos) << c->fallback_reason;
+  EXPECT_EQ(c->structured.Summary(), "stages: [bottom-right corner]");
+}
+
+// A model that echoes the key (an endpoint that puts the bearer token in the conversation) does
+// not bring it into the reply: names and unused words are read from the redacted answer.
+TEST(CompilePreferenceTest, AnAnswerThatEchoesTheKeyIsReadRedacted) {
+  std::string answer = kBottomRight;
+  answer.replace(answer.find("\"bottom-right corner\""), 21,
+                 std::string("\"corner ") + kKey + "\"");
+  answer.replace(answer.find("\"please\""), 8, std::string("\"x") + kKey + "\"");
+  FakeOpenAiServer server({Completion(answer)});
+  absl::StatusOr<PreferenceCompileOutput> c =
+      OpenAi(server, "json_schema").CompilePreference("the south-east first please");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->source, "llm");
+  const std::string all = c->structured.Summary() + " " + c->raw_answer + " " +
+                          c->structured.stages[0].regions[0].name + " " +
+                          c->structured.unused.at(0);
+  EXPECT_EQ(all.find("sk-test"), std::string::npos) << all;
+  EXPECT_EQ(c->structured.stages[0].regions[0].name, "corner [redacted]");
+}
+
 }  // namespace
 }  // namespace helm

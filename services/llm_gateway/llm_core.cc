@@ -293,6 +293,21 @@ std::string CandidateList(const std::vector<PromptCandidate>& candidates) {
   return out;
 }
 
+// A model's answer or reasoning as kept in a reply (and in the mission's record of every step):
+// at most this much. A 3 MB answer, kept whole twice (raw and reasoning), made a Decide reply over
+// gRPC's 4 MB limit and failed the mission.
+constexpr size_t kMaxKeptAnswerBytes = 32 * 1024;
+
+std::string Kept(const std::string& text) {
+  if (text.size() <= kMaxKeptAnswerBytes) return text;
+  std::string out = Utf8Prefix(text, kMaxKeptAnswerBytes);
+  absl::StrAppend(&out, "\n[… ", text.size() - out.size(), " more bytes not kept]");
+  return out;
+}
+
+// The answer was cut off by max_tokens: a re-ask with the same budget would be cut off again.
+bool CutOff(const ChatReply& r) { return r.finish_reason == "length"; }
+
 // The deadline for the model's attempts: the caller's, less what answering without the model
 // takes.
 Deadline Reserve(Deadline deadline, int reserve_ms) {
@@ -348,8 +363,9 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input, Deadli
     out.completion_tokens += reply->completion_tokens;
     // Every answer the model gave is kept: a re-asked one after the first.
     absl::StrAppend(&out.raw_answer, out.raw_answer.empty() ? "" : "\n\n[re-asked]\n\n",
-                    openai_->Redact(reply->raw));
-    out.reasoning = openai_->Redact(reply->reasoning.empty() ? reply->content : reply->reasoning);
+                    Kept(openai_->Redact(reply->raw)));
+    out.reasoning =
+        Kept(openai_->Redact(reply->reasoning.empty() ? reply->content : reply->reasoning));
     const std::optional<Point2> p = ExtractCoordinate(reply->content);
     const int k = p ? MatchCandidate(*p, input.candidates) : -1;
     if (k >= 0) {
@@ -361,6 +377,13 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input, Deadli
     failure =
         p ? absl::StrFormat("the answer named (%.2f, %.2f), which is not a candidate", p->x, p->y)
           : "the answer named no coordinate";
+    if (!p && CutOff(*reply)) {
+      failure =
+          absl::StrCat("the answer was cut off at max_tokens (", openai_->options().max_tokens,
+                       ") before it named a node (finish_reason \"length\"; raise "
+                       "llm_max_tokens for a model that reasons at length)");
+      break;  // asked again with the same budget, it would be cut off again
+    }
     // The answer without its reasoning (DeepSeek refuses reasoning sent back to it).
     messages.push_back({"assistant", reply->content});
     messages.push_back(
@@ -370,6 +393,7 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input, Deadli
                               CandidateList(input.candidates))});
   }
   // The local reasoner decides; the model's figures stay in the output.
+  failure = Printable(failure);  // (an endpoint's text: one log line, whatever it holds)
   spdlog::warn("llm_gateway: the local reasoner decides this step after {} call(s): {}",
                out.llm_calls, failure);
   DecideOutput local = LocalDecide(input);
@@ -417,15 +441,21 @@ absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(
     } else {
       out.prompt_tokens = reply->prompt_tokens;
       out.completion_tokens = reply->completion_tokens;
-      out.raw_answer = openai_->Redact(reply->raw);
-      absl::StatusOr<StructuredPreference> p = ReadPreferenceAnswer(reply->content, text);
+      out.raw_answer = Kept(openai_->Redact(reply->raw));
+      // Redacted before it is read: a name or an unused word that echoes the key is in the reply.
+      absl::StatusOr<StructuredPreference> p =
+          ReadPreferenceAnswer(openai_->Redact(reply->content), text);
       if (p.ok()) {
         out.structured = std::move(*p);
         out.source = "llm";
         out.latency_ms = elapsed_ms();
         return out;
       }
-      failure = openai_->Redact(std::string(p.status().message()));
+      failure = Printable(openai_->Redact(std::string(p.status().message())));
+      if (CutOff(*reply)) {
+        absl::StrAppend(&failure, " (the answer was cut off at max_tokens, ",
+                        openai_->options().max_tokens, ": finish_reason \"length\")");
+      }
     }
   }
   absl::StatusOr<StructuredPreference> rules = ::helm::CompilePreference(text);
@@ -448,7 +478,9 @@ absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(
 }
 
 void LlmGateway::Record(const absl::Status& status) const {
-  if (status.code() == absl::StatusCode::kUnavailable) {
+  if (status.code() == absl::StatusCode::kUnavailable ||
+      (status.code() == absl::StatusCode::kDeadlineExceeded &&
+       status.GetPayload(kEndpointFailedPayload).has_value())) {
     if (breaker_->Failed(std::string(status.message()))) {
       spdlog::warn("llm_gateway: {}", breaker_->Refusal().value_or("the breaker opened"));
     }
@@ -492,10 +524,13 @@ absl::StatusOr<CompleteOutput> LlmGateway::Complete(const std::vector<ChatTurn>&
   if (std::optional<std::string> refused = breaker_->Refusal()) {
     return absl::UnavailableError(*refused);
   }
-  absl::StatusOr<ChatReply> reply = openai_->Chat(messages, nullptr, "", deadline, cancelled);
+  // (The reserve: the gateway's own explanation of a deadline reaches the caller before it.)
+  absl::StatusOr<ChatReply> reply =
+      openai_->Chat(messages, nullptr, "", Reserve(deadline, deadline_reserve_ms_), cancelled);
   Record(reply.status());
   if (!reply.ok()) return reply.status();
   CompleteOutput out;
+  out.finish_reason = reply->finish_reason;
   out.text = openai_->Redact(reply->content);
   out.reasoning = openai_->Redact(reply->reasoning);
   out.prompt_tokens = reply->prompt_tokens;

@@ -53,6 +53,7 @@ struct CompleteOutput {
   double latency_ms = 0;
   int retries = 0;
   std::string backend;
+  std::string finish_reason;  // the endpoint's ("stop"; "length": cut off at max_tokens)
 };
 
 // A preference compiled into structure, and by what.

@@ -240,6 +240,7 @@ grpc::ServerUnaryReactor* LlmGatewayService::Complete(grpc::CallbackServerContex
     resp->set_latency_ms(out->latency_ms);
     resp->set_retries(out->retries);
     resp->set_backend(out->backend);
+    resp->set_finish_reason(out->finish_reason);
     return absl::OkStatus();
   });
 }

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "absl/strings/ascii.h"
+#include "absl/strings/cord.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -35,7 +36,8 @@ struct Exchange {
   long http = 0;
   std::string body;
   std::string curl_error;
-  int retry_after_ms = -1;  // from a Retry-After header in seconds, if any
+  int retry_after_ms = -1;  // from a Retry-After header (seconds or an HTTP date), if any
+  std::string location;     // from a Location header (a redirect), if any
   bool too_large = false;
 };
 
@@ -56,13 +58,21 @@ size_t OnBody(char* data, size_t size, size_t n, void* user) {
 }
 
 size_t OnHeader(char* data, size_t size, size_t n, void* user) {
+  auto* ex = static_cast<Exchange*>(user);
   const absl::string_view line(data, size * n);
   if (absl::StartsWithIgnoreCase(line, "retry-after:")) {
-    int seconds = 0;
-    if (absl::SimpleAtoi(absl::StripAsciiWhitespace(line.substr(12)), &seconds) && seconds >= 0) {
-      // A day at most (the wait is capped at max_backoff_ms anyway): no int overflow.
-      *static_cast<int*>(user) = std::min(seconds, 86400) * 1000;
+    const std::string value(absl::StripAsciiWhitespace(line.substr(12)));
+    int64_t seconds = -1;
+    if (!absl::SimpleAtoi(value, &seconds)) {
+      // An HTTP date ("Wed, 21 Oct 2026 07:28:00 GMT"): the wait until then.
+      const time_t when = curl_getdate(value.c_str(), nullptr);
+      if (when != -1) seconds = std::max<int64_t>(0, when - time(nullptr));
     }
+    // A day at most: no int overflow (a wait over max_backoff_ms is not waited for anyway).
+    if (seconds >= 0)
+      ex->retry_after_ms = static_cast<int>(std::min<int64_t>(seconds, 86400) * 1000);
+  } else if (absl::StartsWithIgnoreCase(line, "location:")) {
+    ex->location = std::string(absl::StripAsciiWhitespace(line.substr(9)));
   }
   return size * n;
 }
@@ -111,7 +121,7 @@ Exchange Post(const std::string& url, const std::string& api_key, const std::str
     curl_easy_setopt(curl, CURLOPT_XFERINFODATA, const_cast<Cancelled*>(&cancelled));
   }
   curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, OnHeader);
-  curl_easy_setopt(curl, CURLOPT_HEADERDATA, &ex.retry_after_ms);
+  curl_easy_setopt(curl, CURLOPT_HEADERDATA, &ex);
   curl_easy_setopt(curl, CURLOPT_USERAGENT, "helm-llm-gateway/1");
   ex.curl = curl_easy_perform(curl);
   curl_easy_getinfo(curl, CURLINFO_RESPONSE_CODE, &ex.http);
@@ -122,10 +132,11 @@ Exchange Post(const std::string& url, const std::string& api_key, const std::str
 }
 
 // Text from the endpoint, for a message: the key taken out first, then cut short (cut first, a
-// key across the cut would survive in part).
+// key across the cut would survive in part), control characters escaped (a reply's "\n…" must
+// not start a log line of its own).
 using Redactor = std::function<std::string(std::string)>;
 std::string Quote(const Redactor& redact, const std::string& text, size_t max_bytes) {
-  return Utf8Prefix(redact(text), max_bytes);
+  return Printable(redact(text), max_bytes);
 }
 
 // The endpoint's own error message from an OpenAI-style error body, or the start of the body.
@@ -151,6 +162,10 @@ int IntOr(const Json& j, const char* key) {
   }
   if (v.is_number_integer()) {
     return static_cast<int>(std::clamp<int64_t>(v.get<int64_t>(), 0, INT32_MAX));
+  }
+  if (v.is_number_float()) {  // 2^70 is parsed as a double
+    const double d = v.get<double>();
+    return d >= INT32_MAX ? INT32_MAX : d > 0 ? static_cast<int>(d) : 0;
   }
   return 0;
 }
@@ -196,6 +211,9 @@ absl::StatusOr<ChatReply> ParseCompletion(const std::string& body, const Redacto
   }
   if (!split.reasoning.empty()) {
     r.reasoning = r.reasoning.empty() ? split.reasoning : r.reasoning + "\n\n" + split.reasoning;
+  }
+  if (j["choices"][0].contains("finish_reason") && j["choices"][0]["finish_reason"].is_string()) {
+    r.finish_reason = Printable(j["choices"][0]["finish_reason"].get<std::string>(), 40);
   }
   if (j.contains("usage")) {
     r.prompt_tokens = IntOr(j["usage"], "prompt_tokens");
@@ -319,9 +337,13 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
   };
   auto out_of_time = [&](int attempts) {
     if (retries_out) *retries_out = retries;
-    return absl::DeadlineExceededError(absl::StrCat(
+    absl::Status s = absl::DeadlineExceededError(absl::StrCat(
         "the caller's deadline leaves no time for another request to ", url(), " (", attempts,
         " attempt(s) made", last_cause.empty() ? "" : "; last: ", last_cause, ")"));
+    // An attempt failed (or got no reply in the time there was): a sign of the endpoint's health,
+    // which the breaker counts, though the caller's deadline ended the call.
+    if (!last_cause.empty()) s.SetPayload(kEndpointFailedPayload, absl::Cord("1"));
+    return s;
   };
   const Redactor redact = [this](std::string text) { return Redact(std::move(text)); };
   auto gave_up = [&] {
@@ -363,9 +385,18 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
       r->latency_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       return r;
-    } else if (ex.http == 429 || ex.http >= 500) {
+    } else if (ex.http == 429 || ex.http == 408 || ex.http >= 500) {
       last_cause = absl::StrCat("HTTP ", ex.http, ": ", ErrorMessage(ex.body, redact));
       wait_ms = ex.http == 429 && ex.retry_after_ms >= 0 ? ex.retry_after_ms : 0;
+      if (wait_ms > options_.max_backoff_ms) {
+        // Waiting less than asked would be refused again; waiting that long holds the caller.
+        if (retries_out) *retries_out = retries;
+        return absl::UnavailableError(
+            absl::StrCat("the endpoint ", url(), " asks to wait ", wait_ms / 1000,
+                         " s before the next request (Retry-After), longer than max_backoff_ms (",
+                         options_.max_backoff_ms, " ms); ", attempt + 1,
+                         " attempt(s) made; last: ", last_cause));
+      }
     } else {
       if (retries_out) *retries_out = retries;
       const std::string what = absl::StrCat("the endpoint ", url(), " answered HTTP ", ex.http,
@@ -375,6 +406,17 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
             absl::StrCat(what, " (check HELM_LLM_API_KEY or the key file)"));
       }
       if (ex.http == 403) return absl::PermissionDeniedError(what);
+      if ((ex.http >= 300 && ex.http < 400) || ex.http == 404 || ex.http == 405) {
+        // Not the request's fault: the gateway is pointed at the wrong place (redirects are not
+        // followed: the key would go with them).
+        return absl::FailedPreconditionError(absl::StrCat(
+            what,
+            ex.location.empty() ? ""
+                                : absl::StrCat(" (it points to ", Quote(redact, ex.location, 200),
+                                               "; redirects are not followed)"),
+            "; check llm_base_url (requests go to its path + /chat/completions) and llm_model (",
+            Quote(redact, options_.model, 80), ")"));
+      }
       return absl::InvalidArgumentError(what);
     }
     if (attempt >= options_.retries) break;

@@ -393,5 +393,137 @@ TEST(OpenAiTest, BadOptionsAreRejectedByName) {
   EXPECT_EQ(LlmGateway::Create("gpt").status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+// A completion whose finish_reason is `reason` (Completion's is "stop").
+FakeReply Finished(const std::string& content, const std::string& reason) {
+  FakeReply r = Completion(content);
+  r.body.replace(r.body.find("\"finish_reason\":\"stop\""), 22,
+                 "\"finish_reason\":\"" + reason + "\"");
+  return r;
+}
+
+TEST(OpenAiTest, ARetryAfterDateIsHonouredAndOneOverTheCapFailsAtOnce) {
+  // An HTTP date two seconds ahead (second resolution: a wait of more than one second).
+  char date[64];
+  const time_t when = time(nullptr) + 2;
+  tm t{};
+  gmtime_r(&when, &t);
+  strftime(date, sizeof date, "%a, %d %b %Y %H:%M:%S GMT", &t);
+  FakeOpenAiServer server(
+      {FakeReply{429, R"({"error":{"message":"rate limited"}})", {{"Retry-After", date}}},
+       Completion("hello")});
+  const auto t0 = std::chrono::steady_clock::now();
+  absl::StatusOr<CompleteOutput> c =
+      Gateway(server.base_url(), Options("")).Complete(Input().messages);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->retries, 1);
+  EXPECT_GE(s, 0.9) << "Retry-After: " << date << " was not honoured (backoff is 10 ms)";
+
+  // Asked to wait 11 days, more than max_backoff_ms: UNAVAILABLE at once, saying so, one request
+  // (it waited the cap, was refused again, and took 40 s a call).
+  FakeOpenAiServer limited(
+      {FakeReply{429, R"({"error":{"message":"quota"}})", {{"Retry-After", "999999"}}}});
+  const auto t1 = std::chrono::steady_clock::now();
+  c = Gateway(limited.base_url(), Options("")).Complete(Input().messages);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count(), 5.0);
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kUnavailable) << c.status();
+  EXPECT_NE(c.status().message().find("Retry-After"), std::string::npos) << c.status();
+  EXPECT_NE(c.status().message().find("max_backoff_ms"), std::string::npos) << c.status();
+  EXPECT_EQ(limited.requests().size(), 1u);
+}
+
+TEST(OpenAiTest, AWrongUrlIsFailedPreconditionNamingWhatToCheck) {
+  FakeOpenAiServer moved({FakeReply{301, "moved", {{"Location", "https://elsewhere.example/v1"}}}});
+  absl::StatusOr<CompleteOutput> c =
+      Gateway(moved.base_url(), Options("")).Complete(Input().messages);
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kFailedPrecondition) << c.status();
+  EXPECT_NE(c.status().message().find("https://elsewhere.example/v1"), std::string::npos)
+      << c.status();
+  EXPECT_NE(c.status().message().find("llm_base_url"), std::string::npos) << c.status();
+  EXPECT_EQ(moved.requests().size(), 1u);  // not retried, not followed
+
+  FakeOpenAiServer missing({FakeReply{404, R"({"error":{"message":"model not found"}})"}});
+  c = Gateway(missing.base_url(), Options("")).Complete(Input().messages);
+  EXPECT_EQ(c.status().code(), absl::StatusCode::kFailedPrecondition) << c.status();
+  EXPECT_NE(c.status().message().find("llm_model (fake-model)"), std::string::npos) << c.status();
+
+  // 408 (the server timed the request out) is retried like a timeout.
+  FakeOpenAiServer slow({FakeReply{408, "timeout"}, Completion("hello")});
+  c = Gateway(slow.base_url(), Options("")).Complete(Input().messages);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->retries, 1);
+}
+
+TEST(OpenAiTest, AnAnswerCutOffAtMaxTokensSaysSoAndIsNotAskedAgain) {
+  FakeOpenAiServer server({Finished("Let me weigh the candidates: the first one", "length")});
+  LlmGateway g = Gateway(server.base_url(), Options(""));
+  absl::StatusOr<DecideOutput> d = g.Decide(Input());
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_TRUE(d->fallback);
+  EXPECT_EQ(d->llm_calls, 1);  // a re-ask with the same budget would be cut off again
+  EXPECT_NE(d->fallback_reason.find("max_tokens"), std::string::npos) << d->fallback_reason;
+  absl::StatusOr<CompleteOutput> c = g.Complete(Input().messages);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->finish_reason, "length");
+  // One that named a candidate before it was cut off is still that candidate.
+  FakeOpenAiServer named({Finished("[8, 4] because", "length")});
+  d = Gateway(named.base_url(), Options("")).Decide(Input());
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_FALSE(d->fallback);
+  EXPECT_EQ(d->choice, (Point2{8, 4}));
+}
+
+TEST(OpenAiTest, AHugeAnswerIsKeptCutShort) {
+  // 3 MB of reasoning before the choice: kept whole (twice: raw and reasoning) it made a Decide
+  // reply over gRPC's 4 MB and failed the mission.
+  FakeOpenAiServer server({Completion(std::string(3 << 20, 'a') + " [8, 4]")});
+  OpenAiOptions o = Options("");
+  o.max_response_bytes = 8 << 20;
+  absl::StatusOr<DecideOutput> d = Gateway(server.base_url(), o).Decide(Input());
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->choice, (Point2{8, 4}));
+  EXPECT_LT(d->raw_answer.size(), 40u << 10);
+  EXPECT_LT(d->reasoning.size(), 40u << 10);
+  EXPECT_NE(d->raw_answer.find("more bytes not kept]"), std::string::npos);
+}
+
+TEST(OpenAiTest, TheEndpointsTextCannotStartALineOfItsOwn) {
+  FakeOpenAiServer server(
+      {FakeReply{200, "oops\n2026-12-15T00:00:00.000 critical [helm-llm-gateway] FORGED\x1b[2K"}});
+  OpenAiOptions o = Options("");
+  o.retries = 0;
+  absl::StatusOr<CompleteOutput> c = Gateway(server.base_url(), o).Complete(Input().messages);
+  ASSERT_EQ(c.status().code(), absl::StatusCode::kDataLoss) << c.status();
+  const std::string m(c.status().message());
+  EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  EXPECT_EQ(m.find('\x1b'), std::string::npos) << m;
+  EXPECT_NE(m.find("oops\\n2026"), std::string::npos) << m;
+}
+
+TEST(OpenAiTest, AttemptsCutShortByTheCallersDeadlineCountForTheBreaker) {
+  // An endpoint that never answers in time, callers whose deadlines are shorter than timeout_ms:
+  // every attempt is cut short. The breaker opened never; now those count as failures.
+  FakeReply hung = Completion("[4, 8]");
+  hung.delay_ms = 3000;
+  FakeOpenAiServer server({hung});
+  OpenAiOptions o = Options(server.base_url());
+  absl::StatusOr<LlmGateway> g = LlmGateway::Create(
+      {.backend = "openai", .openai = o, .breaker_failures = 2, .breaker_cooldown_ms = 60000});
+  ASSERT_TRUE(g.ok()) << g.status();
+  for (int i = 0; i < 2; ++i) {
+    absl::StatusOr<DecideOutput> d =
+        g->Decide(Input(), std::chrono::steady_clock::now() + std::chrono::milliseconds(800));
+    ASSERT_TRUE(d.ok()) << d.status();
+    EXPECT_TRUE(d->fallback);
+    EXPECT_EQ(d->llm_calls, 1);
+  }
+  absl::StatusOr<DecideOutput> d =
+      g->Decide(Input(), std::chrono::steady_clock::now() + std::chrono::milliseconds(800));
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->llm_calls, 0) << d->fallback_reason;
+  EXPECT_NE(d->fallback_reason.find("failed 2 calls in a row"), std::string::npos)
+      << d->fallback_reason;
+}
+
 }  // namespace
 }  // namespace helm

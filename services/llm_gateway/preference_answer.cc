@@ -282,10 +282,10 @@ absl::StatusOr<StructuredPreference> ReadPreferenceAnswer(const std::string& con
   Json j;
   try {
     j = Json::parse(answer);
-  } catch (const Json::parse_error& e) {
-    return absl::InvalidArgumentError(absl::StrCat("the answer is not JSON: ", Utf8Prefix(e.what()),
-                                                   " (it begins \"", Utf8Prefix(answer, 60),
-                                                   "\")"));
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for 1e400
+    return absl::InvalidArgumentError(
+        absl::StrCat("the answer is not JSON: ", Utf8Prefix(e.what(), 200), " (it begins \"",
+                     Utf8Prefix(answer, 60), "\")"));
   }
   if (absl::Status s =
           Keys(j, "answer", {"stages", "avoid", "avoid_revisit", "prioritize_unknown", "unused"});

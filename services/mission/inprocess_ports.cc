@@ -1,4 +1,6 @@
 // In-process ports: direct calls into the service cores.
+#include <chrono>
+
 #include "services/mission/ports.h"
 
 namespace helm {
@@ -112,17 +114,23 @@ class LocalPrompt final : public PromptPort {
 
 class LocalLlm final : public LlmPort {
  public:
-  explicit LocalLlm(const LlmGateway* g) : g_(g) {}
+  LocalLlm(const LlmGateway* g, int compile_deadline_ms)
+      : g_(g), compile_deadline_ms_(compile_deadline_ms) {}
   absl::StatusOr<DecideOutput> Decide(const DecideInput& in, CallCancel* cancel) override {
     if (cancel == nullptr) return g_->Decide(in);
     return g_->Decide(in, kNoDeadline, [cancel] { return cancel->cancelled(); });
   }
   absl::StatusOr<PreferenceCompileOutput> CompilePreference(const std::string& text) override {
-    return g_->CompilePreference(text);
+    // As over gRPC: a person waits on the answer (StartMission, SetPreference), so a hung endpoint
+    // holds it for compile_deadline_ms at most, not for every attempt's timeout.
+    if (compile_deadline_ms_ <= 0) return g_->CompilePreference(text);
+    return g_->CompilePreference(
+        text, std::chrono::steady_clock::now() + std::chrono::milliseconds(compile_deadline_ms_));
   }
 
  private:
   const LlmGateway* g_;
+  int compile_deadline_ms_;
 };
 
 }  // namespace
@@ -140,8 +148,8 @@ std::unique_ptr<GraphPort> InProcessGraph(GraphCore* core) {
 std::unique_ptr<PromptPort> InProcessPrompt(const PromptComposer* composer) {
   return std::make_unique<LocalPrompt>(composer);
 }
-std::unique_ptr<LlmPort> InProcessLlm(const LlmGateway* gateway) {
-  return std::make_unique<LocalLlm>(gateway);
+std::unique_ptr<LlmPort> InProcessLlm(const LlmGateway* gateway, int compile_deadline_ms) {
+  return std::make_unique<LocalLlm>(gateway, compile_deadline_ms);
 }
 
 }  // namespace helm

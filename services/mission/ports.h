@@ -153,7 +153,8 @@ std::unique_ptr<SimulationPort> InProcessSimulation(SimulationCore* core);
 std::unique_ptr<MappingPort> InProcessMapping(MappingCore* core);
 std::unique_ptr<GraphPort> InProcessGraph(GraphCore* core);
 std::unique_ptr<PromptPort> InProcessPrompt(const PromptComposer* composer);
-std::unique_ptr<LlmPort> InProcessLlm(const LlmGateway* gateway);
+// `compile_deadline_ms` bounds a CompilePreference (0: the gateway's own timeouts only).
+std::unique_ptr<LlmPort> InProcessLlm(const LlmGateway* gateway, int compile_deadline_ms = 0);
 
 }  // namespace helm
 

@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
                                                  {"state_dir", ""},
                                                  {"max_running_missions", "64"},
                                                  {"max_finished_kept", "200"},
-                                                 {"max_records", "1000"}};
+                                                 {"max_records", "1000"},
+                                                 {"llm_compile_deadline_ms", "60000"}};
   defaults.merge(GatewayConfigDefaults("llm_"));  // llm_backend, llm_base_url, llm_model, ...
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
@@ -54,18 +55,21 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::map<std::string, int> ports;
-  for (const char* key : {"mission_port", "simulation_port", "mapping_port", "graph_port",
-                          "prompt_port", "llm_gateway_port", "metrics_port", "retry_ms",
-                          "max_running_missions", "max_finished_kept", "max_records"}) {
+  for (const char* key :
+       {"mission_port", "simulation_port", "mapping_port", "graph_port", "prompt_port",
+        "llm_gateway_port", "metrics_port", "retry_ms", "max_running_missions", "max_finished_kept",
+        "max_records", "llm_compile_deadline_ms"}) {
     const std::string k = key;
     const int lo = k == "metrics_port" || k == "max_finished_kept" || k == "max_records" ? -1
                    : k == "max_running_missions"                                         ? 1
+                   : k == "llm_compile_deadline_ms"                                      ? 10
                                                                                          : 0;
-    const int hi = k == "retry_ms"               ? 600000
-                   : k == "max_running_missions" ? 4096
-                   : k == "max_finished_kept"    ? 1000000
-                   : k == "max_records"          ? 100000000
-                                                 : 65535;
+    const int hi = k == "retry_ms"                  ? 600000
+                   : k == "llm_compile_deadline_ms" ? 3600000
+                   : k == "max_running_missions"    ? 4096
+                   : k == "max_finished_kept"       ? 1000000
+                   : k == "max_records"             ? 100000000
+                                                    : 65535;
     absl::StatusOr<int> v = config->GetInt(key, lo, hi);
     if (!v.ok()) {
       spdlog::critical("{}", std::string(v.status().message()));
@@ -101,7 +105,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::unique_ptr<PromptPort> prompt = InProcessPrompt(&*composer);
-  std::unique_ptr<LlmPort> llm = InProcessLlm(&*gateway);
+  std::unique_ptr<LlmPort> llm = InProcessLlm(&*gateway, ports["llm_compile_deadline_ms"]);
   auto metrics = std::make_shared<rpc::Metrics>("all");
   absl::StatusOr<MissionRecords> records =
       OpenMissionRecords(config->Get("state_dir"), ports["max_records"]);

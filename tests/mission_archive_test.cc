@@ -18,20 +18,19 @@ namespace helm {
 namespace {
 
 struct Stack {
+  // As the service starts: OpenMissionRecords (records loaded, interrupted ones marked, the
+  // numbering read and written).
   explicit Stack(const std::string& dir, int max_finished_kept = 200, int max_records = -1) {
-    absl::StatusOr<MissionArchive> a = MissionArchive::Open(dir);
-    EXPECT_TRUE(a.ok()) << a.status();
-    archived = a->LoadAll();
-    int first = 1;
-    for (const auto& r : archived)
-      first = std::max(first, MissionNumber(r.status().mission_id()) + 1);
-    recorder = std::make_unique<ReportRecorder>(std::make_unique<MissionArchive>(std::move(*a)),
-                                                max_records);
+    absl::StatusOr<MissionRecords> records = OpenMissionRecords(dir, max_records);
+    EXPECT_TRUE(records.ok()) << records.status();
+    archived = std::move(records->archived);
+    recorder = records->recorder;
     local = std::make_unique<test_support::LocalStack>(MissionManagerOptions{
         .on_event = [this](const std::string& id,
                            const MissionEvent& e) { recorder->OnEvent(id, e); },
-        .first_mission_number = first,
-        .max_finished_kept = max_finished_kept});
+        .first_mission_number = records->first_mission_number,
+        .max_finished_kept = max_finished_kept,
+        .reserve_number = [this](int n) { return recorder->ReserveNumber(n); }});
     manager = &local->manager;
     recorder->set_manager(manager);
     service = std::make_unique<MissionService>(manager, archived, dir);
@@ -60,7 +59,7 @@ struct Stack {
     return reply.mission_id();
   }
   std::vector<v1::MissionReport> archived;
-  std::unique_ptr<ReportRecorder> recorder;
+  std::shared_ptr<ReportRecorder> recorder;
   std::unique_ptr<test_support::LocalStack> local;
   MissionManager* manager = nullptr;
   std::unique_ptr<MissionService> service;
@@ -133,7 +132,8 @@ TEST(MissionArchiveTest, RecordsBeyondMaxRecordsAreDeletedOldestFirst) {
     files.push_back(e.path().filename().string());
   }
   std::sort(files.begin(), files.end());
-  EXPECT_EQ(files, (std::vector<std::string>{"m-0003.report.pb", "m-0004.report.pb"}));
+  EXPECT_EQ(files,
+            (std::vector<std::string>{"m-0003.report.pb", "m-0004.report.pb", "next_mission"}));
   Stack b(dir);  // the numbering goes on from the newest kept
   EXPECT_EQ(b.RunShort(2, 1), "m-0005");
   EXPECT_FALSE(OpenMissionRecords(dir, 0).ok());  // 0 would lose the numbering
@@ -271,13 +271,87 @@ TEST(MissionArchiveTest, UnreadableRecordsAreSkippedAndNamed) {
   ASSERT_TRUE(a.ok());
   { std::ofstream(dir + "/m-0007.report.pb") << "not a protobuf"; }
   std::vector<std::string> skipped;
-  EXPECT_TRUE(a->LoadAll(&skipped).empty());
+  int highest = 0;
+  EXPECT_TRUE(a->LoadAll(&skipped, &highest).empty());
   ASSERT_EQ(skipped.size(), 1u);
-  EXPECT_NE(skipped[0].find("m-0007"), std::string::npos);
+  EXPECT_NE(skipped[0].find("m-0007.report.pb: not a mission record"), std::string::npos)
+      << skipped[0];
+  EXPECT_EQ(highest, 7);  // its number is taken, read or not
   EXPECT_EQ(MissionArchive::Open("/proc/no/such/dir").status().code(),
             absl::StatusCode::kUnavailable);
   EXPECT_EQ(MissionNumber("m-0042"), 42);
   EXPECT_EQ(MissionNumber("x-1"), 0);
+}
+
+// No id is handed out twice: the number is kept before the id is given (a kill before the first
+// record reused it), a record that cannot be read keeps its number (the next mission got it and
+// overwrote the file), and a record holding another mission than its name says is skipped.
+TEST(MissionArchiveTest, NoIdIsHandedOutTwiceWhateverTheFolderHolds) {
+  const ScratchDir scratch(::testing::TempDir() + "/helm_archive_ids_" + std::to_string(getpid()));
+  const std::string& dir = scratch.path;
+  std::string first;
+  {
+    Stack a(dir);
+    first = a.RunShort(3, 4);
+  }
+  EXPECT_EQ(first, "m-0001");
+  // A copy of m-0001's record under the name m-0005 (it holds m-0001), a cut-short m-0009.
+  std::filesystem::copy_file(dir + "/m-0001.report.pb", dir + "/m-0005.report.pb");
+  { std::ofstream(dir + "/m-0009.report.pb") << "\x0a\x05"; }
+  {
+    absl::StatusOr<MissionRecords> r = OpenMissionRecords(dir);
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_EQ(r->archived.size(), 1u);  // m-0001 only
+    EXPECT_EQ(r->first_mission_number, 10);
+  }
+  // What a kill right after StartMission leaves: the number kept, no record yet.
+  {
+    Stack b(dir);
+    v1::StartMissionRequest req;
+    req.mutable_world()->set_generator_seed(5);
+    req.set_planner("nearest");
+    v1::StartMissionReply reply;
+    ASSERT_TRUE(b.stub->StartMission(Ctx().get(), req, &reply).ok());
+    EXPECT_EQ(reply.mission_id(), "m-0010");
+    b.manager->WaitUntilEnded(reply.mission_id(), 60000);
+  }
+  std::filesystem::remove(dir + "/m-0010.report.pb");
+  absl::StatusOr<MissionRecords> r = OpenMissionRecords(dir);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->first_mission_number, 11);
+  // A record not to be overwritten: m-0009's bytes are as they were.
+  std::ifstream in(dir + "/m-0009.report.pb", std::ios::binary);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "\x0a\x05");
+}
+
+// A disk that is full: a record's write fails and leaves the one before it (a full disk made
+// them empty files), with no temporary file; a folder that does not take the numbering keeps the
+// service from starting (it would hand out ids it cannot keep). (/dev/full and a folder in the
+// way fail for root too.)
+TEST(MissionArchiveTest, AFailedWriteKeepsTheRecordAndAnUnwritableFolderIsRefused) {
+  const ScratchDir scratch(::testing::TempDir() + "/helm_archive_full_" + std::to_string(getpid()));
+  const std::string& dir = scratch.path;
+  absl::StatusOr<MissionArchive> a = MissionArchive::Open(dir);
+  ASSERT_TRUE(a.ok());
+  v1::MissionReport rec;
+  rec.mutable_status()->set_mission_id("m-0002");
+  rec.mutable_status()->set_step(7);
+  ASSERT_TRUE(a->Save(rec).ok());
+  std::filesystem::create_symlink("/dev/full", dir + "/m-0002.report.pb.tmp");
+  rec.mutable_status()->set_step(8);
+  const absl::Status s = a->Save(rec);
+  EXPECT_EQ(s.code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(s.message().find("No space left on device"), std::string::npos) << s;
+  EXPECT_FALSE(
+      std::filesystem::exists(std::filesystem::symlink_status(dir + "/m-0002.report.pb.tmp")));
+  absl::StatusOr<v1::MissionReport> kept = MissionArchive::Load(dir, "m-0002");
+  ASSERT_TRUE(kept.ok()) << kept.status();
+  EXPECT_EQ(kept->status().step(), 7);
+
+  std::filesystem::create_directory(dir + "/next_mission.tmp");
+  absl::StatusOr<MissionRecords> r = OpenMissionRecords(dir);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(r.status().message().find("state_dir"), std::string::npos) << r.status();
 }
 
 }  // namespace

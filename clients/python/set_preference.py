@@ -57,12 +57,16 @@ def wait_for_step(client, mission_id, step):
         return None
     if is_terminal(status.state):
         return f"mission '{mission_id}' has ended at step {status.step}, before step {step}"
+    last = None
     with client.watch(mission_id) as events:
         for event in events:
             if event.step >= step:
                 return None
-    status = client.get(mission_id)
-    return f"mission '{mission_id}' ended at step {status.step}, before step {step}"
+            last = event
+    # From the last event: the service may be gone once the stream ended (it shut down).
+    ended_at = last.step if last is not None else status.step
+    why = f" ({last.message})" if last is not None and last.message else ""
+    return f"mission '{mission_id}' ended at step {ended_at}, before step {step}{why}"
 
 
 def run(client, args):

@@ -267,8 +267,8 @@ TEST(PreferenceFigureTest, RegionsAreOutlinedOnTheMap) {
   Grid grid(kW, kH, kFree);
   EpisodeRenderInput plain = BaseInput(&grid, 4);
   EpisodeRenderInput boxed = plain;
-  boxed.boxes.push_back({grid.WorldOf(2, 2).x, grid.WorldOf(2, 2).y, grid.WorldOf(8, 10).x,
-                         grid.WorldOf(8, 10).y});
+  boxed.boxes.push_back(
+      {grid.WorldOf(2, 2).x, grid.WorldOf(2, 2).y, grid.WorldOf(8, 10).x, grid.WorldOf(8, 10).y});
   const RgbImage a = RenderEpisode(plain);
   const RgbImage b = RenderEpisode(boxed);
   const Box d = DiffBox(a, b);

@@ -74,7 +74,8 @@ int main(int argc, char** argv) {
                 },
             .first_mission_number = first,
             .max_running = *max_running,
-            .max_finished_kept = *max_kept});
+            .max_finished_kept = *max_kept,
+            .reserve_number = [sink](int number) { return sink->ReserveNumber(number); }});
     sink->set_manager(manager.get());
     auto service = std::make_shared<helm::MissionService>(manager.get(), std::move(archived),
                                                           config.Get("state_dir"));

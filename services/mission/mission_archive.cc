@@ -1,11 +1,17 @@
 #include "services/mission/mission_archive.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -19,6 +25,40 @@ namespace fs = std::filesystem;
 
 namespace {
 constexpr char kSuffix[] = ".report.pb";
+constexpr char kNumberingFile[] = "next_mission";
+
+// `bytes` as the whole of `path`, or the file as it was: written to a temporary file, flushed to
+// the disk and renamed over it. Every step checked (a full disk fails at write, fsync or close,
+// not at open), the temporary file removed on failure. UNAVAILABLE naming the file and the cause.
+absl::Status WriteFileAtomically(const fs::path& path, const std::string& bytes) {
+  const fs::path tmp = path.string() + ".tmp";
+  auto failed = [&](const char* what, int err) {
+    ::unlink(tmp.c_str());
+    return absl::UnavailableError(
+        absl::StrCat("cannot write '", path.string(), "' (", what, "): ", std::strerror(err)));
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return failed("open", errno);
+  for (size_t done = 0; done < bytes.size();) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : EIO;
+      ::close(fd);
+      return failed("write", err);
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    const int err = errno;
+    ::close(fd);
+    return failed("fsync", err);
+  }
+  if (::close(fd) != 0) return failed("close", errno);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) return failed("rename", errno);
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<MissionArchive> MissionArchive::Open(const std::string& dir) {
@@ -36,21 +76,37 @@ absl::Status MissionArchive::Save(const v1::MissionReport& report) const {
   if (id.empty() || id.find('/') != std::string::npos || id.find("..") != std::string::npos) {
     return absl::InvalidArgumentError(absl::StrCat("mission id '", id, "' is not a file name"));
   }
-  const fs::path final_path = fs::path(dir_) / (id + kSuffix);
-  const fs::path tmp = fs::path(dir_) / (id + kSuffix + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out || !report.SerializeToOstream(&out)) {
-      return absl::UnavailableError(absl::StrCat("cannot write '", tmp.string(), "'"));
-    }
+  std::string bytes;
+  if (!report.SerializeToString(&bytes)) {
+    return absl::InternalError(absl::StrCat("mission ", id, ": the report cannot be serialized"));
   }
-  std::error_code ec;
-  fs::rename(tmp, final_path, ec);
-  if (ec) {
-    return absl::UnavailableError(
-        absl::StrCat("cannot write '", final_path.string(), "': ", ec.message()));
+  // (A failed write leaves the record before it in place: a full disk made them empty files.)
+  return WriteFileAtomically(fs::path(dir_) / (id + kSuffix), bytes);
+}
+
+absl::Status MissionArchive::SaveNextNumber(int next) const {
+  static std::mutex mu;  // one writer at a time, the highest number last
+  std::lock_guard<std::mutex> lock(mu);
+  if (next <= saved_next_) return absl::OkStatus();
+  absl::Status s = WriteFileAtomically(fs::path(dir_) / kNumberingFile, absl::StrCat(next, "\n"));
+  if (s.ok()) saved_next_ = next;
+  return s;
+}
+
+int MissionArchive::SavedNextNumber(std::string* problem) const {
+  const fs::path path = fs::path(dir_) / kNumberingFile;
+  std::ifstream in(path);
+  if (!in) {
+    if (fs::exists(path)) *problem = absl::StrCat("cannot read '", path.string(), "'");
+    return 0;
   }
-  return absl::OkStatus();
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  int n = 0;
+  if (!absl::SimpleAtoi(absl::StripAsciiWhitespace(text), &n) || n < 1) {
+    *problem = absl::StrCat("'", path.string(), "' holds no mission number");
+    return 0;
+  }
+  return n;
 }
 
 absl::StatusOr<v1::MissionReport> MissionArchive::Load(const std::string& dir,
@@ -90,16 +146,33 @@ int MissionArchive::Prune(int keep, const std::function<bool(const std::string&)
   return deleted;
 }
 
-std::vector<v1::MissionReport> MissionArchive::LoadAll(std::vector<std::string>* skipped) const {
+std::vector<v1::MissionReport> MissionArchive::LoadAll(std::vector<std::string>* skipped,
+                                                       int* highest) const {
   std::vector<v1::MissionReport> out;
   std::error_code ec;
   for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     if (!absl::EndsWith(name, kSuffix)) continue;
+    const std::string id = name.substr(0, name.size() - std::strlen(kSuffix));
+    // The file's number is taken whether or not it can be read: a new mission never gets it (and
+    // never overwrites a record a permission or a bad sector keeps from being read).
+    if (highest) *highest = std::max(*highest, MissionNumber(id));
+    auto skip = [&](const std::string& why) {
+      if (skipped) skipped->push_back(absl::StrCat(it->path().string(), ": ", why));
+    };
     std::ifstream in(it->path(), std::ios::binary);
+    if (!in) {
+      skip(std::strerror(errno));
+      continue;
+    }
     v1::MissionReport r;
-    if (!in || !r.ParseFromIstream(&in) || r.status().mission_id().empty()) {
-      if (skipped) skipped->push_back(it->path().string());
+    if (!r.ParseFromIstream(&in) || r.status().mission_id().empty()) {
+      skip("not a mission record (cut short or overwritten?)");
+      continue;
+    }
+    if (r.status().mission_id() != id) {
+      skip(absl::StrCat("it holds mission '", Utf8Abbrev(r.status().mission_id()),
+                        "', not the one its name says"));
       continue;
     }
     out.push_back(std::move(r));
@@ -124,7 +197,9 @@ void ReportRecorder::OnEvent(const std::string& id, const MissionEvent& e) const
   if (!final && IsFinal(r->status.state)) return;
   v1::MissionReport proto;
   ToProto(*r, &proto);
-  if (absl::Status s = archive_->Save(proto); !s.ok()) spdlog::warn("{}", s.ToString());
+  if (absl::Status s = archive_->Save(proto); !s.ok()) {
+    spdlog::warn("mission {}: record not kept: {}", id, std::string(s.message()));
+  }
   if (final && max_records_ >= 0) {
     const int deleted = archive_->Prune(max_records_, [this](const std::string& other) {
       absl::StatusOr<MissionSnapshot> s = manager_->Get(other);
@@ -135,6 +210,17 @@ void ReportRecorder::OnEvent(const std::string& id, const MissionEvent& e) const
                    max_records_);
     }
   }
+}
+
+absl::Status ReportRecorder::ReserveNumber(int number) const {
+  if (!archive_) return absl::OkStatus();
+  absl::Status s = archive_->SaveNextNumber(number + 1);
+  if (!s.ok()) {
+    return absl::UnavailableError(absl::StrCat(
+        "no mission was started: its number cannot be recorded in state_dir (", s.message(),
+        "), and an id is never handed out twice; free space there or fix the folder"));
+  }
+  return s;
 }
 
 int MarkInterrupted(const MissionArchive& archive, std::vector<v1::MissionReport>* records) {
@@ -169,11 +255,19 @@ absl::StatusOr<MissionRecords> OpenMissionRecords(const std::string& state_dir, 
     absl::StatusOr<MissionArchive> a = MissionArchive::Open(state_dir);
     if (!a.ok()) return a.status();
     std::vector<std::string> skipped;
-    out.archived = a->LoadAll(&skipped);
-    for (const std::string& f : skipped) spdlog::warn("skipping unreadable mission record {}", f);
-    for (const auto& r : out.archived) {
-      out.first_mission_number =
-          std::max(out.first_mission_number, MissionNumber(r.status().mission_id()) + 1);
+    int highest = 0;
+    out.archived = a->LoadAll(&skipped, &highest);
+    for (const std::string& f : skipped) {
+      spdlog::warn("skipping unreadable mission record {} (left as it is)", f);
+    }
+    std::string problem;
+    const int saved = a->SavedNextNumber(&problem);
+    if (!problem.empty()) spdlog::warn("{}; numbering from the records", problem);
+    out.first_mission_number = std::max({out.first_mission_number, highest + 1, saved});
+    // Written now: the folder must take it (or the service would hand out ids it cannot keep).
+    if (absl::Status s = a->SaveNextNumber(out.first_mission_number); !s.ok()) {
+      return absl::UnavailableError(
+          absl::StrCat("state_dir: ", s.message(), "; give a folder this service can write"));
     }
     const int interrupted = MarkInterrupted(*a, &out.archived);
     spdlog::info("{} missions restored from {} ({} interrupted while running)", out.archived.size(),

@@ -25,8 +25,18 @@ class MissionArchive {
   // The stored report of mission `id`: NOT_FOUND if there is none (or `id` is not of the form
   // m-NNNN), DATA_LOSS if it cannot be read.
   static absl::StatusOr<v1::MissionReport> Load(const std::string& dir, const std::string& id);
-  // Every stored report; unreadable files are skipped with a warning in `skipped`.
-  std::vector<v1::MissionReport> LoadAll(std::vector<std::string>* skipped = nullptr) const;
+  // Every stored report; unreadable files, and files holding another mission than their name
+  // says, are skipped ("<file>: <why>" in `skipped`). `highest` (if given) becomes at least the
+  // highest mission number a record file is named with, read or not.
+  std::vector<v1::MissionReport> LoadAll(std::vector<std::string>* skipped = nullptr,
+                                         int* highest = nullptr) const;
+  // The number the next mission gets, kept in the folder (`next_mission`) before an id is handed
+  // out, so that no id is handed out twice, even after a kill; a lower number than one already
+  // kept is not written. UNAVAILABLE naming the cause (a full disk, a read-only folder).
+  absl::Status SaveNextNumber(int next) const;
+  // The number kept by SaveNextNumber; 0 when there is none, or (with `problem` set) when it
+  // cannot be read.
+  int SavedNextNumber(std::string* problem) const;
   // Deletes the oldest records (by mission number) beyond the `keep` newest, skipping those
   // `running` says are of running missions. Returns how many it deleted.
   int Prune(int keep, const std::function<bool(const std::string& id)>& running) const;
@@ -35,6 +45,7 @@ class MissionArchive {
  private:
   explicit MissionArchive(std::string dir) : dir_(std::move(dir)) {}
   std::string dir_;
+  mutable int saved_next_ = 0;  // (guarded by SaveNextNumber's mutex)
 };
 
 class ReportRecorder;
@@ -74,6 +85,9 @@ class ReportRecorder {
       : archive_(std::move(archive)), max_records_(max_records) {}
   void set_manager(MissionManager* manager) { manager_ = manager; }
   void OnEvent(const std::string& id, const MissionEvent& event) const;
+  // Keeps `number` as handed out (MissionManagerOptions::reserve_number): UNAVAILABLE, saying no
+  // mission was started, when the folder does not take it. OK without a folder.
+  absl::Status ReserveNumber(int number) const;
 
  private:
   std::unique_ptr<MissionArchive> archive_;

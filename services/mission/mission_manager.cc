@@ -115,6 +115,7 @@ struct MissionManager::Mission {
   std::shared_ptr<const PreferenceAck> preference;
   std::mutex set_preference_mu;  // one SetPreference at a time (a compile may take a while)
   std::shared_ptr<const PreferenceAck> started_with;  // the preference given at the start
+  std::shared_ptr<const PreferenceAck> last_change;   // the last SetPreference's
   int preference_version = 0;  // bumped by SetPreference: a precomputed plan is then stale
   bool deciding = false;       // a decision is in flight (it read preference_version already)
   bool finished = false;       // the thread is done: final state, belief and nodes are kept
@@ -271,6 +272,11 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec,
                                                    "'; known: grid, octomap"));
   }
   if (absl::Status s = CheckPreferenceText(spec.preference); !s.ok()) return s;
+  auto closing = [] {
+    return absl::UnavailableError(
+        "the mission service is shutting down; no mission was started (start it again once the "
+        "service is back)");
+  };
   auto full = [this] {  // with mu_ held
     return absl::ResourceExhaustedError(
         absl::StrCat(running_,
@@ -280,6 +286,7 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec,
   {
     // Before the map is loaded or a model asked (checked again when the mission is added).
     std::lock_guard<std::mutex> lock(mu_);
+    if (closing_) return closing();
     if (running_ >= options_.max_running) return full();
   }
   // A map file that does not load is the caller's mistake: say so now, not as a failed mission.
@@ -314,13 +321,26 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec,
         "the caller gave up (deadline or cancel) while the preference was compiled; no mission "
         "was started");
   }
+  // The number, kept by the records before the id is handed out (a number they could not keep is
+  // skipped, not handed out).
+  int number;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (closing_) return closing();
+    if (running_ >= options_.max_running) return full();
+    number = next_id_++;
+  }
+  if (options_.reserve_number) {
+    if (absl::Status s = options_.reserve_number(number); !s.ok()) return s;
+  }
   auto m = std::make_shared<Mission>();
   {
     std::lock_guard<std::mutex> lock(mu_);
+    if (closing_) return closing();
     if (running_ >= options_.max_running) return full();
     ++running_;
     // Everything set before the mission is visible to other calls (and to its thread).
-    m->id = absl::StrFormat("m-%04d", next_id_++);
+    m->id = absl::StrFormat("m-%04d", number);
     if (preference && preference->structured) m->preference = preference;
     m->started_with = std::move(preference);
     m->spec = spec;
@@ -641,10 +661,17 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     m.snap.explored_ratio = static_cast<double>(counts->free_cells) / world->free_cells;
     m.trajectory.push_back(pose);
     m.snap.state = MissionState::kRunning;
+    // The preference in force: one changed while the mission was starting replaced the one it
+    // was started with (the STARTED event after that change carried the old one).
+    const bool changed = m.preference_version > 0;
+    const std::string& words = changed ? m.snap.preference : spec.preference;
     m.AddLocked(MissionEvent::Kind::kStarted,
                 absl::StrCat("exploring ", world->name, " with ", spec.planner,
-                             spec.preference.empty() ? "" : "; preference: " + spec.preference),
-                m.started_with);
+                             words.empty() ? "" : "; preference: " + words,
+                             changed ? " (changed while starting)" : ""),
+                !changed        ? m.started_with
+                : words.empty() ? nullptr
+                                : m.last_change);
   }
   m.Notify();
 
@@ -899,10 +926,20 @@ absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& i
   absl::StatusOr<std::shared_ptr<Mission>> found = FindToChange(id);
   if (!found.ok()) return found.status();
   Mission& m = **found;
+  // Each change is an event the mission keeps (with its words, up to 4,000 bytes): a flood of
+  // them grew the service by 12 KB a call, without end.
+  constexpr int kMaxPreferenceChanges = 256;
   auto ended = [&]() -> absl::Status {
-    if (!IsFinal(m.snap.state)) return absl::OkStatus();
-    return absl::FailedPreconditionError(
-        absl::StrCat("mission '", id, "' has ended (", MissionStateName(m.snap.state), ")"));
+    if (IsFinal(m.snap.state)) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("mission '", id, "' has ended (", MissionStateName(m.snap.state), ")"));
+    }
+    if (m.preference_version >= kMaxPreferenceChanges) {
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "mission '", id, "' has taken ", kMaxPreferenceChanges,
+          " preference changes, the most one mission takes; start a new mission to go on"));
+    }
+    return absl::OkStatus();
   };
   // Words that cannot be a preference at all are refused for every planner (empty clears it).
   if (absl::Status s = CheckPreferenceText(text); !s.ok()) return s;
@@ -931,6 +968,7 @@ absl::StatusOr<PreferenceAck> MissionManager::SetPreference(const std::string& i
       ack.understood = UncompiledUnderstood(m.snap.planner, text, ack.applies_from_step);
     auto shared = std::make_shared<const PreferenceAck>(ack);
     m.preference = compiled ? shared : nullptr;
+    m.last_change = shared;
     m.AddLocked(MissionEvent::Kind::kPreferenceChanged,
                 absl::StrCat("from step ", ack.applies_from_step, ": ", text), std::move(shared));
   }
@@ -988,6 +1026,7 @@ int MissionManager::StopAll(const std::string& reason, int timeout_ms) {
   std::vector<std::shared_ptr<Mission>> running;
   {
     std::lock_guard<std::mutex> lock(mu_);
+    closing_ = true;  // no mission starts after these are stopped
     for (auto& [id, m] : missions_) running.push_back(m);
   }
   int stopped = 0;
@@ -1074,6 +1113,13 @@ absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id, bool
   const bool ended = IsFinal(r.status.state) && belief.has_value();
   if (!belief) {
     absl::StatusOr<Grid> b = ports_.mapping->Belief(id);
+    // No map yet (the mission is starting) or no more (it ended meanwhile, or mapping restarted
+    // and the mission rebuilds it): the figures without the picture, as for an ended mission
+    // whose belief is gone. Only a mapping service that cannot be reached fails the report.
+    if (!b.ok() && (b.status().code() == absl::StatusCode::kNotFound ||
+                    r.status.state == MissionState::kStarting)) {
+      return r;
+    }
     if (!b.ok())
       return absl::UnavailableError(absl::StrCat("belief for the report: ", b.status().message()));
     belief = std::move(*b);

@@ -124,6 +124,10 @@ struct MissionManagerOptions {
   // only their summary (Get, List), their record being on disk when the service has state_dir.
   // -1: all.
   int max_finished_kept = 200;
+  // Called with a mission's number before its id is handed out (the records keep it, so that no
+  // id is handed out twice, even after a kill); Start fails with its error when it fails. May be
+  // empty.
+  std::function<absl::Status(int number)> reserve_number;
 };
 
 class MissionManager {
@@ -175,7 +179,8 @@ class MissionManager {
   bool WaitUntilEnded(const std::string& id, int timeout_ms) const;
   // Stops every running mission, its state message `reason`, and waits (at most `timeout_ms`)
   // until each has kept its final report and released its sessions; for a service that is
-  // shutting down, so that watchers see the missions end. Returns how many were stopped.
+  // shutting down, so that watchers see the missions end. From then on Start is UNAVAILABLE
+  // ("shutting down"). Returns how many were stopped.
   int StopAll(const std::string& reason, int timeout_ms);
   // Whether `id` ended and was forgotten beyond max_finished_kept (Get has its summary only).
   bool Forgotten(const std::string& id) const;
@@ -206,6 +211,7 @@ class MissionManager {
   void ReapExited();
   int next_id_;
   int running_ = 0;                  // missions whose thread has not finished (guarded by mu_)
+  bool closing_ = false;             // StopAll was called: Start refuses (guarded by mu_)
   std::atomic<uint64_t> probes_{0};  // numbers the sessions that try a map file in Start
 };
 

@@ -210,6 +210,11 @@ TEST_F(MissionManagerTest, StopAllStopsTheRunningMissionsAndWaitsForTheirEnd) {
   }
   EXPECT_EQ(manager_.Get(*done)->state, MissionState::kSucceeded);  // an ended one is left be
   EXPECT_EQ(manager_.StopAll("again", 1000), 0);
+  // Shutting down: no mission starts any more (one started then was stopped "on request" by the
+  // destructor after the servers had gone, its watchers never told).
+  absl::StatusOr<std::string> late = manager_.Start(Spec(6, "nearest"));
+  EXPECT_EQ(late.status().code(), absl::StatusCode::kUnavailable) << late.status();
+  EXPECT_NE(late.status().message().find("shutting down"), std::string::npos) << late.status();
 }
 
 TEST(MissionRetentionTest, EndedMissionsBeyondTheLimitKeepTheirSummaryOnly) {
@@ -397,6 +402,56 @@ TEST_F(MissionManagerTest, UnreachableServiceDegradesThenContinues) {
     }
   }
   EXPECT_TRUE(degraded);
+}
+
+// A preference changed before the mission started exploring is the one its STARTED event names
+// (it named the one it was started with, after the change had been accepted); a report asked for
+// meanwhile has the figures.
+TEST_F(MissionManagerTest, APreferenceChangedWhileStartingIsTheOneItStartsWith) {
+  map_.down_calls = 1 << 30;  // the first scan waits until the test brings mapping back
+  MissionSpec spec = Spec(4, "nearest");
+  spec.preference = "the right half first";
+  absl::StatusOr<std::string> id = manager_.Start(spec);
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE(Eventually([&] { return manager_.Get(*id)->state == MissionState::kDegraded; }));
+  absl::StatusOr<MissionReport> early = manager_.Report(*id);
+  ASSERT_TRUE(early.ok()) << early.status();
+  absl::StatusOr<PreferenceAck> ack = manager_.SetPreference(*id, "the left half first");
+  ASSERT_TRUE(ack.ok()) << ack.status();
+  map_.down_calls = 0;
+  ASSERT_TRUE(manager_.Resume(*id).ok());
+  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 60000));
+  bool ended = false;
+  absl::StatusOr<std::vector<MissionEvent>> events = manager_.Events(*id, 0, &ended);
+  ASSERT_TRUE(events.ok());
+  int started = 0;
+  for (const MissionEvent& e : *events) {
+    if (e.kind != MissionEvent::Kind::kStarted) continue;
+    ++started;
+    EXPECT_NE(e.message.find("preference: the left half first (changed while starting)"),
+              std::string::npos)
+        << e.message;
+    ASSERT_NE(e.preference, nullptr);
+    EXPECT_EQ(e.preference->text, "the left half first");
+  }
+  EXPECT_EQ(started, 1);
+}
+
+TEST_F(MissionManagerTest, OneMissionTakesAtMost256PreferenceChanges) {
+  MissionSpec spec = Spec(4, "nearest");
+  spec.step_interval_ms = 1000;
+  absl::StatusOr<std::string> id = manager_.Start(spec);
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE(manager_.Pause(*id).ok());
+  for (int i = 0; i < 256; ++i) {
+    ASSERT_TRUE(manager_.SetPreference(*id, i % 2 ? "the left half" : "the top half").ok()) << i;
+  }
+  absl::StatusOr<PreferenceAck> more = manager_.SetPreference(*id, "the right half");
+  EXPECT_EQ(more.status().code(), absl::StatusCode::kResourceExhausted) << more.status();
+  EXPECT_NE(more.status().message().find("start a new mission"), std::string::npos);
+  EXPECT_EQ(manager_.Get(*id)->preference, "the left half");  // the last one taken
+  ASSERT_TRUE(manager_.Stop(*id).ok());
+  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 60000));
 }
 
 TEST_F(MissionManagerTest, ResumingADegradedMissionSaysItRetriesAndKeepsTheReason) {

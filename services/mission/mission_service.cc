@@ -1,5 +1,7 @@
 #include "services/mission/mission_service.h"
 
+#include <filesystem>
+
 #include <map>
 #include <mutex>
 
@@ -241,7 +243,14 @@ MissionService::MissionService(MissionManager* manager, std::vector<v1::MissionR
 
 const v1::MissionStatus* MissionService::Archived(const std::string& id) const {
   auto it = archived_.find(id);
-  return it == archived_.end() ? nullptr : &it->second;
+  if (it == archived_.end()) return nullptr;
+  // Its record deleted since the start (beyond max_records): gone, as on disk.
+  std::error_code ec;
+  if (!state_dir_.empty() &&
+      !std::filesystem::exists(std::filesystem::path(state_dir_) / (id + ".report.pb"), ec)) {
+    return nullptr;
+  }
+  return &it->second;
 }
 
 absl::Status MissionService::ArchivedRefusal(const std::string& id) const {
@@ -386,7 +395,7 @@ grpc::ServerUnaryReactor* MissionService::ListMissions(grpc::CallbackServerConte
     // By number: the archived ones and those in memory (in memory wins: it is newer).
     std::map<int, v1::MissionStatus> by_number;
     for (const auto& [id, status] : archived_) {
-      if (MissionNumber(id) > after) by_number[MissionNumber(id)] = status;
+      if (MissionNumber(id) > after && Archived(id)) by_number[MissionNumber(id)] = status;
     }
     for (const MissionSnapshot& s : manager_->List()) {
       if (MissionNumber(s.id) > after) ToProto(s, &by_number[MissionNumber(s.id)]);
@@ -413,7 +422,7 @@ grpc::ServerWriteReactor<v1::MissionEvent>* MissionService::WatchMission(
     return new RefusedWatch(rpc::ToGrpcStatus(absl::FailedPreconditionError(absl::StrCat(
         "mission '", req->mission_id(),
         "' ended long ago and its events are no longer kept; GetMission and GetReport have "
-        "its record"))));
+        "its summary (GetReport its whole record where the service keeps them: state_dir)"))));
   }
   return new WatchReactor(manager_, req->mission_id());
 }
@@ -428,6 +437,15 @@ grpc::ServerUnaryReactor* MissionService::GetReport(grpc::CallbackServerContext*
       if (const v1::MissionStatus* a = Archived(req->mission_id()); a && state_dir_.empty()) {
         *resp->mutable_status() = *a;  // no folder to read the rest from
         return absl::OkStatus();
+      }
+      if (state_dir_.empty() && manager_->Forgotten(req->mission_id())) {
+        // Forgotten beyond max_finished_kept with no folder: the summary is what is left (as
+        // GetMission answers).
+        absl::StatusOr<MissionSnapshot> summary = manager_->Get(req->mission_id());
+        if (summary.ok()) {
+          ToProto(*summary, resp->mutable_status());
+          return absl::OkStatus();
+        }
       }
       // Ended before the restart, or forgotten by the manager (beyond max_finished_kept): the
       // record on disk.

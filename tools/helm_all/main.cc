@@ -126,7 +126,8 @@ int main(int argc, char** argv) {
               },
           .first_mission_number = records->first_mission_number,
           .max_running = ports["max_running_missions"],
-          .max_finished_kept = ports["max_finished_kept"]});
+          .max_finished_kept = ports["max_finished_kept"],
+          .reserve_number = [recorder](int number) { return recorder->ReserveNumber(number); }});
   recorder->set_manager(manager.get());
   PromptService prompt_service(&*composer);
   LlmMetrics llm_metrics(metrics->registry());

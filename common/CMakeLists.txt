@@ -11,6 +11,6 @@ target_link_libraries(helm_common
   PRIVATE PNG::PNG helm_warnings)
 
 helm_add_test(common_test
-  SOURCES pyfloat_test.cc grid_test.cc png_io_test.cc raster_test.cc utf8_test.cc
+  SOURCES pyfloat_test.cc grid_test.cc png_io_test.cc raster_test.cc utf8_test.cc session_map_test.cc
   LIBS helm_common)
 add_subdirectory(rpc)

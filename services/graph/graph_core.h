@@ -68,6 +68,8 @@ inline constexpr char kNoPlanner[] = "none";
 
 class GraphCore {
  public:
+  // At most this many graphs, idle ones dropped (SessionMap).
+  void SetSessionLimits(const SessionLimits& limits) { sessions_.set_limits(limits); }
   // INVALID_ARGUMENT for an unknown planner (or kNoPlanner); ALREADY_EXISTS if the session has a
   // graph. The compiled planner follows `structured` when given (INVALID_ARGUMENT "structured: …"
   // if ValidatePreference refuses it), else `preference` compiled by the rule-based compiler.

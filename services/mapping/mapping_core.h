@@ -26,6 +26,8 @@ inline constexpr uint64_t kMaxRayCellsPerIntegrate = 4'000'000;
 
 class MappingCore {
  public:
+  // At most this many maps, idle ones dropped (SessionMap).
+  void SetSessionLimits(const SessionLimits& limits) { sessions_.set_limits(limits); }
   // INVALID_ARGUMENT for an unknown backend or a size outside 1..100000 cells per side;
   // ALREADY_EXISTS if the session has a map.
   // With `initial`, the map starts from that belief (recovery after a restart); it must have the

@@ -568,7 +568,9 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   };
   // Rebuilds one service's session from the history.
   auto recover = [&](const std::string& service) -> absl::Status {
-    note(absl::StrCat(service, " lost the mission's session (restarted?); rebuilding it from the ",
+    note(absl::StrCat(service,
+                      " lost the mission's session (restarted, or it was unused for "
+                      "session_idle_s); rebuilding it from the ",
                       h.paths.size(), " steps so far"));
     if (service == "simulation") {
       absl::StatusOr<WorldSummary> w = Retry(m, "simulation", [&] {

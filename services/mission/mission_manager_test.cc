@@ -437,6 +437,38 @@ TEST_F(MissionManagerTest, APreferenceChangedWhileStartingIsTheOneItStartsWith) 
   EXPECT_EQ(started, 1);
 }
 
+// A mission paused past session_idle_s has its sessions dropped by the services (when another
+// session is made); on resume it rebuilds them from its history and ends as it would have.
+TEST_F(MissionManagerTest, SessionsDroppedWhileIdleAreRebuilt) {
+  sim_core_.SetSessionLimits({.max_sessions = 100, .idle_ms = 100});
+  map_core_.SetSessionLimits({.max_sessions = 100, .idle_ms = 100});
+  graph_core_.SetSessionLimits({.max_sessions = 100, .idle_ms = 100});
+  MissionSpec spec = Spec(4, "nearest");
+  spec.step_interval_ms = 20;
+  absl::StatusOr<std::string> id = manager_.Start(spec);
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE(Eventually([&] { return manager_.Get(*id)->step >= 3; }));
+  ASSERT_TRUE(manager_.Pause(*id).ok());
+  ASSERT_TRUE(Eventually([&] { return manager_.Get(*id)->state == MissionState::kPaused; }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Sessions made now drop the idle ones.
+  ASSERT_TRUE(sim_core_.CreateWorld("other", {.seed = 9}, MotionMode::kGraphJump).ok());
+  ASSERT_TRUE(map_core_.CreateMap("other", "grid", 10, 10, 0, 0).ok());
+  ASSERT_TRUE(graph_core_.CreateGraph("other", "nearest", 1, std::nullopt).ok());
+  EXPECT_EQ(graph_core_.Plan(*id).status().code(), absl::StatusCode::kNotFound);
+  ASSERT_TRUE(manager_.Resume(*id).ok());
+  ASSERT_TRUE(manager_.WaitUntilEnded(*id, 60000));
+  EXPECT_EQ(manager_.Get(*id)->state, MissionState::kSucceeded) << manager_.Get(*id)->message;
+  bool ended = false;
+  bool rebuilt = false;
+  absl::StatusOr<std::vector<MissionEvent>> events = manager_.Events(*id, 0, &ended);
+  ASSERT_TRUE(events.ok());
+  for (const MissionEvent& e : *events) {
+    rebuilt |= e.message.find("unused for session_idle_s") != std::string::npos;
+  }
+  EXPECT_TRUE(rebuilt);
+}
+
 TEST_F(MissionManagerTest, OneMissionTakesAtMost256PreferenceChanges) {
   MissionSpec spec = Spec(4, "nearest");
   spec.step_interval_ms = 1000;

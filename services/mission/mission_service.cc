@@ -1,7 +1,6 @@
 #include "services/mission/mission_service.h"
 
 #include <filesystem>
-
 #include <map>
 #include <mutex>
 

@@ -88,6 +88,8 @@ absl::Status CheckMapPath(const std::string& path, const char* field = "world.ma
 class SimulationCore {
  public:
   explicit SimulationCore(SimulationOptions options = {});
+  // At most this many worlds, idle ones dropped (SessionMap).
+  void SetSessionLimits(const SessionLimits& limits) { sessions_.set_limits(limits); }
 
   // INVALID_ARGUMENT (bad map: the message names the file and the problem; neither a path nor a
   // seed), NOT_FOUND (no such map file), ALREADY_EXISTS (session has a world).

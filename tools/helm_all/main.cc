@@ -36,7 +36,9 @@ int main(int argc, char** argv) {
                                                  {"max_finished_kept", "200"},
                                                  {"max_records", "1000"},
                                                  {"llm_compile_deadline_ms", "60000"}};
-  defaults.merge(GatewayConfigDefaults("llm_"));  // llm_backend, llm_base_url, llm_model, ...
+  defaults.merge(GatewayConfigDefaults("llm_"));
+  defaults.merge(SessionLimitDefaults());  // for the simulation, mapping and graph sessions each //
+                                           // llm_backend, llm_base_url, llm_model, ...
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
       std::cout << "usage: helm-all [--config FILE] [--key=value ...]\nkeys (env HELM_KEY):";
@@ -82,9 +84,17 @@ int main(int argc, char** argv) {
     spdlog::critical("{}", std::string(sim_options.status().message()));
     return 2;
   }
+  absl::StatusOr<SessionLimits> limits = SessionLimitsFrom(*config);
+  if (!limits.ok()) {
+    spdlog::critical("{}", std::string(limits.status().message()));
+    return 2;
+  }
   SimulationCore sim_core(*std::move(sim_options));
   MappingCore map_core;
   GraphCore graph_core;
+  sim_core.SetSessionLimits(*limits);
+  map_core.SetSessionLimits(*limits);
+  graph_core.SetSessionLimits(*limits);
   std::unique_ptr<SimulationPort> sim = InProcessSimulation(&sim_core);
   std::unique_ptr<MappingPort> map = InProcessMapping(&map_core);
   std::unique_ptr<GraphPort> graph = InProcessGraph(&graph_core);

@@ -517,6 +517,10 @@ TEST(CompiledMissionTest, AnUnusableAnswerFallsBackToTheRulesAndTheEventsSaySo) 
   spec.step_interval_ms = 20;
   absl::StatusOr<std::string> id = stack.manager.Start(spec);
   ASSERT_TRUE(id.ok()) << id.status();
+  // Once it has started (a change before that is the preference STARTED names).
+  for (int i = 0; i < 3000 && stack.manager.Get(*id)->state == MissionState::kStarting; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   absl::StatusOr<PreferenceAck> ack =
       stack.manager.SetPreference(*id, "now the top-left corner first");
   ASSERT_TRUE(ack.ok()) << ack.status();

@@ -133,6 +133,10 @@ struct MissionManager::Mission {
   // The sessions this mission created in the other services (the mission thread's): the only
   // ones it drops when it ends. A session of its id that another client made is left alone.
   bool owns_world = false, owns_map = false, owns_graph = false;
+  // The name of its sessions there: its id, or — another client holds a session of that name (a
+  // killed mission service's, before a restart without state_dir began the ids again) — its id
+  // with "~2", "~3", …. Set under mu before the sessions are made.
+  std::string session;
   std::thread::id runner;  // the thread running the mission, set (under mu) when it starts
   CallCancel llm_cancel;   // a Stop cancels the model's decision in flight
 
@@ -341,6 +345,7 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec,
     ++running_;
     // Everything set before the mission is visible to other calls (and to its thread).
     m->id = absl::StrFormat("m-%04d", number);
+    m->session = m->id;
     if (preference && preference->structured) m->preference = preference;
     m->started_with = std::move(preference);
     m->spec = spec;
@@ -433,8 +438,13 @@ void MissionManager::Run(std::shared_ptr<Mission> m) {
     }
   }
   // Keep the final picture's inputs, then release the sessions in the other services.
-  absl::StatusOr<Grid> belief = ports_.mapping->Belief(m->id);
-  absl::StatusOr<GraphView> graph = ports_.graph->Graph(m->id, false);
+  std::string session;
+  {
+    std::lock_guard<std::mutex> l(m->mu);
+    session = m->session;
+  }
+  absl::StatusOr<Grid> belief = ports_.mapping->Belief(session);
+  absl::StatusOr<GraphView> graph = ports_.graph->Graph(session, false);
   {
     std::lock_guard<std::mutex> l(m->mu);
     if (belief.ok()) {
@@ -448,9 +458,9 @@ void MissionManager::Run(std::shared_ptr<Mission> m) {
         m->final_nodes.push_back({n.position, n.utility, n.visited});
     }
   }
-  if (m->owns_graph) (void)ports_.graph->DropGraph(m->id);
-  if (m->owns_map) (void)ports_.mapping->DropMap(m->id);
-  if (m->owns_world) (void)ports_.simulation->DropWorld(m->id);
+  if (m->owns_graph) (void)ports_.graph->DropGraph(session);
+  if (m->owns_map) (void)ports_.mapping->DropMap(session);
+  if (m->owns_world) (void)ports_.simulation->DropWorld(session);
   {
     std::lock_guard<std::mutex> l(m->mu);
     m->finished = true;
@@ -497,7 +507,7 @@ BeliefDelta Diff(const Grid& before, const Grid& after) {
 }  // namespace
 
 absl::Status MissionManager::RunLoop(Mission& m) {
-  const std::string& id = m.id;
+  std::string id = m.id;  // the sessions' name (Mission::session)
   const MissionSpec& spec = m.spec;
   History h;
   // However the loop ends, keep its copy of the belief (Run falls back on it).
@@ -526,6 +536,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
   // first try is another client's (the ids are predictable): the mission fails and leaves it
   // alone. One found after a try whose reply was lost is the mission's own: dropped and made
   // again (for its reply).
+  bool taken = false;  // a create found another client's session of the name
   auto create = [&](const char* service, bool& owned, auto&& make,
                     auto&& drop) -> decltype(make()) {
     bool unanswered = false;
@@ -540,6 +551,7 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     });
     if (StatusOf(r).ok() || unanswered) owned = true;
     if (StatusOf(r).code() == absl::StatusCode::kAlreadyExists) {
+      taken = true;
       return absl::FailedPreconditionError(
           absl::StrCat(service, " already holds a session '", id,
                        "' that this mission did not create (another client's?); it is left as it "
@@ -610,29 +622,46 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     return Retry(m, service, f);
   };
 
-  absl::StatusOr<WorldSummary> world = create(
-      "simulation", m.owns_world,
-      [&] { return ports_.simulation->CreateWorld(id, spec.world, spec.motion); },
-      [&] { return ports_.simulation->DropWorld(id); });
-  if (!world.ok()) return world.status();
-  h.world = *world;
-  if (absl::Status s = create(
+  // The sessions, under the mission's id or, where another client holds one of that name, the
+  // next free name (its sessions are left alone).
+  absl::StatusOr<WorldSummary> world;
+  constexpr int kNames = 10;
+  for (int k = 1;; ++k) {
+    taken = false;
+    world = create(
+        "simulation", m.owns_world,
+        [&] { return ports_.simulation->CreateWorld(id, spec.world, spec.motion); },
+        [&] { return ports_.simulation->DropWorld(id); });
+    absl::Status st = world.status();
+    if (st.ok()) {
+      h.world = *world;
+      st = create(
           "mapping", m.owns_map,
           [&] {
             return ports_.mapping->CreateMap(id, spec.mapping_backend, world->width, world->height,
                                              world->origin_x, world->origin_y, nullptr);
           },
           [&] { return ports_.mapping->DropMap(id); });
-      !s.ok()) {
-    return s;
+    }
+    if (st.ok() && spec.planner == "optimal") {
+      absl::StatusOr<Grid> g =
+          Retry(m, "simulation", [&] { return ports_.simulation->GroundTruth(id); });
+      if (g.ok()) h.ground_truth = std::move(*g);
+      st = g.status();
+    }
+    if (st.ok()) st = create_graph();
+    if (st.ok()) break;
+    if (!taken || k == kNames) return st;
+    // Ours made under this name go; the next name.
+    if (m.owns_map) (void)ports_.mapping->DropMap(id);
+    if (m.owns_world) (void)ports_.simulation->DropWorld(id);
+    m.owns_world = m.owns_map = false;
+    const std::string next = absl::StrCat(m.id, "~", k + 1);
+    note(absl::StrCat(st.message(), "; this mission's sessions are '", next, "'"));
+    id = next;
+    std::lock_guard<std::mutex> l(m.mu);
+    m.session = id;
   }
-  if (spec.planner == "optimal") {
-    absl::StatusOr<Grid> g =
-        Retry(m, "simulation", [&] { return ports_.simulation->GroundTruth(id); });
-    if (!g.ok()) return g.status();
-    h.ground_truth = std::move(*g);
-  }
-  if (absl::Status s = create_graph(); !s.ok()) return s;
   absl::StatusOr<SenseResult> sense =
       Retry(m, "simulation", [&] { return ports_.simulation->Sense(id); });
   if (!sense.ok()) return sense.status();
@@ -1081,6 +1110,7 @@ absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id, bool
   Mission& m = **found;
   std::optional<Grid> belief;
   std::vector<RenderNode> nodes;
+  std::string session;
   MissionReport r;
   {
     std::unique_lock<std::mutex> l(m.mu);
@@ -1092,6 +1122,7 @@ absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id, bool
       m.cv.wait_for(l, std::chrono::seconds(30), [&] { return m.finished; });
     }
     r.status = m.snap;
+    session = m.session;
     r.trajectory = m.trajectory;
     r.coverage_done_distance = m.coverage_distance;
     r.coverage_done_step = m.coverage_step;
@@ -1114,7 +1145,7 @@ absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id, bool
   }
   const bool ended = IsFinal(r.status.state) && belief.has_value();
   if (!belief) {
-    absl::StatusOr<Grid> b = ports_.mapping->Belief(id);
+    absl::StatusOr<Grid> b = ports_.mapping->Belief(session);
     // No map yet (the mission is starting) or no more (it ended meanwhile, or mapping restarted
     // and the mission rebuilds it): the figures without the picture, as for an ended mission
     // whose belief is gone. Only a mapping service that cannot be reached fails the report.
@@ -1125,7 +1156,7 @@ absl::StatusOr<MissionReport> MissionManager::Report(const std::string& id, bool
     if (!b.ok())
       return absl::UnavailableError(absl::StrCat("belief for the report: ", b.status().message()));
     belief = std::move(*b);
-    absl::StatusOr<GraphView> g = ports_.graph->Graph(id, false);
+    absl::StatusOr<GraphView> g = ports_.graph->Graph(session, false);
     if (g.ok()) {
       for (const NodeView& n : g->nodes) nodes.push_back({n.position, n.utility, n.visited});
     }

@@ -520,6 +520,9 @@ TEST_F(MissionManagerTest, AMapThatDoesNotLoadIsInvalidArgumentAtStart) {
 
 // Mission ids are predictable: a session another client made under the next one is not the
 // mission's to drop. The mission fails, saying so; what it made itself it drops.
+// A session another client holds under the mission's id (a killed mission service's, when a
+// restart without state_dir began the ids again) is left alone: the mission makes its own under
+// the next free name and succeeds (it failed, every new mission, until the ids passed them).
 TEST_F(MissionManagerTest, ASessionAnotherClientMadeUnderTheMissionsIdIsLeftAlone) {
   ASSERT_TRUE(sim_core_.CreateWorld("m-0001", {.seed = 5}, MotionMode::kGraphJump).ok());
   absl::StatusOr<std::string> id = manager_.Start(Spec(1, "nearest"));
@@ -528,12 +531,26 @@ TEST_F(MissionManagerTest, ASessionAnotherClientMadeUnderTheMissionsIdIsLeftAlon
   ASSERT_TRUE(manager_.WaitUntilEnded(*id, 60000));
   absl::StatusOr<MissionSnapshot> s = manager_.Get(*id);
   ASSERT_TRUE(s.ok());
-  EXPECT_EQ(s->state, MissionState::kFailed);
-  EXPECT_NE(s->message.find("simulation already holds a session 'm-0001' that this mission did "
-                            "not create"),
-            std::string::npos)
-      << s->message;
+  EXPECT_EQ(s->state, MissionState::kSucceeded) << s->message;
+  auto said = [&](const std::string& mission, const std::string& text) {
+    bool ended = false;
+    absl::StatusOr<std::vector<MissionEvent>> events = manager_.Events(mission, 0, &ended);
+    if (!events.ok()) return false;
+    for (const MissionEvent& e : *events) {
+      if (e.message.find(text) != std::string::npos) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(said(*id,
+                   "simulation already holds a session 'm-0001' that this mission did not "
+                   "create (another client's?); it is left as it is; this mission's "
+                   "sessions are 'm-0001~2'"));
   EXPECT_TRUE(sim_core_.GetCoverage("m-0001").ok()) << "the other client's world is still there";
+  EXPECT_EQ(sim_core_.GetCoverage("m-0001~2").status().code(), absl::StatusCode::kNotFound)
+      << "the mission's own world is dropped when it ends";
+  absl::StatusOr<MissionReport> report = manager_.Report(*id);
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_FALSE(report->png.empty());
 
   ASSERT_TRUE(map_core_.CreateMap("m-0002", "grid", 10, 10, 0, 0).ok());
   id = manager_.Start(Spec(1, "nearest"));
@@ -542,14 +559,13 @@ TEST_F(MissionManagerTest, ASessionAnotherClientMadeUnderTheMissionsIdIsLeftAlon
   ASSERT_TRUE(manager_.WaitUntilEnded(*id, 60000));
   s = manager_.Get(*id);
   ASSERT_TRUE(s.ok());
-  EXPECT_EQ(s->state, MissionState::kFailed);
-  EXPECT_NE(s->message.find("mapping already holds a session 'm-0002'"), std::string::npos)
-      << s->message;
+  EXPECT_EQ(s->state, MissionState::kSucceeded) << s->message;
+  EXPECT_TRUE(said(*id, "mapping already holds a session 'm-0002'"));
   absl::StatusOr<Cell> size = map_core_.Size("m-0002");
   ASSERT_TRUE(size.ok()) << "the other client's map is still there";
   EXPECT_EQ(size->c, 10);
   EXPECT_EQ(sim_core_.GetCoverage("m-0002").status().code(), absl::StatusCode::kNotFound)
-      << "the world the mission made is dropped";
+      << "the world the mission made under the taken name is dropped";
 }
 
 TEST_F(MissionManagerTest, SeveralMissionsRunConcurrently) {

@@ -28,9 +28,10 @@ constexpr char kSuffix[] = ".report.pb";
 constexpr char kNumberingFile[] = "next_mission";
 
 // `bytes` as the whole of `path`, or the file as it was: written to a temporary file, flushed to
-// the disk and renamed over it. Every step checked (a full disk fails at write, fsync or close,
-// not at open), the temporary file removed on failure. UNAVAILABLE naming the file and the cause.
-absl::Status WriteFileAtomically(const fs::path& path, const std::string& bytes) {
+// the disk (`durable`: fsync, before the rename) and renamed over it. Every step checked (a full
+// disk fails at write or close, not at open), the temporary file removed on failure. UNAVAILABLE
+// naming the file and the cause.
+absl::Status WriteFileAtomically(const fs::path& path, const std::string& bytes, bool durable) {
   const fs::path tmp = path.string() + ".tmp";
   auto failed = [&](const char* what, int err) {
     ::unlink(tmp.c_str());
@@ -49,7 +50,7 @@ absl::Status WriteFileAtomically(const fs::path& path, const std::string& bytes)
     }
     done += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0) {
+  if (durable && ::fsync(fd) != 0) {
     const int err = errno;
     ::close(fd);
     return failed("fsync", err);
@@ -71,7 +72,7 @@ absl::StatusOr<MissionArchive> MissionArchive::Open(const std::string& dir) {
   return MissionArchive(dir);
 }
 
-absl::Status MissionArchive::Save(const v1::MissionReport& report) const {
+absl::Status MissionArchive::Save(const v1::MissionReport& report, bool durable) const {
   const std::string id = report.status().mission_id();
   if (id.empty() || id.find('/') != std::string::npos || id.find("..") != std::string::npos) {
     return absl::InvalidArgumentError(absl::StrCat("mission id '", id, "' is not a file name"));
@@ -81,14 +82,15 @@ absl::Status MissionArchive::Save(const v1::MissionReport& report) const {
     return absl::InternalError(absl::StrCat("mission ", id, ": the report cannot be serialized"));
   }
   // (A failed write leaves the record before it in place: a full disk made them empty files.)
-  return WriteFileAtomically(fs::path(dir_) / (id + kSuffix), bytes);
+  return WriteFileAtomically(fs::path(dir_) / (id + kSuffix), bytes, durable);
 }
 
 absl::Status MissionArchive::SaveNextNumber(int next) const {
   static std::mutex mu;  // one writer at a time, the highest number last
   std::lock_guard<std::mutex> lock(mu);
   if (next <= saved_next_) return absl::OkStatus();
-  absl::Status s = WriteFileAtomically(fs::path(dir_) / kNumberingFile, absl::StrCat(next, "\n"));
+  absl::Status s =
+      WriteFileAtomically(fs::path(dir_) / kNumberingFile, absl::StrCat(next, "\n"), true);
   if (s.ok()) saved_next_ = next;
   return s;
 }
@@ -197,7 +199,9 @@ void ReportRecorder::OnEvent(const std::string& id, const MissionEvent& e) const
   if (!final && IsFinal(r->status.state)) return;
   v1::MissionReport proto;
   ToProto(*r, &proto);
-  if (absl::Status s = archive_->Save(proto); !s.ok()) {
+  // A progress record is replaced soon and is not waited for (it is written on the mission's
+  // thread, and on SetPreference's); the final one is flushed to the disk.
+  if (absl::Status s = archive_->Save(proto, /*durable=*/final); !s.ok()) {
     spdlog::warn("mission {}: record not kept: {}", id, std::string(s.message()));
   }
   if (final && max_records_ >= 0) {

@@ -20,8 +20,9 @@ class MissionArchive {
   // Creates `dir` if needed. UNAVAILABLE naming the folder if it cannot be created.
   static absl::StatusOr<MissionArchive> Open(const std::string& dir);
 
-  // UNAVAILABLE naming the file on a write error.
-  absl::Status Save(const v1::MissionReport& report) const;
+  // UNAVAILABLE naming the file and the cause on a write error (the record before it stays).
+  // `durable`: flushed to the disk (fsync) before it replaces the one before.
+  absl::Status Save(const v1::MissionReport& report, bool durable = true) const;
   // The stored report of mission `id`: NOT_FOUND if there is none (or `id` is not of the form
   // m-NNNN), DATA_LOSS if it cannot be read.
   static absl::StatusOr<v1::MissionReport> Load(const std::string& dir, const std::string& id);

@@ -218,10 +218,12 @@ TEST_F(MissionGrpcTest, ListMissionsComesInPagesOfSummaries) {
   req.set_page_size(1001);
   EXPECT_EQ(stub_->ListMissions(Ctx().get(), req, &all).error_code(), StatusCode::INVALID_ARGUMENT);
   req.set_page_size(2);
-  req.set_page_token("garbage");
-  grpc::Status s = stub_->ListMissions(Ctx().get(), req, &all);
-  EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(s.error_message().find("page_token"), std::string::npos) << s.error_message();
+  for (const char* token : {"garbage", "m-2", "m-+0002", "m- 0002"}) {  // as given, or nothing
+    req.set_page_token(token);
+    grpc::Status s = stub_->ListMissions(Ctx().get(), req, &all);
+    EXPECT_EQ(s.error_code(), StatusCode::INVALID_ARGUMENT) << token;
+    EXPECT_NE(s.error_message().find("page_token"), std::string::npos) << s.error_message();
+  }
 }
 
 TEST_F(MissionGrpcTest, WatchStreamsEveryStepAndTrajectoryMatchesInProcess) {

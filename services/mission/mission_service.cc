@@ -5,6 +5,7 @@
 #include <mutex>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "common/rpc/convert.h"
 #include "common/rpc/status.h"
 #include "common/rpc/unary.h"
@@ -385,7 +386,8 @@ grpc::ServerUnaryReactor* MissionService::ListMissions(grpc::CallbackServerConte
     int after = 0;
     if (!req->page_token().empty()) {
       after = MissionNumber(req->page_token());
-      if (after <= 0) {
+      // (Exactly as given: "m-5", "m-+5" and "m- 5" read as 5 too.)
+      if (after <= 0 || absl::StrFormat("m-%04d", after) != req->page_token()) {
         return absl::InvalidArgumentError(
             absl::StrCat("page_token: '", Utf8Prefix(req->page_token(), 40),
                          "' is not a token this service gave (pass next_page_token as it came)"));

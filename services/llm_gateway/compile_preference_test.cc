@@ -411,6 +411,17 @@ TEST(CompilePreferenceTest, AnAnswerThatEchoesTheKeyIsReadRedacted) {
                           c->structured.unused.at(0);
   EXPECT_EQ(all.find("sk-test"), std::string::npos) << all;
   EXPECT_EQ(c->structured.stages[0].regions[0].name, "corner [redacted]");
+
+  // Spelt with JSON escapes ("\u0073k-…"), the key is whole only once the answer is read; a
+  // name with control characters would print them (understood, the mission's events).
+  std::string escaped = kBottomRight;
+  escaped.replace(escaped.find("\"bottom-right corner\""), 21,
+                  std::string("\"corner\\n\\u001b[31m \\u0073") + (kKey + 1) + "\"");
+  FakeOpenAiServer server2({Completion(escaped)});
+  c = OpenAi(server2, "json_schema").CompilePreference("the south-east first please");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->source, "llm");
+  EXPECT_EQ(c->structured.stages[0].regions[0].name, "corner\\n\\x1b[31m [redacted]");
 }
 
 }  // namespace

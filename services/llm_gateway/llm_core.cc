@@ -381,7 +381,8 @@ absl::StatusOr<DecideOutput> LlmGateway::Decide(const DecideInput& input, Deadli
       failure =
           absl::StrCat("the answer was cut off at max_tokens (", openai_->options().max_tokens,
                        ") before it named a node (finish_reason \"length\"; raise "
-                       "llm_max_tokens for a model that reasons at length)");
+                       "max_tokens, llm_max_tokens in helm-all, for a model that reasons at "
+                       "length)");
       break;  // asked again with the same budget, it would be cut off again
     }
     // The answer without its reasoning (DeepSeek refuses reasoning sent back to it).
@@ -446,6 +447,14 @@ absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(
       absl::StatusOr<StructuredPreference> p =
           ReadPreferenceAnswer(openai_->Redact(reply->content), text);
       if (p.ok()) {
+        // Again on what was read: a key spelt with JSON escapes ("\u0073k-…") is whole only
+        // after decoding; and a name is printed (understood, events), so no control characters.
+        auto clean = [&](std::string& t) { t = Printable(openai_->Redact(t)); };
+        for (PreferenceStage& stage : p->stages) {
+          for (PreferenceRegion& r : stage.regions) clean(r.name);
+        }
+        for (PreferenceRegion& r : p->avoid) clean(r.name);
+        for (std::string& w : p->unused) clean(w);
         out.structured = std::move(*p);
         out.source = "llm";
         out.latency_ms = elapsed_ms();

@@ -327,6 +327,7 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
   const auto t0 = std::chrono::steady_clock::now();
   int retries = 0;
   std::string last_cause;
+  bool endpoint_failed = false;  // an attempt failed on the endpoint's side (not cut short)
   double backoff = options_.backoff_ms;
   // Milliseconds left before the caller's deadline (a day when there is none).
   auto left_ms = [&]() -> int64_t {
@@ -340,9 +341,11 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
     absl::Status s = absl::DeadlineExceededError(absl::StrCat(
         "the caller's deadline leaves no time for another request to ", url(), " (", attempts,
         " attempt(s) made", last_cause.empty() ? "" : "; last: ", last_cause, ")"));
-    // An attempt failed (or got no reply in the time there was): a sign of the endpoint's health,
-    // which the breaker counts, though the caller's deadline ended the call.
-    if (!last_cause.empty()) s.SetPayload(kEndpointFailedPayload, absl::Cord("1"));
+    // An attempt failed on the endpoint's side (a refused connection, a 5xx, no reply within
+    // timeout_ms): a sign of its health, which the breaker counts, though the caller's deadline
+    // ended the call. An attempt the caller's deadline cut short is none: a slow endpoint and an
+    // impatient caller would shut the model off for every other caller.
+    if (endpoint_failed) s.SetPayload(kEndpointFailedPayload, absl::Cord("1"));
     return s;
   };
   const Redactor redact = [this](std::string text) { return Redact(std::move(text)); };
@@ -376,6 +379,7 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
       // Cut short by the caller's deadline: that deadline ended it, not the endpoint (so it is
       // DEADLINE_EXCEEDED, and no sign of a dead endpoint for the breaker).
       if (cut && ex.curl == CURLE_OPERATION_TIMEDOUT) return out_of_time(attempt + 1);
+      endpoint_failed = true;
     } else if (ex.http == 200) {
       absl::StatusOr<ChatReply> r = ParseCompletion(ex.body, redact);
       if (retries_out) *retries_out = retries;
@@ -387,15 +391,16 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
       return r;
     } else if (ex.http == 429 || ex.http == 408 || ex.http >= 500) {
       last_cause = absl::StrCat("HTTP ", ex.http, ": ", ErrorMessage(ex.body, redact));
+      endpoint_failed = true;
       wait_ms = ex.http == 429 && ex.retry_after_ms >= 0 ? ex.retry_after_ms : 0;
       if (wait_ms > options_.max_backoff_ms) {
         // Waiting less than asked would be refused again; waiting that long holds the caller.
         if (retries_out) *retries_out = retries;
         return absl::UnavailableError(
             absl::StrCat("the endpoint ", url(), " asks to wait ", wait_ms / 1000,
-                         " s before the next request (Retry-After), longer than max_backoff_ms (",
-                         options_.max_backoff_ms, " ms); ", attempt + 1,
-                         " attempt(s) made; last: ", last_cause));
+                         " s before the next request (Retry-After), longer than the ",
+                         options_.max_backoff_ms / 1000.0, " s the gateway waits at most; ",
+                         attempt + 1, " attempt(s) made; last: ", last_cause));
       }
     } else {
       if (retries_out) *retries_out = retries;
@@ -414,7 +419,8 @@ absl::StatusOr<ChatReply> OpenAiClient::Chat(const std::vector<ChatTurn>& messag
             ex.location.empty() ? ""
                                 : absl::StrCat(" (it points to ", Quote(redact, ex.location, 200),
                                                "; redirects are not followed)"),
-            "; check llm_base_url (requests go to its path + /chat/completions) and llm_model (",
+            "; check base_url (llm_base_url in helm-all; requests go to its path + "
+            "/chat/completions) and model (",
             Quote(redact, options_.model, 80), ")"));
       }
       return absl::InvalidArgumentError(what);

@@ -428,7 +428,8 @@ TEST(OpenAiTest, ARetryAfterDateIsHonouredAndOneOverTheCapFailsAtOnce) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count(), 5.0);
   EXPECT_EQ(c.status().code(), absl::StatusCode::kUnavailable) << c.status();
   EXPECT_NE(c.status().message().find("Retry-After"), std::string::npos) << c.status();
-  EXPECT_NE(c.status().message().find("max_backoff_ms"), std::string::npos) << c.status();
+  EXPECT_NE(c.status().message().find("20 s the gateway waits at most"), std::string::npos)
+      << c.status();
   EXPECT_EQ(limited.requests().size(), 1u);
 }
 
@@ -439,13 +440,13 @@ TEST(OpenAiTest, AWrongUrlIsFailedPreconditionNamingWhatToCheck) {
   EXPECT_EQ(c.status().code(), absl::StatusCode::kFailedPrecondition) << c.status();
   EXPECT_NE(c.status().message().find("https://elsewhere.example/v1"), std::string::npos)
       << c.status();
-  EXPECT_NE(c.status().message().find("llm_base_url"), std::string::npos) << c.status();
+  EXPECT_NE(c.status().message().find("check base_url"), std::string::npos) << c.status();
   EXPECT_EQ(moved.requests().size(), 1u);  // not retried, not followed
 
   FakeOpenAiServer missing({FakeReply{404, R"({"error":{"message":"model not found"}})"}});
   c = Gateway(missing.base_url(), Options("")).Complete(Input().messages);
   EXPECT_EQ(c.status().code(), absl::StatusCode::kFailedPrecondition) << c.status();
-  EXPECT_NE(c.status().message().find("llm_model (fake-model)"), std::string::npos) << c.status();
+  EXPECT_NE(c.status().message().find("model (fake-model)"), std::string::npos) << c.status();
 
   // 408 (the server timed the request out) is retried like a timeout.
   FakeOpenAiServer slow({FakeReply{408, "timeout"}, Completion("hello")});
@@ -500,25 +501,46 @@ TEST(OpenAiTest, TheEndpointsTextCannotStartALineOfItsOwn) {
   EXPECT_NE(m.find("oops\\n2026"), std::string::npos) << m;
 }
 
-TEST(OpenAiTest, AttemptsCutShortByTheCallersDeadlineCountForTheBreaker) {
-  // An endpoint that never answers in time, callers whose deadlines are shorter than timeout_ms:
-  // every attempt is cut short. The breaker opened never; now those count as failures.
-  FakeReply hung = Completion("[4, 8]");
-  hung.delay_ms = 3000;
-  FakeOpenAiServer server({hung});
-  OpenAiOptions o = Options(server.base_url());
-  absl::StatusOr<LlmGateway> g = LlmGateway::Create(
-      {.backend = "openai", .openai = o, .breaker_failures = 2, .breaker_cooldown_ms = 60000});
+// The breaker counts what the endpoint did, not what a caller's deadline did: a slow but healthy
+// endpoint whose callers give up first is asked again (it was shut off for every caller), a
+// refused connection whose retry the deadline left no time for is a failure.
+TEST(OpenAiTest, TheBreakerCountsTheEndpointsFailuresNotTheCallersDeadlines) {
+  FakeReply slow = Completion("[8, 4]");
+  slow.delay_ms = 1500;
+  FakeOpenAiServer server({slow});
+  absl::StatusOr<LlmGateway> g = LlmGateway::Create({.backend = "openai",
+                                                     .openai = Options(server.base_url()),
+                                                     .breaker_failures = 2,
+                                                     .breaker_cooldown_ms = 60000});
   ASSERT_TRUE(g.ok()) << g.status();
   for (int i = 0; i < 2; ++i) {
     absl::StatusOr<DecideOutput> d =
-        g->Decide(Input(), std::chrono::steady_clock::now() + std::chrono::milliseconds(800));
+        g->Decide(Input(), std::chrono::steady_clock::now() + std::chrono::milliseconds(700));
     ASSERT_TRUE(d.ok()) << d.status();
     EXPECT_TRUE(d->fallback);
+  }
+  absl::StatusOr<DecideOutput> patient = g->Decide(Input());
+  ASSERT_TRUE(patient.ok()) << patient.status();
+  EXPECT_FALSE(patient->fallback) << patient->fallback_reason;
+  EXPECT_EQ(patient->choice, (Point2{8, 4}));
+
+  int port;
+  {
+    FakeOpenAiServer gone(std::vector<FakeReply>{});
+    port = gone.port();
+  }  // closed: connections are refused
+  OpenAiOptions o = Options("http://127.0.0.1:" + std::to_string(port) + "/v1");
+  o.backoff_ms = 3000;  // longer than the deadline: the retry never starts
+  absl::StatusOr<LlmGateway> refused = LlmGateway::Create(
+      {.backend = "openai", .openai = o, .breaker_failures = 2, .breaker_cooldown_ms = 60000});
+  ASSERT_TRUE(refused.ok()) << refused.status();
+  for (int i = 0; i < 2; ++i) {
+    absl::StatusOr<DecideOutput> d = refused->Decide(
+        Input(), std::chrono::steady_clock::now() + std::chrono::milliseconds(1500));
+    ASSERT_TRUE(d.ok()) << d.status();
     EXPECT_EQ(d->llm_calls, 1);
   }
-  absl::StatusOr<DecideOutput> d =
-      g->Decide(Input(), std::chrono::steady_clock::now() + std::chrono::milliseconds(800));
+  absl::StatusOr<DecideOutput> d = refused->Decide(Input());
   ASSERT_TRUE(d.ok()) << d.status();
   EXPECT_EQ(d->llm_calls, 0) << d->fallback_reason;
   EXPECT_NE(d->fallback_reason.find("failed 2 calls in a row"), std::string::npos)

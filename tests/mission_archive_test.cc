@@ -134,9 +134,34 @@ TEST(MissionArchiveTest, RecordsBeyondMaxRecordsAreDeletedOldestFirst) {
   std::sort(files.begin(), files.end());
   EXPECT_EQ(files,
             (std::vector<std::string>{"m-0003.report.pb", "m-0004.report.pb", "next_mission"}));
-  Stack b(dir);  // the numbering goes on from the newest kept
-  EXPECT_EQ(b.RunShort(2, 1), "m-0005");
+  {
+    Stack b(dir);  // the numbering goes on from the newest kept
+    EXPECT_EQ(b.RunShort(2, 1), "m-0005");
+  }
   EXPECT_FALSE(OpenMissionRecords(dir, 0).ok());  // 0 would lose the numbering
+  // Pruned while the service runs: their summaries go with them (ListMissions listed them and
+  // GetReport found no record until a restart).
+  const ScratchDir scratch2(dir + "_summaries");
+  Stack c(scratch2.path, /*max_finished_kept=*/1, /*max_records=*/2);
+  std::vector<std::string> ids;
+  for (int seed = 2; seed < 7; ++seed) ids.push_back(c.RunShort(seed, 2));
+  // A mission is forgotten at a later start or end, once its thread has left (its final record,
+  // and the pruning, come after WaitUntilEnded): on a loaded machine that may take missions more.
+  std::vector<std::string> listed;
+  for (int more = 0; more < 50; ++more) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last final record
+    v1::ListMissionsReply all;
+    ASSERT_TRUE(c.stub->ListMissions(Ctx().get(), {}, &all).ok());
+    listed.clear();
+    for (const auto& st : all.missions()) listed.push_back(st.mission_id());
+    if (listed.size() <= 2) break;
+    ids.push_back(c.RunShort(7, 1));
+  }
+  EXPECT_EQ(listed, (std::vector<std::string>{ids[ids.size() - 2], ids.back()}));
+  v1::MissionRef ref;
+  ref.set_mission_id("m-0001");
+  v1::MissionStatus st;
+  EXPECT_EQ(c.stub->GetMission(Ctx().get(), ref, &st).error_code(), grpc::StatusCode::NOT_FOUND);
 }
 
 TEST(MissionArchiveTest, FinishedMissionsSurviveARestart) {
@@ -340,7 +365,7 @@ TEST(MissionArchiveTest, AFailedWriteKeepsTheRecordAndAnUnwritableFolderIsRefuse
   std::filesystem::create_symlink("/dev/full", dir + "/m-0002.report.pb.tmp");
   rec.mutable_status()->set_step(8);
   const absl::Status s = a->Save(rec);
-  EXPECT_EQ(s.code(), absl::StatusCode::kUnavailable);
+  EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
   EXPECT_NE(s.message().find("No space left on device"), std::string::npos) << s;
   EXPECT_FALSE(
       std::filesystem::exists(std::filesystem::symlink_status(dir + "/m-0002.report.pb.tmp")));
@@ -348,6 +373,24 @@ TEST(MissionArchiveTest, AFailedWriteKeepsTheRecordAndAnUnwritableFolderIsRefuse
   ASSERT_TRUE(kept.ok()) << kept.status();
   EXPECT_EQ(kept->status().step(), 7);
 
+  // A full disk at the start: the records are served, and no mission starts until there is room.
+  std::filesystem::create_symlink("/dev/full", dir + "/next_mission.tmp");
+  {
+    Stack full(dir);
+    EXPECT_EQ(full.archived.size(), 1u);
+    // (Each failed write removes its temporary file: the disk stays full.)
+    std::filesystem::create_symlink("/dev/full", dir + "/next_mission.tmp");
+    v1::StartMissionRequest req;
+    req.mutable_world()->set_generator_seed(5);
+    req.set_planner("nearest");
+    v1::StartMissionReply reply;
+    const grpc::Status refused = full.stub->StartMission(Ctx().get(), req, &reply);
+    EXPECT_EQ(refused.error_code(), grpc::StatusCode::UNAVAILABLE);
+    EXPECT_NE(refused.error_message().find("No space left on device"), std::string::npos)
+        << refused.error_message();
+  }
+  std::filesystem::remove(dir + "/next_mission.tmp");
+  // Anything else that keeps the folder from being written keeps the service from starting.
   std::filesystem::create_directory(dir + "/next_mission.tmp");
   absl::StatusOr<MissionRecords> r = OpenMissionRecords(dir);
   EXPECT_EQ(r.status().code(), absl::StatusCode::kUnavailable);

@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
             .first_mission_number = first,
             .max_running = *max_running,
             .max_finished_kept = *max_kept,
+            .max_summaries = config.Get("state_dir").empty() ? *max_records : -1,
             .reserve_number = [sink](int number) { return sink->ReserveNumber(number); }});
     sink->set_manager(manager.get());
     auto service = std::make_shared<helm::MissionService>(manager.get(), std::move(archived),

@@ -35,8 +35,11 @@ absl::Status WriteFileAtomically(const fs::path& path, const std::string& bytes,
   const fs::path tmp = path.string() + ".tmp";
   auto failed = [&](const char* what, int err) {
     ::unlink(tmp.c_str());
-    return absl::UnavailableError(
-        absl::StrCat("cannot write '", path.string(), "' (", what, "): ", std::strerror(err)));
+    const std::string m =
+        absl::StrCat("cannot write '", path.string(), "' (", what, "): ", std::strerror(err));
+    // A full disk (or quota) is RESOURCE_EXHAUSTED: room may come back; the rest UNAVAILABLE.
+    return err == ENOSPC || err == EDQUOT ? absl::ResourceExhaustedError(m)
+                                          : absl::UnavailableError(m);
   };
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return failed("open", errno);
@@ -128,7 +131,8 @@ absl::StatusOr<v1::MissionReport> MissionArchive::Load(const std::string& dir,
   return r;
 }
 
-int MissionArchive::Prune(int keep, const std::function<bool(const std::string&)>& running) const {
+std::vector<std::string> MissionArchive::Prune(
+    int keep, const std::function<bool(const std::string&)>& running) const {
   std::vector<std::pair<int, fs::path>> records;
   std::error_code ec;
   for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
@@ -137,13 +141,13 @@ int MissionArchive::Prune(int keep, const std::function<bool(const std::string&)
     const int n = MissionNumber(name.substr(0, name.size() - std::strlen(kSuffix)));
     if (n > 0) records.emplace_back(n, it->path());
   }
-  if (keep < 0 || records.size() <= static_cast<size_t>(keep)) return 0;
+  std::vector<std::string> deleted;
+  if (keep < 0 || records.size() <= static_cast<size_t>(keep)) return deleted;
   std::sort(records.begin(), records.end());
-  int deleted = 0;
   for (size_t i = 0; i + keep < records.size(); ++i) {
     const std::string id = absl::StrFormat("m-%04d", records[i].first);
     if (running && running(id)) continue;
-    if (fs::remove(records[i].second, ec)) ++deleted;
+    if (fs::remove(records[i].second, ec)) deleted.push_back(id);
   }
   return deleted;
 }
@@ -205,13 +209,16 @@ void ReportRecorder::OnEvent(const std::string& id, const MissionEvent& e) const
     spdlog::warn("mission {}: record not kept: {}", id, std::string(s.message()));
   }
   if (final && max_records_ >= 0) {
-    const int deleted = archive_->Prune(max_records_, [this](const std::string& other) {
-      absl::StatusOr<MissionSnapshot> s = manager_->Get(other);
-      return s.ok() && !IsFinal(s->state);
-    });
-    if (deleted > 0) {
-      spdlog::info("deleted the {} oldest mission record(s) beyond max_records ({})", deleted,
-                   max_records_);
+    const std::vector<std::string> deleted =
+        archive_->Prune(max_records_, [this](const std::string& other) {
+          absl::StatusOr<MissionSnapshot> s = manager_->Get(other);
+          return s.ok() && !IsFinal(s->state);
+        });
+    if (!deleted.empty()) {
+      // Their summaries go too (ListMissions listed them, GetReport found no record).
+      manager_->ForgetSummaries(deleted);
+      spdlog::info("deleted the {} oldest mission record(s) beyond max_records ({})",
+                   deleted.size(), max_records_);
     }
   }
 }
@@ -270,8 +277,14 @@ absl::StatusOr<MissionRecords> OpenMissionRecords(const std::string& state_dir, 
     out.first_mission_number = std::max({out.first_mission_number, highest + 1, saved});
     // Written now: the folder must take it (or the service would hand out ids it cannot keep).
     if (absl::Status s = a->SaveNextNumber(out.first_mission_number); !s.ok()) {
-      return absl::UnavailableError(
-          absl::StrCat("state_dir: ", s.message(), "; give a folder this service can write"));
+      if (s.code() != absl::StatusCode::kResourceExhausted) {
+        return absl::UnavailableError(
+            absl::StrCat("state_dir: ", s.message(), "; give a folder this service can write"));
+      }
+      // Full: the records are served, and no mission starts until there is room (each Start
+      // tries again).
+      spdlog::warn("state_dir: {}; no mission starts until there is room there",
+                   std::string(s.message()));
     }
     const int interrupted = MarkInterrupted(*a, &out.archived);
     spdlog::info("{} missions restored from {} ({} interrupted while running)", out.archived.size(),

@@ -20,7 +20,8 @@ class MissionArchive {
   // Creates `dir` if needed. UNAVAILABLE naming the folder if it cannot be created.
   static absl::StatusOr<MissionArchive> Open(const std::string& dir);
 
-  // UNAVAILABLE naming the file and the cause on a write error (the record before it stays).
+  // UNAVAILABLE naming the file and the cause on a write error (RESOURCE_EXHAUSTED for a full
+  // disk); the record before it stays.
   // `durable`: flushed to the disk (fsync) before it replaces the one before.
   absl::Status Save(const v1::MissionReport& report, bool durable = true) const;
   // The stored report of mission `id`: NOT_FOUND if there is none (or `id` is not of the form
@@ -33,14 +34,15 @@ class MissionArchive {
                                          int* highest = nullptr) const;
   // The number the next mission gets, kept in the folder (`next_mission`) before an id is handed
   // out, so that no id is handed out twice, even after a kill; a lower number than one already
-  // kept is not written. UNAVAILABLE naming the cause (a full disk, a read-only folder).
+  // kept is not written. RESOURCE_EXHAUSTED for a full disk, else UNAVAILABLE, naming the cause.
   absl::Status SaveNextNumber(int next) const;
   // The number kept by SaveNextNumber; 0 when there is none, or (with `problem` set) when it
   // cannot be read.
   int SavedNextNumber(std::string* problem) const;
   // Deletes the oldest records (by mission number) beyond the `keep` newest, skipping those
-  // `running` says are of running missions. Returns how many it deleted.
-  int Prune(int keep, const std::function<bool(const std::string& id)>& running) const;
+  // `running` says are of running missions. Returns the ids of those it deleted.
+  std::vector<std::string> Prune(int keep,
+                                 const std::function<bool(const std::string& id)>& running) const;
   const std::string& dir() const { return dir_; }
 
  private:

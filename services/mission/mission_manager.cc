@@ -4,6 +4,8 @@
 #include <chrono>
 #include <future>
 
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/image.h"
@@ -221,6 +223,14 @@ absl::StatusOr<std::shared_ptr<MissionManager::Mission>> MissionManager::Find(
           " ended missions are: max_finished_kept); GetMission and ListMissions have its summary, "
           "and with state_dir its whole record is on disk"));
     }
+    int n = 0;
+    if (absl::StartsWith(id, "m-") && absl::SimpleAtoi(id.substr(2), &n) && n > 0 && n < next_id_ &&
+        absl::StrFormat("m-%04d", n) == id) {
+      return absl::NotFoundError(
+          absl::StrCat("mission '", id,
+                       "' is no longer remembered (the service keeps the last max_records "
+                       "ended missions; ListMissions shows them)"));
+    }
     return absl::NotFoundError(
         absl::StrCat("unknown mission '", Utf8Abbrev(id), "' (ListMissions shows them)"));
   }
@@ -237,6 +247,14 @@ absl::StatusOr<std::shared_ptr<MissionManager::Mission>> MissionManager::FindToC
     }
   }
   return Find(id);
+}
+
+void MissionManager::ForgetSummaries(const std::vector<std::string>& ids) {
+  std::lock_guard<std::mutex> lock(mu_);
+  for (const std::string& id : ids) {
+    // One still kept whole keeps no summary when it is forgotten later.
+    if (forgotten_.erase(id) == 0 && missions_.count(id)) unsummarized_.insert(id);
+  }
 }
 
 bool MissionManager::Forgotten(const std::string& id) const {
@@ -325,24 +343,31 @@ absl::StatusOr<std::string> MissionManager::Start(const MissionSpec& spec,
         "the caller gave up (deadline or cancel) while the preference was compiled; no mission "
         "was started");
   }
-  // The number, kept by the records before the id is handed out (a number they could not keep is
-  // skipped, not handed out).
+  // Its place among the running and its number together (a call refused for want of a place
+  // takes no number: concurrent refusals skipped numbers); the number kept by the records before
+  // the id is handed out (one they could not keep is skipped, not handed out).
   int number;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (closing_) return closing();
     if (running_ >= options_.max_running) return full();
+    ++running_;
     number = next_id_++;
   }
   if (options_.reserve_number) {
-    if (absl::Status s = options_.reserve_number(number); !s.ok()) return s;
+    if (absl::Status s = options_.reserve_number(number); !s.ok()) {
+      std::lock_guard<std::mutex> lock(mu_);
+      --running_;
+      return s;
+    }
   }
   auto m = std::make_shared<Mission>();
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (closing_) return closing();
-    if (running_ >= options_.max_running) return full();
-    ++running_;
+    if (closing_) {
+      --running_;
+      return closing();
+    }
     // Everything set before the mission is visible to other calls (and to its thread).
     m->id = absl::StrFormat("m-%04d", number);
     m->session = m->id;
@@ -382,10 +407,19 @@ void MissionManager::ReapExited() {
         if (!m->listeners.empty()) continue;  // a watcher still reads it: later
         MissionSnapshot summary = m->snap;
         summary.last_decision.llm = nullptr;
-        forgotten_[m->id] = std::move(summary);
+        if (unsummarized_.erase(m->id) == 0) forgotten_[m->id] = std::move(summary);
       }
       forgotten.push_back(std::move(m));
       missions_.erase(ended[i].second);
+    }
+    if (options_.max_summaries >= 0) {
+      // The oldest first (by number: "m-10000" sorts before "m-9999").
+      std::vector<std::pair<int, std::string>> kept;
+      for (const auto& [id, summary] : forgotten_) kept.emplace_back(std::atoi(id.c_str() + 2), id);
+      std::sort(kept.begin(), kept.end());
+      for (size_t i = 0; kept.size() - i > static_cast<size_t>(options_.max_summaries); ++i) {
+        forgotten_.erase(kept[i].second);
+      }
     }
   }
   // Threads that have left Run: joining them takes no time and frees their stacks.

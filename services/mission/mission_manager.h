@@ -14,6 +14,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -124,6 +125,9 @@ struct MissionManagerOptions {
   // only their summary (Get, List), their record being on disk when the service has state_dir.
   // -1: all.
   int max_finished_kept = 200;
+  // Summaries of forgotten missions kept at most (the oldest go first; -1: all). Without records
+  // on disk the service sets it to max_records; with them, deleting a record drops its summary.
+  int max_summaries = -1;
   // Called with a mission's number before its id is handed out (the records keep it, so that no
   // id is handed out twice, even after a kill); Start fails with its error when it fails. May be
   // empty.
@@ -184,6 +188,9 @@ class MissionManager {
   int StopAll(const std::string& reason, int timeout_ms);
   // Whether `id` ended and was forgotten beyond max_finished_kept (Get has its summary only).
   bool Forgotten(const std::string& id) const;
+  // Drops the summaries of forgotten missions (their records were deleted: max_records); a
+  // mission still kept whole is left.
+  void ForgetSummaries(const std::vector<std::string>& ids);
 
  private:
   struct Mission;
@@ -204,6 +211,8 @@ class MissionManager {
   std::map<std::string, std::shared_ptr<Mission>> missions_;
   // Ended missions forgotten beyond max_finished_kept: their summaries (no llm exchange).
   std::map<std::string, MissionSnapshot> forgotten_;
+  // Missions kept whole whose records were deleted (ForgetSummaries): no summary when forgotten.
+  std::set<std::string> unsummarized_;
   // Find for the calls that change a mission: FAILED_PRECONDITION for a forgotten one.
   absl::StatusOr<std::shared_ptr<Mission>> FindToChange(const std::string& id) const;
   // Joins the threads of missions that have ended and forgets the oldest beyond

@@ -258,6 +258,85 @@ TEST(MissionRetentionTest, EndedMissionsBeyondTheLimitKeepTheirSummaryOnly) {
   EXPECT_EQ(listed, ids);  // all of them, whole or summary
 }
 
+// Without records on disk the summaries are bounded too (max_summaries: the service's
+// max_records); the oldest go, and what is asked of them then says so.
+TEST(MissionRetentionTest, SummariesBeyondMaxSummariesAreForgottenOldestFirst) {
+  test_support::LocalStack stack({.max_finished_kept = 1, .max_summaries = 1});
+  std::vector<std::string> ids;
+  auto run_one = [&](uint64_t seed) {
+    MissionSpec spec;
+    spec.world.seed = seed;
+    spec.planner = "nearest";
+    spec.max_moves = 2;
+    absl::StatusOr<std::string> id = stack.manager.Start(spec);
+    EXPECT_TRUE(id.ok()) << id.status();
+    EXPECT_TRUE(stack.manager.WaitUntilEnded(*id, 60000));
+    ids.push_back(*id);
+  };
+  for (uint64_t seed = 2; seed < 6; ++seed) run_one(seed);
+  // A mission is forgotten at a later start or end, once its thread has left.
+  for (int more = 0; more < 50 && stack.manager.Get(ids[0]).ok(); ++more) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    run_one(9);
+  }
+  // The last (not yet forgotten by anyone), one whole, one summary.
+  EXPECT_LE(stack.manager.List().size(), 3u);
+  absl::StatusOr<MissionSnapshot> oldest = stack.manager.Get(ids[0]);
+  EXPECT_EQ(oldest.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_NE(oldest.status().message().find("is no longer remembered"), std::string::npos)
+      << oldest.status();
+  EXPECT_NE(stack.manager.Get("m-9999").status().message().find("unknown mission"),
+            std::string::npos);
+}
+
+// Concurrent starts refused for want of a place take no number (they skipped ids, which the
+// records then never saw).
+TEST(MissionRetentionTest, StartsRefusedForWantOfAPlaceTakeNoNumber) {
+  test_support::LocalStack stack({.max_running = 1});
+  std::vector<std::thread> threads;
+  std::atomic<int> started{0}, refused{0};
+  std::vector<std::string> ids(8);
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&, t] {
+      MissionSpec spec;
+      spec.world.seed = 3;
+      spec.planner = "nearest";
+      spec.step_interval_ms = 50;
+      absl::StatusOr<std::string> id = stack.manager.Start(spec);
+      if (id.ok()) {
+        ++started;
+        ids[t] = *id;
+      } else {
+        EXPECT_EQ(id.status().code(), absl::StatusCode::kResourceExhausted) << id.status();
+        ++refused;
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(started, 1);
+  EXPECT_EQ(refused, 7);
+  for (const std::string& id : ids) {
+    if (id.empty()) continue;
+    EXPECT_EQ(id, "m-0001");
+    ASSERT_TRUE(stack.manager.Stop(id).ok());
+    ASSERT_TRUE(stack.manager.WaitUntilEnded(id, 60000));
+  }
+  // The thread of the one that ran must have left before a place is free again.
+  absl::StatusOr<std::string> next;
+  for (int i = 0; i < 100; ++i) {
+    MissionSpec spec;
+    spec.world.seed = 4;
+    spec.planner = "nearest";
+    spec.max_moves = 1;
+    next = stack.manager.Start(spec);
+    if (next.ok() || next.status().code() != absl::StatusCode::kResourceExhausted) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(next.ok()) << next.status();
+  EXPECT_EQ(*next, "m-0002");
+  stack.manager.WaitUntilEnded(*next, 60000);
+}
+
 TEST_F(MissionManagerTest, ScansCarryRaysOnlyForABackendThatReadsThem) {
   for (const std::string backend : {"grid", "octomap"}) {
     map_.scans_with_rays = 0;

@@ -137,6 +137,7 @@ int main(int argc, char** argv) {
           .first_mission_number = records->first_mission_number,
           .max_running = ports["max_running_missions"],
           .max_finished_kept = ports["max_finished_kept"],
+          .max_summaries = config->Get("state_dir").empty() ? ports["max_records"] : -1,
           .reserve_number = [recorder](int number) { return recorder->ReserveNumber(number); }});
   recorder->set_manager(manager.get());
   PromptService prompt_service(&*composer);

@@ -29,8 +29,8 @@ constexpr char kNumberingFile[] = "next_mission";
 
 // `bytes` as the whole of `path`, or the file as it was: written to a temporary file, flushed to
 // the disk (`durable`: fsync, before the rename) and renamed over it. Every step checked (a full
-// disk fails at write or close, not at open), the temporary file removed on failure. UNAVAILABLE
-// naming the file and the cause.
+// disk fails at write or close, not at open), the temporary file removed on failure.
+// RESOURCE_EXHAUSTED (a full disk) or UNAVAILABLE, naming the file and the cause.
 absl::Status WriteFileAtomically(const fs::path& path, const std::string& bytes, bool durable) {
   const fs::path tmp = path.string() + ".tmp";
   auto failed = [&](const char* what, int err) {

@@ -567,9 +567,9 @@ absl::Status MissionManager::RunLoop(Mission& m) {
     return std::pair{m.snap.preference, m.preference ? m.preference->structured : nullptr};
   };
   // Creates the mission's session in a service, with retries. A session of its id found at the
-  // first try is another client's (the ids are predictable): the mission fails and leaves it
-  // alone. One found after a try whose reply was lost is the mission's own: dropped and made
-  // again (for its reply).
+  // first try is another client's (the ids are predictable): left alone (`taken`; the mission
+  // takes the next name). One found after a try whose reply was lost is the mission's own:
+  // dropped and made again (for its reply).
   bool taken = false;  // a create found another client's session of the name
   auto create = [&](const char* service, bool& owned, auto&& make,
                     auto&& drop) -> decltype(make()) {

@@ -217,19 +217,22 @@ TEST_F(MissionManagerTest, StopAllStopsTheRunningMissionsAndWaitsForTheirEnd) {
   EXPECT_NE(late.status().message().find("shutting down"), std::string::npos) << late.status();
 }
 
+// A nearest-planner mission on dungeon `seed`, `max_moves` long, run to its end; its id.
+std::string RunToEnd(test_support::LocalStack& stack, uint64_t seed, int max_moves) {
+  MissionSpec spec;
+  spec.world.seed = seed;
+  spec.planner = "nearest";
+  spec.max_moves = max_moves;
+  absl::StatusOr<std::string> id = stack.manager.Start(spec);
+  EXPECT_TRUE(id.ok()) << id.status();
+  EXPECT_TRUE(stack.manager.WaitUntilEnded(*id, 60000));
+  return id.value_or("");
+}
+
 TEST(MissionRetentionTest, EndedMissionsBeyondTheLimitKeepTheirSummaryOnly) {
   test_support::LocalStack stack({.max_finished_kept = 2});
   std::vector<std::string> ids;
-  auto run_one = [&](uint64_t seed) {
-    MissionSpec spec;
-    spec.world.seed = seed;
-    spec.planner = "nearest";
-    spec.max_moves = 3;
-    absl::StatusOr<std::string> id = stack.manager.Start(spec);
-    EXPECT_TRUE(id.ok()) << id.status();
-    EXPECT_TRUE(stack.manager.WaitUntilEnded(*id, 60000));
-    ids.push_back(*id);
-  };
+  auto run_one = [&](uint64_t seed) { ids.push_back(RunToEnd(stack, seed, 3)); };
   for (uint64_t seed = 2; seed < 8; ++seed) run_one(seed);
   // A mission is forgotten at a later start or end, once its thread has left: on a loaded
   // machine that may take a mission more.
@@ -263,16 +266,7 @@ TEST(MissionRetentionTest, EndedMissionsBeyondTheLimitKeepTheirSummaryOnly) {
 TEST(MissionRetentionTest, SummariesBeyondMaxSummariesAreForgottenOldestFirst) {
   test_support::LocalStack stack({.max_finished_kept = 1, .max_summaries = 1});
   std::vector<std::string> ids;
-  auto run_one = [&](uint64_t seed) {
-    MissionSpec spec;
-    spec.world.seed = seed;
-    spec.planner = "nearest";
-    spec.max_moves = 2;
-    absl::StatusOr<std::string> id = stack.manager.Start(spec);
-    EXPECT_TRUE(id.ok()) << id.status();
-    EXPECT_TRUE(stack.manager.WaitUntilEnded(*id, 60000));
-    ids.push_back(*id);
-  };
+  auto run_one = [&](uint64_t seed) { ids.push_back(RunToEnd(stack, seed, 2)); };
   for (uint64_t seed = 2; seed < 6; ++seed) run_one(seed);
   // A mission is forgotten at a later start or end, once its thread has left.
   for (int more = 0; more < 50 && stack.manager.Get(ids[0]).ok(); ++more) {

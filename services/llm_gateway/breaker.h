@@ -37,9 +37,12 @@ class EndpointBreaker {
         (std::chrono::duration_cast<std::chrono::milliseconds>(left).count() + 999) / 1000,
         " s (breaker_cooldown_ms)");
   }
-  void Answered() {
+  // Returns true when this answer closed an open breaker (to log it once).
+  bool Answered() {
     std::lock_guard<std::mutex> l(mu_);
+    const bool was_open = failures_ > 0 && in_a_row_ >= failures_;
     in_a_row_ = 0;
+    return was_open;
   }
   // Returns true when this failure opened the breaker (to log it once).
   bool Failed(const std::string& cause) {

@@ -11,7 +11,7 @@ TEST(EndpointBreakerTest, OpensAfterFailuresInARowAndClosesOnAnAnswer) {
   EXPECT_FALSE(b.Refusal());
   EXPECT_FALSE(b.Failed("refused"));
   EXPECT_FALSE(b.Failed("refused"));
-  b.Answered();  // not in a row any more
+  EXPECT_FALSE(b.Answered());  // not in a row any more (and it was not open)
   EXPECT_FALSE(b.Failed("refused"));
   EXPECT_FALSE(b.Failed("refused"));
   EXPECT_FALSE(b.Refusal());
@@ -29,7 +29,8 @@ TEST(EndpointBreakerTest, OpensAfterFailuresInARowAndClosesOnAnAnswer) {
   EXPECT_TRUE(b.Refusal());
   t += std::chrono::seconds(31);
   EXPECT_FALSE(b.Refusal());
-  b.Answered();
+  EXPECT_TRUE(b.Answered());  // it closed (logged once)
+  EXPECT_FALSE(b.Answered());
   EXPECT_FALSE(b.Refusal());
   EXPECT_EQ(b.failures_in_a_row(), 0);
 }

@@ -494,7 +494,8 @@ void LlmGateway::Record(const absl::Status& status) const {
       spdlog::warn("llm_gateway: {}", breaker_->Refusal().value_or("the breaker opened"));
     }
   } else if (status.ok() || status.code() == absl::StatusCode::kDataLoss) {
-    breaker_->Answered();  // it answered (a reply that is not a completion is still one)
+    // It answered (a reply that is not a completion is still one).
+    if (breaker_->Answered()) spdlog::info("llm_gateway: the endpoint answers again");
   }
 }
 

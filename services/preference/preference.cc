@@ -1338,6 +1338,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   std::vector<Region> exceptions;
   std::optional<size_t> rest_stage;   // "the rest first": the stage that is what is left
   std::optional<Region> narrow_from;  // "the right half, especially the top": narrowed next
+  // "avoid the left half, especially the bottom": the next region is a part of what is avoided
+  // already (it added the whole bottom half to the avoided regions).
+  bool absorb_next = false;
+  bool absorb_if_part = false;  // only if it is a part of it ("mostly": it may start a clause)
+  std::string absorb_word;
   // Weights: "mostly the left half, a bit of the right half". A marker weights the regions after
   // it in its clause; the marker words, for the unused list where they changed nothing.
   std::optional<double> clause_weight;
@@ -1733,6 +1738,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         "visit",      "visiting",    "start",         "begin",    "do",          "move",
         "moving",     "proceed",     "continue",      "try",      "search",      "searching",
         "look",       "check",       "scan",          "sweep",    "concentrate", "concentrating"};
+    if (avoiding && w == "now" && prev == "," && i > last_trigger + 2) {
+      avoiding = false;  // "done with the left half, now the right half"
+      resolve_pending_avoid();
+      continue;
+    }
     if (avoiding && kPositive.count(w) && i > last_trigger + 2) {
       avoiding = false;         // "avoid the east side, explore the west": a new, positive clause
       resolve_pending_avoid();  // "…, keep out of it and explore the left half"
@@ -1748,6 +1758,24 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     const bool less_marker = IsLessMarker(w);
     const bool most_marker = w == "mostly" || w == "mainly" || w == "primarily" || w == "chiefly" ||
                              w == "largely" || w == "predominantly";
+    const bool emphasis =
+        w == "especially" || w == "particularly" || (w == "in" && next == "particular");
+    const std::string after_next = i + 2 < t.size() ? t[i + 2] : "";
+    if ((most_marker || emphasis) && prev == "," &&
+        (next.empty() || IsClauseBreak(next) || IsStageBreak(next) ||
+         (next == "," && (IsStageBreak(after_next) || after_next == "and")))) {
+      // A bare "…, mostly, then the right half": it narrowed the next stage's region into this
+      // one. Nothing to weigh or narrow.
+      note_unused(w, i);
+      continue;
+    }
+    if (avoiding && (emphasis || (most_marker && prev == ",")) && !p.avoid.empty()) {
+      absorb_next = true;  // "avoid the right half, mostly the top": within what is avoided
+      absorb_if_part = !emphasis;
+      absorb_word = w;
+      if (w == "in") ++i;
+      continue;
+    }
     if (!avoiding && most_marker && !clause_positive.empty() && clause_ends) {
       // "the top half mostly, and …": the region before it.
       weighted.emplace_back(clause_positive.back().name, w);
@@ -1873,6 +1901,34 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
             region = *sub;
           }
           i += 2;
+        }
+      }
+      if (absorb_next) {
+        absorb_next = false;
+        // A part of a region avoided already. ("Instead of the left half, mostly the right
+        // half": no part of it, a clause of its own.)
+        // Inside it, or a half across it ("the top" of the right half); "the right half" beside
+        // "the left half" is neither.
+        auto part_of_avoided = [&](const Region& r, const Region& a) {
+          if (r.frame != a.frame || r.shape != Region::Shape::kBox ||
+              a.shape != Region::Shape::kBox) {
+            return false;
+          }
+          if (r.x0 >= a.x0 && r.x1 <= a.x1 && r.y0 >= a.y0 && r.y1 <= a.y1) return true;
+          const bool r_rows = r.x0 == 0 && r.x1 == 1, r_cols = r.y0 == 0 && r.y1 == 1;
+          const bool a_rows = a.x0 == 0 && a.x1 == 1, a_cols = a.y0 == 0 && a.y1 == 1;
+          return r.frame == Region::Frame::kExtent && ((r_rows && a_cols) || (r_cols && a_rows));
+        };
+        if (avoiding && !p.avoid.empty() &&
+            (!absorb_if_part || part_of_avoided(*region, p.avoid.back()))) {
+          continue;
+        }
+        if (avoiding && absorb_if_part) {
+          // A positive clause that "mostly" leads: weighed as outside an avoid.
+          avoiding = false;
+          resolve_pending_avoid();
+          clause_weight = 1.0;
+          clause_weight_words = absorb_word;
         }
       }
       if (narrow_from && !avoiding) {

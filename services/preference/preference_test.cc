@@ -391,6 +391,21 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"mostly the left half, a bit of the right half, especially the top",
              "stages: [left half + top half of the right half (weight 0.3)]", ""},
         Case{"go to the left half as much as possible", "stages: [left half]", ""},
+        // A probe of 258 weighed and emphasised phrasings: emphasis inside an avoid added a whole
+        // region to avoid ("the bottom half" too); "now" after "done with" stayed in the avoid;
+        // a bare "mostly," narrowed the next stage's region into this one.
+        Case{"avoid the left half, especially the bottom", "avoid: [left half]", ""},
+        Case{"avoid within 10 m of (5, 5), especially the north", "avoid: [within 10 m of (5, 5)]",
+             ""},
+        Case{"explore the left half, and avoid the right half, especially the top",
+             "stages: [left half]; avoid: [right half]", ""},
+        Case{"avoid the right half, mostly the top", "avoid: [right half]", ""},
+        Case{"avoid the left half, mostly the right half",
+             "stages: [right half]; avoid: [left half]", ""},
+        Case{"done with the left half, now the right half",
+             "stages: [right half]; avoid: [left half]", ""},
+        Case{"the left half, mostly, then the right half", "stages: [left half] then [right half]",
+             "mostly"},
         Case{"a bit of the right half, especially the top, and mostly the left half",
              "stages: [top half of the right half (weight 0.3) + left half]", ""}));
 
@@ -454,6 +469,8 @@ TEST(CompilerTest, WordsThatWouldTurnTheMeaningAroundAreRefusedNotIgnored) {
       {"spend less time in the left half, especially the top", "less of that part or more of it?"},
       {"twice as much time in the left half as in the right half", "a ratio (\"twice as much\")"},
       {"half as much time in the centre", "weigh regions in words"},
+      {"instead of the left half, mostly the right half with a bit of the top-left corner",
+       "the top-left corner is both to explore"},
   };
   for (const auto& [text, why] : kCases) {
     absl::StatusOr<StructuredPreference> p = CompilePreference(text);

@@ -124,7 +124,8 @@ std::string NearOrderWord(const std::string& w) {
                                                "thin", "thee", "avoids", "except"};
   if (w.size() < 4 || w.size() > 12 || kWords.count(w)) return "";
   // Misspelt, these change what the rest means; a misspelt "explore" or "first" does not.
-  for (const char* k : {"avoid", "revisit", "except", "then"}) {
+  // ("the left half, especialy the top" was both halves, the top-right corner too.)
+  for (const char* k : {"avoid", "revisit", "except", "then", "especially", "particularly"}) {
     const std::string word = k;
     if (w != word && w[0] == word[0] && SwapEditDistance(w, word) <= 1) return word;
   }

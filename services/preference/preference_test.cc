@@ -469,6 +469,7 @@ TEST(CompilerTest, WordsThatWouldTurnTheMeaningAroundAreRefusedNotIgnored) {
       {"spend less time in the left half, especially the top", "less of that part or more of it?"},
       {"twice as much time in the left half as in the right half", "a ratio (\"twice as much\")"},
       {"half as much time in the centre", "weigh regions in words"},
+      {"the left half, especialy the top", "did you mean \"especially\"?"},
       {"instead of the left half, mostly the right half with a bit of the top-left corner",
        "the top-left corner is both to explore"},
   };

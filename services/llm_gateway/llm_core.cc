@@ -443,12 +443,11 @@ absl::StatusOr<PreferenceCompileOutput> LlmGateway::CompilePreference(
       out.prompt_tokens = reply->prompt_tokens;
       out.completion_tokens = reply->completion_tokens;
       out.raw_answer = Kept(openai_->Redact(reply->raw));
-      // Redacted before it is read: a name or an unused word that echoes the key is in the reply.
-      absl::StatusOr<StructuredPreference> p =
-          ReadPreferenceAnswer(openai_->Redact(reply->content), text);
+      absl::StatusOr<StructuredPreference> p = ReadPreferenceAnswer(reply->content, text);
       if (p.ok()) {
-        // Again on what was read: a key spelt with JSON escapes ("\u0073k-…") is whole only
-        // after decoding; and a name is printed (understood, events), so no control characters.
+        // Names and unused words go into the reply: the key taken out of what was read (a key
+        // spelt with JSON escapes, "\u0073k-…", is whole only after decoding), and no control
+        // characters (they are printed: understood, events). A failure is redacted below.
         auto clean = [&](std::string& t) { t = Printable(openai_->Redact(t)); };
         for (PreferenceStage& stage : p->stages) {
           for (PreferenceRegion& r : stage.regions) clean(r.name);

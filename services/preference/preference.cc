@@ -122,10 +122,14 @@ size_t SwapEditDistance(const std::string& a, const std::string& b) {
 std::string NearOrderWord(const std::string& w) {
   static const std::set<std::string> kWords = {"than", "them", "they",   "when",
                                                "thin", "thee", "avoids", "except"};
+  if (w == "les" || w == "lesss" || w == "lees") return "less";
   if (w.size() < 4 || w.size() > 12 || kWords.count(w)) return "";
   // Misspelt, these change what the rest means; a misspelt "explore" or "first" does not.
   // ("the left half, especialy the top" was both halves, the top-right corner too.)
-  for (const char* k : {"avoid", "revisit", "except", "then", "especially", "particularly"}) {
+  // So do the words that weigh ("les time in the left half" was the left half first, "the left
+  // half, mosty the bottom" both halves).
+  for (const char* k : {"avoid", "revisit", "except", "then", "especially", "particularly",
+                        "mostly", "mainly", "briefly", "slightly"}) {
     const std::string word = k;
     if (w != word && w[0] == word[0] && SwapEditDistance(w, word) <= 1) return word;
   }
@@ -571,6 +575,30 @@ std::vector<std::string> Tokenise(const std::string& s) {
         }
       }
     }
+    // Run together with its noun too: "lefthalf", "bottomleftcorner", "northside".
+    for (const char* v :
+         {"left", "right", "top", "bottom", "upper", "lower", "north", "south", "east", "west"}) {
+      const std::string vs = v;
+      if (done || w.size() <= vs.size() || w.compare(0, vs.size(), vs) != 0) continue;
+      std::vector<std::string> parts{vs};
+      std::string tail = w.substr(vs.size());
+      for (const char* h : {"left", "right", "west", "east"}) {
+        const std::string hs = h;
+        if (tail.size() > hs.size() && tail.compare(0, hs.size(), hs) == 0) {
+          parts.push_back(hs);
+          tail = tail.substr(hs.size());
+          break;
+        }
+      }
+      for (const char* noun : {"half", "side", "corner", "quadrant", "part"}) {
+        if (tail == noun || tail == absl::StrCat(noun, "s")) {
+          split.insert(split.end(), parts.begin(), parts.end());
+          split.push_back(tail);
+          done = true;
+          break;
+        }
+      }
+    }
     if (!done && w.size() == 2 && (w[0] == 's' || w[0] == 'n') && (w[1] == 'w' || w[1] == 'e')) {
       static const std::set<std::string> kBefore = {
           "the",   "explore", "visit", "cover", "go",    "to",   "in",     "at",   "head",
@@ -650,6 +678,13 @@ const std::regex& NegatedAvoid() {
 // Rewrites applied in order (ECMAScript syntax; $1 is the first group).
 const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
   static const std::vector<std::pair<std::regex, std::string>> k = [] {
+    // A region said in words ("the left half", "the upper-left corner", "the centre"), for the
+    // rules that compare two of them.
+    const std::string rp =
+        "(?:the\\s+)?(?:(?:top|bottom|upper|lower|left|right|north|south|east|west|northern|"
+        "southern|eastern|western|centre|center|middle)(?:[\\s-]{1,8}|\\b)){1,2}(?:(?:half|halves|"
+        "corner|side|part|quadrant|region|area|portion|section)s?\\b)?";
+    const std::string in = "(?:(?:of|in|on|at)\\s+)?";
     std::vector<std::pair<std::string, std::string>> rules = {
         // A leading "no," answers something said before: not a negation.
         {"^\\s*no\\s*[,.!]{1,10}", " "},
@@ -689,6 +724,34 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "clear\\s+of\\b",
          " avoid "},
         {"\\bde-?prioriti[sz]e\\b", " avoid "},
+        // Two regions weighed against each other: "more of the left half than the right half",
+        // "the left half more than the right half", "less time in the right half than in the left
+        // half" (an order before: the left half, then the right half, "than" unused).
+        {"\\b(?:spend\\s+)?more\\s+(?:time\\s+)?" + in + "(" + rp + ")\\s*than\\s+" + in + "(" +
+             rp + ")",
+         " mostly $1 , a bit of $2 "},
+        {"(" + rp + ")\\s*more\\s+than\\s+" + in + "(" + rp + ")", " mostly $1 , a bit of $2 "},
+        {"\\b(?:spend\\s+)?less\\s+(?:time\\s+)?" + in + "(" + rp + ")\\s*than\\s+" + in + "(" +
+             rp + ")",
+         " mostly $2 , a bit of $1 "},
+        {"(" + rp + ")\\s*less\\s+than\\s+" + in + "(" + rp + ")", " mostly $2 , a bit of $1 "},
+        // "more of the left half" (beside "less of the right half"): weighed, like "mostly".
+        {"\\b(?:spend\\s+)?more\\s+(?:time\\s+)?(?:of|in|on|at)\\s+(?=" + rp + ")", " mostly "},
+        // "only slightly the right half": a bit of it.
+        {"\\b(?:only\\s+)?slightly\\s+(?:(?:of|in|on|at)\\s+)?(?=the\\s+" + rp + ")", " a bit of "},
+        // Lower in priority: after the rest ("the bottom half is low priority"), or after the
+        // region named ("… is less important than the right half"); kept out of it was before.
+        {"\\b(?:is\\s+|are\\s+)?(?:less\\s+(?:important|urgent|pressing)|(?:of\\s+)?(?:a\\s+)?"
+         "lower\\s+priority)\\s+than\\b",
+         " after "},
+        {"\\b(?:is|are)\\s+(?:(?:a\\s+|of\\s+)?(?:low|lower|lowest|less)\\s+priority|less\\s+(?:"
+         "important|urgent|pressing)|less\\s+of\\s+a\\s+priority|(?:the\\s+)?least\\s+important|"
+         "(?:of\\s+)?secondary(?:\\s+importance)?)\\b",
+         " later "},
+        // "not so much the left half": less of it, not kept out of it.
+        {"\\bnot\\s+(?:so|too|that|very)\\s+much(?:\\s+time)?(?:\\s+(?:in|on|at|of|with))?\\s+(?=" +
+             rp + ")",
+         " less_of "},
         // Less of a region (weighed below the rest, not kept out of): "spend less time in the
         // bottom half", "not much time in the left half", "don't spend too long in the centre".
         {"\\b(?:(?:do\\s+not|don'?t)\\s+spend\\s+(?:too\\s+)?(?:much|long|a\\s+lot\\s+of)(?:\\s+"
@@ -718,8 +781,8 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          " avoid $1 "},
         // A region that needs no visit: "the top half is restricted", "… was already mapped".
         {"\\b(?:is|are|was|were|has\\s+been|have\\s+been)\\s+(?:restricted|unreachable|"
-         "inaccessible|private(?:\\s+property)?|a\\s+dead\\s+end|flooded|on\\s+fire|less\\s+"
-         "important|not\\s+a\\s+priority|a\\s+waste\\s+of\\s+time)\\b",
+         "inaccessible|private(?:\\s+property)?|a\\s+dead\\s+end|flooded|on\\s+fire|"
+         "not\\s+a\\s+priority|a\\s+waste\\s+of\\s+time)\\b",
          " avoid_previous "},
         {"\\b(?:is|are|was|were|has|have)\\s+(?:been\\s+)?already\\s+(?:been\\s+)?(?:explored|"
          "mapped|covered|seen|visited|done)\\b",
@@ -856,9 +919,11 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          " "},
         {"\\b(?:only|solely|exclusively)\\b", " confine "},
         // A region that is no place to go: "the left half is off-limits".
-        {"\\b(?:is|are|seems?|looks?)\\s+(?:a\\s+|an\\s+)?(?:off[\\s-]*limits|forbidden|dangerous|"
+        {"\\b(?:is|are|seems?|looks?)\\s+(?:a\\s+|an\\s+)?(?:off[\\s-]{0,3}limits|forbidden|"
+         "dangerous|"
          "unsafe|"
-         "hazardous|blocked|closed|out\\s+of\\s+bounds|no[\\s-]*go(?:\\s+(?:area|zone))?|not\\s+"
+         "hazardous|blocked|closed|out\\s+of\\s+bounds|no[\\s-]{0,3}go(?:\\s+(?:area|zone))?|"
+         "not\\s+"
          "safe|"
          "not\\s+(?:interesting|important|relevant|needed|necessary|worth\\s+\\w+)|boring|"
          "irrelevant|"
@@ -963,7 +1028,7 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\bstraight\\s+away\\b", " now "},
         {"\\btop\\s+priority\\b", " priority "},
         {"\\bbottom\\s+line\\b", " bottom_line "},
-        {"\\bleft[\\s-]*overs?\\b", " left_over "},
+        {"\\bleft[\\s-]{0,3}overs?\\b", " left_over "},
         {"\\bturn(?:ing|s)?\\s+(left|right|around)\\b", " turn_$1 "},
         {"\\b(the|a)\\s+right\\s+(way|thing|choice|order|direction|place|time)\\b", " right_$2 "},
         {"\\b(i|we|you|he|she|they|it|robot)\\s+left\\b", " $1_left "},
@@ -1107,9 +1172,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   // ("the left half as much as possible" is a half, not a ratio.) Bounded repeats: std::regex
   // recurses once per repetition (LongRunsCompileOnASmallStack).
   static const std::regex kRatio(
-      "\\b(?:twice|thrice|(?:two|three|four|five|ten|\\d{1,3})\\s{1,8}times|half)\\s{1,8}as"
-      "\\s{1,8}(?:much|long|many|often|little)\\b");
-  const bool has_as = s.find(" as ") != std::string::npos;  // (std::regex is slow: skip it)
+      "\\b(?:(?:twice|thrice|(?:two|three|four|five|ten|\\d{1,3})\\s{1,8}times|half)\\s{1,8}as"
+      "\\s{1,8}(?:much|long|many|often|little)|(?:two|three|four|five|ten|\\d{1,3})\\s{1,8}times"
+      "\\s{1,8}(?:more|less|longer))\\b");
+  // (std::regex is slow: skip it where it cannot match)
+  const bool has_as = s.find(" as ") != std::string::npos || s.find(" times ") != std::string::npos;
   for (auto it = has_as ? std::sregex_iterator(s.begin(), s.end(), kRatio) : std::sregex_iterator();
        it != std::sregex_iterator(); ++it) {
     const std::smatch& m = *it;
@@ -1337,8 +1404,9 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   bool avoided_since_trigger = false;  // a region named after the avoid word (even a repeat)
   bool positive_verb = false, prev_positive_verb = false;  // "explore …" in the clause
   std::vector<Region> exceptions;
-  std::optional<size_t> rest_stage;   // "the rest first": the stage that is what is left
-  std::optional<Region> narrow_from;  // "the right half, especially the top": narrowed next
+  std::optional<size_t> rest_stage;    // "the rest first": the stage that is what is left
+  std::optional<Region> narrow_from;   // "the right half, especially the top": narrowed next
+  std::optional<Region> less_part_of;  // "the left half, a bit of the top": the top of it
   // "avoid the left half, especially the bottom": the next region is a part of what is avoided
   // already (it added the whole bottom half to the avoided regions).
   bool absorb_next = false;
@@ -1351,6 +1419,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   bool clause_weight_used = false;
   std::vector<std::pair<std::string, std::string>> weighted;  // region name, marker words
   std::optional<size_t> less_rest_stage;  // "…, a bit of the rest": that stage's rest, weighed
+  std::set<std::string> briefly_after;    // "the left half only briefly": less of it, as less_of
   std::string which_one;                  // a "corner", "half" or "side" no direction word named
   bool retract_next = false;              // "never mind the centre": the next region is taken back
   std::vector<std::string> later_names;   // "X later" with nothing before: X's regions
@@ -1792,6 +1861,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         }
       }
       weighted.emplace_back(name, w == "briefly" ? "briefly" : absl::StrCat("a_", w));
+      if (w == "briefly") briefly_after.insert(name);
       continue;
     }
     if (!avoiding && (less_marker || most_marker)) {
@@ -1817,6 +1887,23 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       } else {
         clause_weight = less_marker ? kLessWeight : 1.0;
         clause_weight_words = w;
+        // "the left half, less time in the top": a bare half across the region before it is a
+        // part of that region (it was the whole top half, the top-right corner at 0.3 too).
+        size_t j = i + 1;
+        if (j < t.size() && t[j] == "the") ++j;
+        const Dir d = j < t.size() ? DirectionOf(t[j]) : Dir{};
+        const std::string after = j + 1 < t.size() ? t[j + 1] : "";
+        static const std::set<std::string> kNouns = {"half",   "halves",  "side",     "sides",
+                                                     "corner", "corners", "quadrant", "quadrants"};
+        if (less_marker && in_stage && !before_weighed && leads &&
+            (d.axis == 'v' || d.axis == 'h') && DirectionOf(after).axis == 0 &&
+            !kNouns.count(after)) {
+          const Region& wide = before.back();
+          const bool across =
+              wide.frame == Region::Frame::kExtent && wide.shape == Region::Shape::kBox &&
+              (d.axis == 'v' ? wide.y0 == 0.0 && wide.y1 == 1.0 : wide.x0 == 0.0 && wide.x1 == 1.0);
+          if (across) less_part_of = wide;
+        }
       }
       continue;
     }
@@ -1931,6 +2018,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
           clause_weight = 1.0;
           clause_weight_words = absorb_word;
         }
+      }
+      if (less_part_of && !avoiding) {
+        absl::StatusOr<Region> sub = PartOf(*region, *less_part_of);
+        less_part_of.reset();
+        if (sub.ok()) region = *std::move(sub);
       }
       if (narrow_from && !avoiding) {
         // The narrower part first, then the rest of the wider region it is in ("the top": the
@@ -2126,6 +2218,35 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       p.stages[0].regions = now.regions.empty() ? std::move(later.regions) : std::move(now.regions);
     }
   }
+  if (!rest_first_word.empty() && p.stages.size() > 1 && !later_names.empty()) {
+    // "the left half last, especially the bottom": the narrowed part made a stage of its own; the
+    // rest of the map still comes first where every stage lies inside what was said to come last.
+    std::vector<Region> last;
+    for (const PreferenceStage& st : p.stages) {
+      for (const Region& r : st.regions) {
+        if (std::find(later_names.begin(), later_names.end(), r.name) != later_names.end()) {
+          last.push_back(r);
+        }
+      }
+    }
+    auto inside_last = [&](const Region& r) {
+      return std::any_of(last.begin(), last.end(), [&](const Region& l) {
+        return r.frame == l.frame && r.shape == Region::Shape::kBox &&
+               l.shape == Region::Shape::kBox && r.x0 >= l.x0 && r.x1 <= l.x1 && r.y0 >= l.y0 &&
+               r.y1 <= l.y1;
+      });
+    };
+    const bool all_inside = std::all_of(p.stages.begin(), p.stages.end(), [&](const auto& st) {
+      return std::all_of(st.regions.begin(), st.regions.end(), inside_last);
+    });
+    if (all_inside) {
+      absl::StatusOr<PreferenceStage> rest = RestOfTheMap(PreferenceStage{last});
+      if (rest.ok()) {
+        p.stages.insert(p.stages.begin(), std::move(*rest));
+        rest_first_word.clear();
+      }
+    }
+  }
   if (!rest_first_word.empty() && p.stages.size() == 1) {
     absl::StatusOr<PreferenceStage> rest = RestOfTheMap(p.stages[0]);
     if (!rest.ok()) {
@@ -2207,8 +2328,10 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     // "less of the right half" alone: the rest of the map is what there is more of.
     const bool all_less_of =
         !st.regions.empty() &&
-        std::all_of(st.regions.begin(), st.regions.end(),
-                    [&](const Region& r) { return marker_of(r.name) == "less_of"; });
+        std::all_of(st.regions.begin(), st.regions.end(), [&](const Region& r) {
+          // "the left half only briefly" alone, too.
+          return marker_of(r.name) == "less_of" || briefly_after.count(r.name) > 0;
+        });
     if (all_less_of) {
       absl::StatusOr<PreferenceStage> rest = RestOfTheMap(st);
       if (!rest.ok()) {
@@ -2226,6 +2349,50 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     if (any_mostly) {
       for (Region& r : st.regions) {
         if (marker_of(r.name).empty()) r.weight = kLessWeight;
+      }
+    }
+    // A lighter region inside a heavier one of the stage ("the left half, less time in the
+    // bottom-left corner"): a cell counts its heaviest region, so the heavier one gives up that
+    // part (the top-left corner, and the bottom-left at 0.3). Quadrants and halves only.
+    auto on_grid = [](const Region& r) {
+      auto g = [](double v) { return v == 0.0 || v == 0.5 || v == 1.0; };
+      return r.frame == Region::Frame::kExtent && r.shape == Region::Shape::kBox && g(r.x0) &&
+             g(r.x1) && g(r.y0) && g(r.y1);
+    };
+    for (bool carved = true; carved;) {
+      carved = false;
+      for (size_t h = 0; h < st.regions.size() && !carved; ++h) {
+        for (size_t l = 0; l < st.regions.size() && !carved; ++l) {
+          const Region& heavy = st.regions[h];
+          const Region& light = st.regions[l];
+          if (h == l || light.weight >= heavy.weight || !on_grid(heavy) || !on_grid(light) ||
+              light.x0 < heavy.x0 || light.x1 > heavy.x1 || light.y0 < heavy.y0 ||
+              light.y1 > heavy.y1) {
+            continue;
+          }
+          // What is left of the heavier region: the quadrants that neither the lighter one nor
+          // the outside of the heavier one holds.
+          PreferenceStage taken{{light}};
+          for (int c = 0; c < 2; ++c) {
+            for (int row = 0; row < 2; ++row) {
+              const bool in_heavy = heavy.x0 <= 0.5 * c && heavy.x1 >= 0.5 * (c + 1) &&
+                                    heavy.y0 <= 0.5 * row && heavy.y1 >= 0.5 * (row + 1);
+              if (!in_heavy) {
+                taken.regions.push_back(
+                    ExtentBox("outside", 0.5 * c, 0.5 * row, 0.5 * (c + 1), 0.5 * (row + 1)));
+              }
+            }
+          }
+          absl::StatusOr<PreferenceStage> left = RestOfTheMap(taken);
+          if (!left.ok()) continue;  // the lighter region is all of it: nothing to carve
+          const double weight = heavy.weight;
+          std::vector<Region> pieces = std::move(left->regions);
+          for (Region& q : pieces) q.weight = weight;
+          st.regions.erase(st.regions.begin() + static_cast<long>(h));
+          st.regions.insert(st.regions.begin() + static_cast<long>(h), pieces.begin(),
+                            pieces.end());
+          carved = true;
+        }
       }
     }
     if (!weights_differ(st)) {

@@ -407,7 +407,40 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"the left half, mostly, then the right half", "stages: [left half] then [right half]",
              "mostly"},
         Case{"a bit of the right half, especially the top, and mostly the left half",
-             "stages: [top half of the right half (weight 0.3) + left half]", ""}));
+             "stages: [top half of the right half (weight 0.3) + left half]", ""},
+        // Weighed two at a time, lower in priority, "not so much" (an order, kept out, or the
+        // word unused before): more of one region than another is a weight; lower priority comes
+        // after the rest; a lighter part of a region gives that part up.
+        Case{"spend more time in the left half than in the right half",
+             "stages: [left half + right half (weight 0.3)]", ""},
+        Case{"the top half more than the bottom half",
+             "stages: [top half + bottom half (weight 0.3)]", ""},
+        Case{"less time in the right half than in the left half",
+             "stages: [left half + right half (weight 0.3)]", ""},
+        Case{"less of the right half and more of the left half",
+             "stages: [right half (weight 0.3) + left half]", ""},
+        Case{"mostly the left half, only slightly the right half",
+             "stages: [left half + right half (weight 0.3)]", ""},
+        Case{"the bottom half is low priority", "stages: [top half] then [bottom half]", ""},
+        Case{"the right half is less important", "stages: [left half] then [right half]", ""},
+        Case{"the right half is less important than the left half",
+             "stages: [left half] then [right half]", ""},
+        Case{"not so much the left half", "stages: [right half + left half (weight 0.3)]", ""},
+        Case{"explore the left half, not so much the right half",
+             "stages: [left half + right half (weight 0.3)]", ""},
+        Case{"the right half only briefly", "stages: [left half + right half (weight 0.3)]", ""},
+        Case{"briefly check the top half, then explore the bottom half",
+             "stages: [top half] then [bottom half]", "briefly"},
+        Case{"the left half, less time in the bottom-left corner",
+             "stages: [top-left corner + bottom-left corner (weight 0.3)]", ""},
+        Case{"the left half, a bit of the top",
+             "stages: [bottom-left corner + top half of the left half (weight 0.3)]", ""},
+        Case{"the left half, a bit of the top half", "stages: [left half + top half (weight 0.3)]",
+             ""},
+        Case{"the left half last, especially the bottom",
+             "stages: [right half] then [bottom half of the left half] then [left half]", ""},
+        Case{"explore the lefthalf first", "stages: [left half]", ""},
+        Case{"the bottomleftcorner", kBL, ""}));
 
 TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   for (const char* text : {"", "   ", "explore the kitchen first", "hurry up please!!", "42"}) {
@@ -470,6 +503,10 @@ TEST(CompilerTest, WordsThatWouldTurnTheMeaningAroundAreRefusedNotIgnored) {
       {"twice as much time in the left half as in the right half", "a ratio (\"twice as much\")"},
       {"half as much time in the centre", "weigh regions in words"},
       {"the left half, especialy the top", "did you mean \"especially\"?"},
+      {"spend les time in the right half", "did you mean \"less\"?"},
+      {"the right half, mosty the bottom", "did you mean \"mostly\"?"},
+      {"three times more of the bottom half than of the top half",
+       "a ratio (\"three times more\")"},
       {"instead of the left half, mostly the right half with a bit of the top-left corner",
        "the top-left corner is both to explore"},
   };
@@ -493,7 +530,13 @@ TEST(CompilerTest, LongRunsCompileOnASmallStack) {
            "x=" + std::string(3900, '1') + " y=2",
            "revisit" + std::string(3900, 't'),
            "do not start with " + std::string(3900, 'q'),
-           std::string(3990, ' ') + "left half"};
+           std::string(3990, ' ') + "left half",
+           "the left" + std::string(3900, ' ') + "more than the right half",
+           "more of the left" + std::string(3900, '-') + "half than the right half",
+           "not so much" + std::string(3900, ' ') + "the left half",
+           "the left half" + std::string(3900, ' ') + "less than the right half",
+           "the left half, a bit of the" + std::string(3900, ' ') + "top",
+           "the left" + std::string(3900, '-') + "half first"};
   static int compiled = 0;
   compiled = 0;
   auto run = [](void*) -> void* {

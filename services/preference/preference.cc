@@ -744,6 +744,10 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\b(?:is\\s+|are\\s+)?(?:less\\s+(?:important|urgent|pressing)|(?:of\\s+)?(?:a\\s+)?"
          "lower\\s+priority)\\s+than\\b",
          " after "},
+        {"\\b(?:isn't|aren't|is\\s+not|are\\s+not)\\s+(?:(?:very|that|so|too|all\\s+that|"
+         "terribly|particularly)\\s+(?:important|urgent|pressing)|(?:a\\s+)?(?:high|top|big)\\s+"
+         "priority|urgent)\\b",
+         " later "},
         {"\\b(?:is|are)\\s+(?:(?:a\\s+|of\\s+)?(?:low|lower|lowest|less)\\s+priority|less\\s+(?:"
          "important|urgent|pressing)|less\\s+of\\s+a\\s+priority|(?:the\\s+)?least\\s+important|"
          "(?:of\\s+)?secondary(?:\\s+importance)?)\\b",
@@ -2028,9 +2032,13 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         // The narrower part first, then the rest of the wider region it is in ("the top": the
         // top of the right half; a region already inside it, "the top-left corner", as it is).
         const Region& w0 = *narrow_from;
+        // (The region itself again, "the left half, especially the left": its left part.)
+        const bool same = region->x0 == w0.x0 && region->x1 == w0.x1 && region->y0 == w0.y0 &&
+                          region->y1 == w0.y1;
         const bool inside = region->frame == w0.frame && region->shape == Region::Shape::kBox &&
                             w0.shape == Region::Shape::kBox && region->x0 >= w0.x0 &&
-                            region->x1 <= w0.x1 && region->y0 >= w0.y0 && region->y1 <= w0.y1;
+                            region->x1 <= w0.x1 && region->y0 >= w0.y0 && region->y1 <= w0.y1 &&
+                            !same;
         absl::StatusOr<Region> sub =
             inside ? absl::StatusOr<Region>(*region) : PartOf(*region, *narrow_from);
         const std::string wider = narrow_from->name;
@@ -2304,6 +2312,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
             inside.empty() ? absl::StatusOr<std::vector<Region>>(std::vector<Region>{r})
                            : AvoidExcept({r}, inside);
         if (cut.ok()) {
+          for (Region& piece : *cut) piece.weight = r.weight;  // a bit of it stays a bit
           kept.insert(kept.end(), cut->begin(), cut->end());
         } else {
           kept.push_back(r);
@@ -2435,12 +2444,16 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
               "\"the left half first, then the right half\""));
     }
   }
-  // A region named in two stages, or avoids that leave nothing: said, not acted on.
+  // A region named in two stages, or avoids that leave nothing: said, not acted on. (A bit of a
+  // region early and all of it later is no contradiction: "mostly the bottom half, a bit of the
+  // top half, then the top-left corner".)
   for (size_t i = 0; i < p.stages.size(); ++i) {
+    double heaviest = 0;
+    for (const Region& q : p.stages[i].regions) heaviest = std::max(heaviest, q.weight);
     for (size_t j = i + 1; j < p.stages.size(); ++j) {
       for (const Region& r : p.stages[j].regions) {
         for (const Region& q : p.stages[i].regions) {
-          if (r.name == q.name) {
+          if (r.name == q.name && q.weight >= heaviest) {
             return Refused(text,
                            absl::StrCat(TheRegionName(r), " is in stage ", i + 1, " and in stage ",
                                         j + 1, "; name each region in one stage only"));

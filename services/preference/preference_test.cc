@@ -440,7 +440,18 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"the left half last, especially the bottom",
              "stages: [right half] then [bottom half of the left half] then [left half]", ""},
         Case{"explore the lefthalf first", "stages: [left half]", ""},
-        Case{"the bottomleftcorner", kBL, ""}));
+        Case{"the bottomleftcorner", kBL, ""},
+        // Refused before: a region narrowed by itself, "not very important", a bit of a region
+        // early and all of it later.
+        Case{"the left half, especially the left",
+             "stages: [left half of the left half] then [left half]", ""},
+        Case{"the right half is not very important", "stages: [left half] then [right half]", ""},
+        Case{"the right half isn't a high priority", "stages: [left half] then [right half]", ""},
+        Case{"mostly the bottom half, a bit of the top half, then the top-left corner, and finally "
+             "the top-right corner",
+             "stages: [bottom half + top-left corner (weight 0.3)] then [top-left corner] then "
+             "[top-right corner]",
+             ""}));
 
 TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   for (const char* text : {"", "   ", "explore the kitchen first", "hurry up please!!", "42"}) {

@@ -493,7 +493,7 @@ bool IsStopword(const std::string& w) {
 // weighs less.
 bool IsLessMarker(const std::string& w) {
   return w.rfind("a_bit", 0) == 0 || w.rfind("a_little", 0) == 0 || w.rfind("some_", 0) == 0 ||
-         w == "less_of" || w == "briefly";
+         w == "less_of" || w == "briefly" || w == "slightly";
 }
 
 // Words that start a later stage when they lead a clause ("then the right half"); the ones in
@@ -685,6 +685,11 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         "southern|eastern|western|centre|center|middle)(?:[\\s-]{1,8}|\\b)){1,2}(?:(?:half|halves|"
         "corner|side|part|quadrant|region|area|portion|section)s?\\b)?";
     const std::string in = "(?:(?:of|in|on|at)\\s+)?";
+    const std::string rest =
+        "(?:the\\s+rest(?:\\s+of\\s+the\\s+map)?|anything\\s+else|anywhere\\s+else|elsewhere|"
+        "everything\\s+else|everywhere\\s+else|the\\s+others?)\\b";
+    const std::string degree =
+        "(?:(?:much|far|a\\s+lot|slightly|a\\s+bit|a\\s+little|somewhat|way)\\s+)?";
     std::vector<std::pair<std::string, std::string>> rules = {
         // A leading "no," answers something said before: not a negation.
         {"^\\s*no\\s*[,.!]{1,10}", " "},
@@ -729,31 +734,50 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         // half" (an order before: the left half, then the right half, "than" unused).
         {"\\b(?:spend\\s+)?more\\s+(?:time\\s+)?" + in + "(" + rp + ")\\s*than\\s+" + in + "(" +
              rp + ")",
-         " mostly $1 , a bit of $2 "},
-        {"(" + rp + ")\\s*more\\s+than\\s+" + in + "(" + rp + ")", " mostly $1 , a bit of $2 "},
+         " a bit of $2 , mostly $1 "},
+        {"(" + rp + ")\\s*,?\\s*" + degree + "more\\s+than\\s+" + in + "(" + rp + ")",
+         " a bit of $2 , mostly $1 "},
         {"\\b(?:spend\\s+)?less\\s+(?:time\\s+)?" + in + "(" + rp + ")\\s*than\\s+" + in + "(" +
              rp + ")",
-         " mostly $2 , a bit of $1 "},
-        {"(" + rp + ")\\s*less\\s+than\\s+" + in + "(" + rp + ")", " mostly $2 , a bit of $1 "},
+         " a bit of $1 , mostly $2 "},
+        {"(" + rp + ")\\s*,?\\s*" + degree + "less\\s+than\\s+" + in + "(" + rp + ")",
+         " a bit of $1 , mostly $2 "},
+        // "more of the left half than anywhere else": the rest at 0.3.
+        {"\\b(?:spend\\s+)?more\\s+(?:time\\s+)?" + in + "(" + rp + ")\\s*than\\s+" + in + rest,
+         " mostly $1 , a bit of the rest "},
+        {"(" + rp + ")\\s*,?\\s*" + degree + "more\\s+than\\s+" + in + rest,
+         " mostly $1 , a bit of the rest "},
+        // "low priority: the left half", "the left half - low priority".
+        {"\\b(?:a\\s+)?low(?:er)?[\\s-]priority\\s*:\\s*(" + rp + ")", " $1 later "},
+        {"(" + rp + ")\\s*[:-]?\\s*(?:a\\s+)?low(?:er)?[\\s-]priority\\b", " $1 later "},
         // "more of the left half" (beside "less of the right half"): weighed, like "mostly".
         {"\\b(?:spend\\s+)?more\\s+(?:time\\s+)?(?:of|in|on|at)\\s+(?=" + rp + ")", " mostly "},
         // "only slightly the right half": a bit of it.
-        {"\\b(?:only\\s+)?slightly\\s+(?:(?:of|in|on|at)\\s+)?(?=the\\s+" + rp + ")", " a bit of "},
+        {"\\b(?:only\\s+)?slightly\\s+(?:(?:of|in|on|at)\\s+)?(?=the\\s+" + rp + ")", " slightly "},
         // Lower in priority: after the rest ("the bottom half is low priority"), or after the
         // region named ("… is less important than the right half"); kept out of it was before.
         {"\\b(?:is\\s+|are\\s+)?(?:less\\s+(?:important|urgent|pressing)|(?:of\\s+)?(?:a\\s+)?"
          "lower\\s+priority)\\s+than\\b",
          " after "},
-        {"\\b(?:isn't|aren't|is\\s+not|are\\s+not)\\s+(?:(?:very|that|so|too|all\\s+that|"
+        {"\\b(?:isn't|aren't|is\\s+not|are\\s+not)\\s+(?:as|so)\\s+(?:important|urgent|pressing|"
+         "interesting)\\s+as\\b|\\b(?:is|are)\\s+secondary\\s+to\\b|\\bmatters?\\s+less\\s+than\\b",
+         " after "},
+        {"\\b(?:has|have)\\s+(?:a\\s+)?(?:low|lower|lowest)[\\s-]priority\\b|\\bmatters?\\s+"
+         "less\\b|"
+         "\\b(?:is|are)\\s+less\\s+interesting\\b",
+         " later "},
+        {"\\b(?:isn't|aren't|is\\s+not|are\\s+not)\\s+(?:(?:very|that|so|as|too|all\\s+that|"
          "terribly|particularly)\\s+(?:important|urgent|pressing)|(?:a\\s+)?(?:high|top|big)\\s+"
          "priority|urgent)\\b",
          " later "},
-        {"\\b(?:is|are)\\s+(?:(?:a\\s+|of\\s+)?(?:low|lower|lowest|less)\\s+priority|less\\s+(?:"
+        {"\\b(?:is|are)\\s+(?:(?:a\\s+|of\\s+)?(?:low|lower|lowest|less)[\\s-]priority|less\\s+(?:"
          "important|urgent|pressing)|less\\s+of\\s+a\\s+priority|(?:the\\s+)?least\\s+important|"
          "(?:of\\s+)?secondary(?:\\s+importance)?)\\b",
          " later "},
         // "not so much the left half": less of it, not kept out of it.
-        {"\\bnot\\s+(?:so|too|that|very)\\s+much(?:\\s+time)?(?:\\s+(?:in|on|at|of|with))?\\s+(?=" +
+        {"\\bnot\\s+(?:(?:so|too|that|very)\\s+much|a\\s+lot|lots)(?:\\s+time)?(?:\\s+(?:in|on|at|"
+         "of|"
+         "with))?\\s+(?=" +
              rp + ")",
          " less_of "},
         // Less of a region (weighed below the rest, not kept out of): "spend less time in the
@@ -777,7 +801,7 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\b(?:spend\\s+)?most\\s+(?:of\\s+(?:the|your|its)\\s+)?time\\s+(?:in|on|at)\\b",
          " mostly "},
         // "only a bit of the right half": a weight, not a confinement.
-        {"\\bonly\\s+(?=(?:a\\s+(?:little\\s+)?bit|a\\s+little|some|briefly)\\b)", " "},
+        {"\\bonly\\s+(?=(?:a\\s+(?:little\\s+)?bit|a\\s+little|some|briefly|slightly)\\b)", " "},
         // Weights among a stage's regions: "mostly the left half, a bit of the right half".
         {"\\bfor\\s+the\\s+most\\s+part\\b|\\bmost\\s+of\\s+the\\s+time\\b", " mostly "},
         {"\\bleave\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,"
@@ -835,7 +859,9 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\bnot\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;"
          "!?]){1,80}?)\\s+yet\\b",
          " $1 later "},
-        {"\\b(?:avoid|skip|stay\\s+out\\s+of|keep\\s+out\\s+of)\\s+((?:(?!\\b(?:explore|cover|"
+        {"\\b(?:avoid|skip|stay\\s+out\\s+of|keep\\s+out\\s+of|(?:don'?t|do\\s+not|never)\\s+(?:"
+         "go\\s+"
+         "(?:in)?to|enter|visit|explore))\\s+((?:(?!\\b(?:explore|cover|"
          "visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,80}?)\\s+(?:until|till)\\s+(?"
          ":later|the\\s+end|last)\\b",
          " $1 later "},
@@ -890,6 +916,10 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\bwaste\\s+(?:no\\s+)?time\\s+(?:on\\s+)?re-?visit\\w{0,6}\\b", " no revisiting "},
         {"\\b(?:great|nice|good|helpful|ideal|lovely|appreciate\\s+it|appreciated|grateful)\\s+"
          "if\\b",
+         " "},
+        {"\\bif\\s+(?:you|we)\\s+(?:could|can|would|don't\\s+mind|do\\s+not\\s+mind|please)\\b|"
+         "\\bif\\s+"
+         "(?:possible|you\\s+please|it's\\s+ok(?:ay)?|it\\s+is\\s+ok(?:ay)?)\\b",
          " "},
         // Spelling.
         {"\\bdo'nt\\b|\\bdon t\\b", "don't"},
@@ -1437,7 +1467,12 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     }
     if (avoiding) avoided_since_trigger = true;
     if (!avoiding && stage_is_last) marked_last.push_back(g.name);
-    if (!avoiding && clause_weight) {
+    const std::vector<Region>& in_stage = stages.back().regions;
+    const bool again = std::any_of(in_stage.begin(), in_stage.end(),
+                                   [&](const Region& r) { return r.name == g.name; });
+    // (Named again with a weight, "the left half, a bit of the left": the words change nothing,
+    // and are reported so.)
+    if (!avoiding && clause_weight && !again) {
       g.weight = *clause_weight;
       weighted.emplace_back(g.name, clause_weight_words);
       clause_weight_used = true;
@@ -1450,6 +1485,12 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     if (std::none_of(into.begin(), into.end(), [&](const Region& r) { return r.name == g.name; })) {
       into.push_back(std::move(g));
     }
+  };
+  // A stage inserted at `k`: the stages noted by index from there on moved one up ("mostly the
+  // left half, a bit of the rest, especially the top" weighed the rest into the top's stage).
+  auto shift_stage_indices = [&](size_t k) {
+    if (less_rest_stage && *less_rest_stage >= k) ++*less_rest_stage;
+    if (rest_stage && *rest_stage >= k) ++*rest_stage;
   };
   auto note_unused = [&](const std::string& w, size_t at) {
     const std::string shown = absl::StrReplaceAll(w, {{"_", " "}});
@@ -1569,6 +1610,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       front.regions.assign(cur.begin() + static_cast<long>(clause_start), cur.end());
       cur.resize(clause_start);
       stages.insert(stages.begin(), std::move(front));
+      shift_stage_indices(0);
       rest_first_word.clear();
     }
     clause_front = false;
@@ -1631,6 +1673,23 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       continue;
     }
     if ((IsTrailingStageMark(w) || w == "after") && clause_ends && !leads_clause) {
+      if (avoiding && p.avoid.size() > avoid_at_clause) {
+        // "avoid the top-left corner, the left half last": an avoid said in a clause before does
+        // not reach a region this clause orders (it kept the robot out of the left half).
+        size_t begins = i;
+        while (begins > 0 && t[begins - 1] != "," && !IsClauseBreak(t[begins - 1])) {
+          --begins;
+        }
+        if (begins > 0 && last_trigger < begins) {
+          for (size_t k = avoid_at_clause; k < p.avoid.size(); ++k) {
+            stages.back().regions.push_back(p.avoid[k]);
+            clause_positive.push_back(p.avoid[k]);
+          }
+          p.avoid.resize(avoid_at_clause);
+          avoiding = false;
+          avoid_pending = false;
+        }
+      }
       // "the left half first, the right half next": this clause's regions form the next stage.
       std::vector<Region>& cur = stages.back().regions;
       if (clause_start > 0 && clause_start < cur.size()) {
@@ -1644,6 +1703,8 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         // Nothing before: the rest of the map first ("the top-right corner next", said mid-mission,
         // is where to go now).
         if (w != "next") rest_first_word = w;
+      } else if (avoiding && std::find(unused.begin(), unused.end(), w) == unused.end()) {
+        unused.push_back(w);  // "avoid the top-left corner and the left half last": avoided
       }
       end_clause();
       clause_start = stages.back().regions.size();
@@ -1855,17 +1916,24 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       weighted.emplace_back(clause_positive.back().name, w);
       continue;
     }
-    const bool trailing_less = w == "briefly" || ((w == "bit" || w == "little") && prev == "a");
-    if (!avoiding && trailing_less && !clause_positive.empty() && clause_ends) {
+    const bool trailing_less = w == "briefly" || w == "slightly" || w == "less" ||
+                               ((w == "bit" || w == "little") && prev == "a");
+    // "the left half, only briefly": the clause before's region, where it is in this stage.
+    const bool after_comma =
+        clause_positive.empty() && !prev_clause_positive.empty() && prev == "," &&
+        std::any_of(stages.back().regions.begin(), stages.back().regions.end(),
+                    [&](const Region& r) { return r.name == prev_clause_positive.back().name; });
+    if (!avoiding && trailing_less && (!clause_positive.empty() || after_comma) && clause_ends) {
       // "the right half only briefly", "the left half a bit": less of the region before it.
-      const std::string name = clause_positive.back().name;
+      const std::string name =
+          !clause_positive.empty() ? clause_positive.back().name : prev_clause_positive.back().name;
       for (PreferenceStage& st : stages) {
         for (Region& q : st.regions) {
           if (q.name == name) q.weight = kLessWeight;
         }
       }
-      weighted.emplace_back(name, w == "briefly" ? "briefly" : absl::StrCat("a_", w));
-      if (w == "briefly") briefly_after.insert(name);
+      weighted.emplace_back(name, w == "bit" || w == "little" ? absl::StrCat("a_", w) : w);
+      if (w == "briefly" || w == "slightly" || w == "less") briefly_after.insert(name);
       continue;
     }
     if (!avoiding && (less_marker || most_marker)) {
@@ -1885,28 +1953,37 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
           in_stage && std::any_of(weighted.begin(), weighted.end(),
                                   [&](const auto& m) { return m.first == before.back().name; });
       const bool leads = prev == "," || IsClauseBreak(prev) ||
-                         (prev == "and" && i >= 2 && (t[i - 2] == "," || IsClauseBreak(t[i - 2])));
-      if (most_marker && in_stage && !before_weighed && leads) {
-        narrow_from = before.back();
-      } else {
-        clause_weight = less_marker ? kLessWeight : 1.0;
-        clause_weight_words = w;
-        // "the left half, less time in the top": a bare half across the region before it is a
-        // part of that region (it was the whole top half, the top-right corner at 0.3 too).
+                         ((prev == "and" || prev == "with") && i >= 2 &&
+                          (t[i - 2] == "," || IsClauseBreak(t[i - 2])));
+      // Not after a region said to come last ("the top half last, mostly the left half": the
+      // left half is what comes first, not a part of the top half).
+      const bool before_waits = in_stage && std::find(later_names.begin(), later_names.end(),
+                                                      before.back().name) != later_names.end();
+      // A bare half across the region before it ("the left half, less time in the top"): a part
+      // of that region.
+      bool bare_across = false;
+      if (in_stage) {
         size_t j = i + 1;
         if (j < t.size() && t[j] == "the") ++j;
         const Dir d = j < t.size() ? DirectionOf(t[j]) : Dir{};
         const std::string after = j + 1 < t.size() ? t[j + 1] : "";
         static const std::set<std::string> kNouns = {"half",   "halves",  "side",     "sides",
                                                      "corner", "corners", "quadrant", "quadrants"};
-        if (less_marker && in_stage && !before_weighed && leads &&
+        const Region& wide = before.back();
+        bare_across =
             (d.axis == 'v' || d.axis == 'h') && DirectionOf(after).axis == 0 &&
-            !kNouns.count(after)) {
-          const Region& wide = before.back();
-          const bool across =
-              wide.frame == Region::Frame::kExtent && wide.shape == Region::Shape::kBox &&
-              (d.axis == 'v' ? wide.y0 == 0.0 && wide.y1 == 1.0 : wide.x0 == 0.0 && wide.x1 == 1.0);
-          if (across) less_part_of = wide;
+            !kNouns.count(after) && wide.frame == Region::Frame::kExtent &&
+            wide.shape == Region::Shape::kBox &&
+            (d.axis == 'v' ? wide.y0 == 0.0 && wide.y1 == 1.0 : wide.x0 == 0.0 && wide.x1 == 1.0);
+      }
+      if (most_marker && in_stage && !before_weighed && (!before_waits || bare_across) && leads) {
+        narrow_from = before.back();
+      } else {
+        clause_weight = less_marker ? kLessWeight : 1.0;
+        clause_weight_words = w;
+        // (It was the whole top half, the top-right corner at 0.3 too.)
+        if (less_marker && in_stage && !before_weighed && leads && bare_across) {
+          less_part_of = before.back();
         }
       }
       continue;
@@ -2085,6 +2162,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
           }
           const size_t k = static_cast<size_t>(at - stages.begin());
           stages.insert(stages.begin() + static_cast<long>(k), PreferenceStage{{*sub}});
+          shift_stage_indices(k);
           continue;
         }
       }
@@ -2253,14 +2331,27 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         p.stages.insert(p.stages.begin(), std::move(*rest));
         rest_first_word.clear();
       }
+    } else {
+      // "the left half is low priority, then the top half": what was said to wait comes after
+      // the stages named with it (it came first).
+      auto waits = [&](const PreferenceStage& st) {
+        return std::all_of(st.regions.begin(), st.regions.end(), [&](const Region& r) {
+          return std::find(later_names.begin(), later_names.end(), r.name) != later_names.end();
+        });
+      };
+      std::stable_partition(p.stages.begin(), p.stages.end(),
+                            [&](const PreferenceStage& st) { return !waits(st); });
+      rest_first_word.clear();
     }
   }
   if (!rest_first_word.empty() && p.stages.size() == 1) {
     absl::StatusOr<PreferenceStage> rest = RestOfTheMap(p.stages[0]);
     if (!rest.ok()) {
+      // ("later" also stands for "can wait", "is low priority", "less important".)
       return Refused(text,
-                     absl::StrCat("\"", rest_first_word,
-                                  "\" with nothing before it means the rest of the map first, but ",
+                     absl::StrCat(TheRegionName(p.stages[0].regions[0]),
+                                  " said to come last or later, with nothing before it, means the "
+                                  "rest of the map first, but ",
                                   rest.status().message(),
                                   "; say what comes first, e.g. \"the right half first, then the "
                                   "left half\""));
@@ -2335,12 +2426,28 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   };
   for (PreferenceStage& st : p.stages) {
     // "less of the right half" alone: the rest of the map is what there is more of.
-    const bool all_less_of =
-        !st.regions.empty() &&
-        std::all_of(st.regions.begin(), st.regions.end(), [&](const Region& r) {
-          // "the left half only briefly" alone, too.
-          return marker_of(r.name) == "less_of" || briefly_after.count(r.name) > 0;
-        });
+    bool all_less_of = !st.regions.empty() &&
+                       std::all_of(st.regions.begin(), st.regions.end(), [&](const Region& r) {
+                         // "the left half only briefly" alone, too.
+                         return marker_of(r.name) == "less_of" || briefly_after.count(r.name) > 0;
+                       });
+    // "the left half only briefly, then the right half": the rest beside it would be the next
+    // stage; a brief look first (the word unused), as it was.
+    const bool brief_only =
+        std::none_of(st.regions.begin(), st.regions.end(),
+                     [&](const Region& r) { return marker_of(r.name) == "less_of"; });
+    if (all_less_of && brief_only) {
+      absl::StatusOr<PreferenceStage> rest = RestOfTheMap(st);
+      const bool collides =
+          rest.ok() && std::any_of(p.stages.begin(), p.stages.end(), [&](const auto& other) {
+            return &other != &st &&
+                   std::any_of(other.regions.begin(), other.regions.end(), [&](const Region& o) {
+                     return std::any_of(rest->regions.begin(), rest->regions.end(),
+                                        [&](const Region& q) { return q.name == o.name; });
+                   });
+          });
+      if (!rest.ok() || collides) all_less_of = false;
+    }
     if (all_less_of) {
       absl::StatusOr<PreferenceStage> rest = RestOfTheMap(st);
       if (!rest.ok()) {
@@ -2353,7 +2460,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     }
     const bool any_mostly = std::any_of(st.regions.begin(), st.regions.end(), [&](const Region& r) {
       const std::string m = marker_of(r.name);
-      return !m.empty() && !IsLessMarker(m);
+      return !m.empty() && !IsLessMarker(m) && m != "slightly" && m != "less";
     });
     if (any_mostly) {
       for (Region& r : st.regions) {
@@ -2404,6 +2511,10 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         }
       }
     }
+    // The heavier regions first (in what was understood too): "more of the left half than the
+    // right half" is `[left half + right half (weight 0.3)]` however it was said.
+    std::stable_sort(st.regions.begin(), st.regions.end(),
+                     [](const Region& a, const Region& b) { return a.weight > b.weight; });
     if (!weights_differ(st)) {
       for (Region& r : st.regions) {
         if (r.weight != 1.0 && !marker_of(r.name).empty()) {

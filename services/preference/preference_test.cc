@@ -347,7 +347,7 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"explore the top half mostly, and a little of the bottom-left corner",
              "stages: [top half + bottom-left corner (weight 0.3)]", ""},
         Case{"spend some time in the bottom-left corner and mostly the top half",
-             "stages: [bottom-left corner (weight 0.3) + top half]", "spend"},
+             "stages: [top half + bottom-left corner (weight 0.3)]", "spend"},
         Case{"primarily the north, a bit of the south-east corner; avoid the centre",
              "stages: [top half + bottom-right corner (weight 0.3)]; avoid: [centre]", ""},
         Case{"the left half first, then mostly the top-right corner and some of the bottom-right "
@@ -407,7 +407,7 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"the left half, mostly, then the right half", "stages: [left half] then [right half]",
              "mostly"},
         Case{"a bit of the right half, especially the top, and mostly the left half",
-             "stages: [top half of the right half (weight 0.3) + left half]", ""},
+             "stages: [left half + top half of the right half (weight 0.3)]", ""},
         // Weighed two at a time, lower in priority, "not so much" (an order, kept out, or the
         // word unused before): more of one region than another is a weight; lower priority comes
         // after the rest; a lighter part of a region gives that part up.
@@ -418,7 +418,7 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"less time in the right half than in the left half",
              "stages: [left half + right half (weight 0.3)]", ""},
         Case{"less of the right half and more of the left half",
-             "stages: [right half (weight 0.3) + left half]", ""},
+             "stages: [left half + right half (weight 0.3)]", ""},
         Case{"mostly the left half, only slightly the right half",
              "stages: [left half + right half (weight 0.3)]", ""},
         Case{"the bottom half is low priority", "stages: [top half] then [bottom half]", ""},
@@ -451,6 +451,45 @@ INSTANTIATE_TEST_SUITE_P(
              "the top-right corner",
              "stages: [bottom half + top-left corner (weight 0.3)] then [top-left corner] then "
              "[top-right corner]",
+             ""},
+        // A probe of 385 phrasings of the forms above: an avoid reached into the next clause's
+        // "X last" (kept out of X); trailing "only slightly" confined; emphasis after "more of X
+        // than Y" narrowed Y; "mostly X" after "Y last" narrowed Y.
+        Case{"avoid the top-left corner, the left half last",
+             "stages: [right half] then [left half]; avoid: [top-left corner]", ""},
+        Case{"stay out of the centre, the top half can wait",
+             "stages: [bottom half] then [top half]; avoid: [centre]", ""},
+        Case{"avoid the top-left corner and the left half last",
+             "avoid: [top-left corner + left half]", "last"},
+        Case{"the right half only slightly", "stages: [left half + right half (weight 0.3)]", ""},
+        Case{"the left half, only briefly", "stages: [right half + left half (weight 0.3)]", ""},
+        Case{"the left half only briefly, then the right half",
+             "stages: [left half] then [right half]", "briefly"},
+        Case{"the left half is not as important as the right half",
+             "stages: [right half] then [left half]", ""},
+        Case{"the left half is secondary to the right half",
+             "stages: [right half] then [left half]", ""},
+        Case{"the left half has low priority", "stages: [right half] then [left half]", ""},
+        Case{"the left half matters less", "stages: [right half] then [left half]", ""},
+        Case{"not a lot of the left half", "stages: [right half + left half (weight 0.3)]", ""},
+        Case{"the left half, much more than the right half",
+             "stages: [left half + right half (weight 0.3)]", ""},
+        Case{"more of the left half than the right half, especially the bottom-left corner",
+             "stages: [bottom-left corner] then [left half + right half (weight 0.3)]", ""},
+        Case{"the top half last, mostly the left half, a bit of the right half",
+             "stages: [left half + right half (weight 0.3)] then [top half]", ""},
+        Case{"the left half is low priority, then the top half",
+             "stages: [top half] then [left half]", ""},
+        Case{"the left half, a bit of the left", "stages: [left half]", "a bit of"},
+        Case{"please, if you could, spend more time in the left half than in the right half",
+             "stages: [left half + right half (weight 0.3)]", ""},
+        Case{"don't go into the left half until the end", "stages: [right half] then [left half]",
+             ""},
+        Case{"low priority: the left half", "stages: [right half] then [left half]", ""},
+        Case{"more of the left half than anywhere else",
+             "stages: [left half + right half (weight 0.3)]", ""},
+        Case{"mostly the left half, a bit of the rest, especially the top",
+             "stages: [top half of the left half] then [left half + right half (weight 0.3)]",
              ""}));
 
 TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
@@ -515,6 +554,7 @@ TEST(CompilerTest, WordsThatWouldTurnTheMeaningAroundAreRefusedNotIgnored) {
       {"half as much time in the centre", "weigh regions in words"},
       {"the left half, especialy the top", "did you mean \"especially\"?"},
       {"spend les time in the right half", "did you mean \"less\"?"},
+      {"the centre can wait", "the centre said to come last or later"},
       {"the right half, mosty the bottom", "did you mean \"mostly\"?"},
       {"three times more of the bottom half than of the top half",
        "a ratio (\"three times more\")"},

@@ -517,6 +517,8 @@ bool IsClauseBreak(const std::string& w) {
 std::vector<std::string> Tokenise(const std::string& s) {
   std::vector<std::string> out;
   std::string cur;
+  int depth = 0;         // parentheses open
+  size_t opened_at = 0;  // words before the last one opened
   auto flush = [&] {
     if (!cur.empty()) out.push_back(std::move(cur));
     cur.clear();
@@ -547,9 +549,17 @@ std::vector<std::string> Tokenise(const std::string& s) {
                absl::ascii_isdigit(cur.back())) {
       cur += c;  // a decimal point
     } else {
-      const bool step_mark =
-          c == ')' && !cur.empty() && cur.find_first_not_of("0123456789") == std::string::npos;
+      // (Not one that closes a parenthesis around more than it: "within 15 m of (20, -10, 3)";
+      // "(1) top half (2) bottom half" is.)
+      const bool step_mark = c == ')' && !cur.empty() &&
+                             cur.find_first_not_of("0123456789") == std::string::npos &&
+                             (depth == 0 || out.size() == opened_at);
+      if (c == ')' && depth > 0) --depth;
       flush();
+      if (c == '(') {
+        ++depth;
+        opened_at = out.size();
+      }
       if (step_mark) out.push_back(".");  // "1) the left half 2) the right half"
       if (c == ',') out.push_back(",");
       const bool number_before = !out.empty() && !out.back().empty() &&
@@ -697,6 +707,44 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\bno\\s+(?:rush|hurry|problem|problems|worries|matter\\s+what|exceptions?|pressure)\\b",
          " "},
         {"\\b(?:i\\s+am\\s+|i'm\\s+)?not\\s+sure\\b", " "},
+        // "right" that is no side: "right away", "go right ahead", "that's right".
+        {"\\bright\\s+(?:away|ahead|there|here|off)\\b", " "},
+        {"\\bright\\s+(after|before|then)\\b", " $1 "},
+        {"\\b(?:that's|thats|that\\s+is|yes|you're|you\\s+are|quite|exactly|all)\\s+right\\b", " "},
+        // "last seen in …" orders nothing.
+        {"\\blast\\s+(?=(?:seen|known|spotted|heard|reported|located|position|location|sighting|"
+         "signal|contact)\\b)",
+         " "},
+        {"\\b(?:after|once|when)\\s+(?:you're|you\\s+are|you've|you\\s+have|it's|it\\s+is|we're|"
+         "we\\s+"
+         "are)?\\s*(?:done|finished)\\s+(?:with\\s+)?(?:that|this|it|there)\\b",
+         " then "},
+        // "the right half's top half": the top half of the right half.
+        {"\\b((?:the\\s+)?(?:left|right|top|bottom|upper|lower|north|south|east|west)(?:[\\s-](?:"
+         "left|"
+         "right|east|west))?\\s+(?:half|corner|side|quadrant))'s\\s+((?:left|right|top|bottom|"
+         "upper|"
+         "lower|north|south|east|west)(?:[\\s-](?:left|right|east|west))?(?:\\s+(?:half|corner|"
+         "side|"
+         "part|quadrant))?)",
+         " $2 of $1 "},
+        {"\\b(?:far|well)\\s+away\\b", " away "},
+        {"\\b(?:avoid|skip)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
+         "then)"
+         "\\b)[^,.;!?]){1,80}?)\\s*,?\\s*(?:but|and)\\s+(?:do|explore|visit|cover|search)\\s+(?:it|"
+         "them|that|"
+         "there)\\s+(?:last|later|at\\s+the\\s+end)\\b",
+         " $1 later "},
+        // "the left half, do it last": that region after the rest (it came first, without a word).
+        {"\\s*,?\\s*(?:but\\s+|and\\s+)?(?:do|explore|visit|cover|leave|save|keep|search|check)\\s+"
+         "(?:it|"
+         "that|this|them|those|these)\\s+(?:for\\s+|until\\s+|till\\s+)?(?:the\\s+(?:very\\s+)?)?(?"
+         ":last|"
+         "later|end)\\b",
+         " later "},
+        // Points said in words.
+        {"\\bthe\\s+origin\\b", " (0, 0) "},
+        {"\\b(?:the\\s+)?(?:point|position|location|coordinates?)\\s+(?=\\()", " "},
         {"\\bstep\\s+by\\s+step\\b|\\bone\\s+step\\s+at\\s+a\\s+time\\b|\\bstep\\s+back\\b|"
          "\\bwatch\\s+your\\s+step\\b|\\btake\\s+it\\b",
          " "},
@@ -1019,7 +1067,8 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\b(?:avoid|skip)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
          "then)\\b)[^,.;!?]){1,80}?)\\s+until\\b",
          " $1 after "},
-        {"\\b(?:don't|dont|do\\s+not)\\s+(?:explore|visit|go\\s+to|enter)\\s+((?:(?!\\b(?:explore|"
+        {"\\b(?:don't|dont|do\\s+not)\\s+(?:explore|visit|go\\s+(?:in)?to|enter)\\s+((?:(?!\\b(?:"
+         "explore|"
          "cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,80}?)\\s+until\\b",
          " $1 after "},
         {"\\b(?:must\\s+|should\\s+|can\\s+|will\\s+)?wait\\s+(?:until|till|for)\\b", " after "},
@@ -1150,11 +1199,13 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     s = std::move(one);
   }
   {
-    // A correction replaces what came before it: "the left half first. actually, the right half".
+    // A correction replaces what came before it: "the left half first. actually, the right half",
+    // "the left half, or rather the right half" (no choice between them).
     static const std::regex kCorrection(
         "(?:[.!;]\\s*(?:ok(?:ay)?\\s*,?\\s*)?now\\b|\\bnew\\s+plan\\b|\\b(?:cancel|disregard|belay)"
         "\\s+that\\b|(?:^|[.!;,]\\s*)(?:wait|sorry)(?=\\s*[,.;:!]))|"
-        "\\b(?:actually|i\\s+mean|scratch\\s+that|correction|never\\s+mind(?=\\s*[,.;:!])|no\\s+"
+        "\\b(?:actually|or\\s+rather|i\\s+mean|scratch\\s+that|correction|never\\s+mind(?=\\s*[,.;:"
+        "!])|no\\s+"
         "wait|on\\s+"
         "second\\s+thoughts?|change\\s+of\\s+plans?|now\\s+switch\\s+to|forget\\s+(?:about\\s+)?(?:"
         "it|that)(?=\\s*[,.;:!])|(?:forget|ignore)\\s+(?:"
@@ -1172,7 +1223,10 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   static const std::regex kNoPreference(
       "^\\s*(?:no\\s+preference|none|nothing|anything\\s+goes|whatever|(?:just\\s+)?explore(?:\\s+"
       "the\\s+"
-      "(?:whole\\s+)?map)?|(?:explore\\s+)?(?:anywhere|everywhere|everything)(?:\\s+you\\s+(?:like|"
+      "(?:whole\\s+)?map)?|(?:(?:just\\s+)?(?:explore|cover|map|search)\\s+)?(?:the\\s+)?(?:whole|"
+      "entire)\\s+"
+      "(?:map|building|area|place|floor|site|thing)|(?:explore\\s+)?(?:anywhere|everywhere|"
+      "everything)(?:\\s+you\\s+(?:like|"
       "want))?)"
       "\\s*[.!]?\\s*$");
   if (std::regex_match(s, kNoPreference)) {
@@ -1182,6 +1236,15 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
             "that asks for no preference; send none (an empty text where the call allows it) and "
             "the robot explores everywhere, or say what to explore first, e.g. \"the bottom-left "
             "corner first\""));
+  }
+  static const std::regex kFloor(
+      "\\b(?:(?:top|upper|bottom|lower|ground|first|second|third|fourth|next|other|main)\\s+"
+      "(?:floor|storey|story)|basement|upstairs|downstairs|attic|rooftop)\\b");
+  if (std::smatch m; std::regex_search(s, m, kFloor)) {
+    return Refused(text, absl::StrCat("\"", m.str(),
+                                      "\" is a storey of the building; the robot maps the floor it "
+                                      "is on, so name a part of that, e.g. \"the top half\" or "
+                                      "\"the bottom-left corner\""));
   }
   static const std::regex kOtherUnit(
       "\\b(?:within|radius(?:\\s+of)?)\\s+[-+]?[\\d.]{1,40}\\s*(ft|feet|foot|km|kilometres?|"
@@ -1240,6 +1303,36 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
             "preference the robot explores everywhere)"));
   }
   for (const auto& [re, with] : Rewrites()) s = std::regex_replace(s, re, with);
+  {
+    // "between x=0 and x=10", "east of x=10", "where y > 5": a strip or a half-plane, which no
+    // region is (points "x=3, y=4" were read above).
+    static const std::regex kLine("\\b[xy]\\s{0,8}(?:[<>]=?|=|≥|≤)\\s{0,8}[-+]?\\d[\\d.]{0,20}");
+    if (std::smatch m; std::regex_search(s, m, kLine)) {
+      return Refused(text, absl::StrCat("\"", m.str(),
+                                        "\" bounds one coordinate only, a strip or a half of the "
+                                        "plane, which is not a region I can name; give a box in "
+                                        "metres, e.g. \"the box from (0, -50) to (10, 50)\""));
+    }
+  }
+  if (s.find("within ") != std::string::npos || s.find("radius") != std::string::npos) {
+    // Radii said in words: "within fifteen metres of (20, -10)".
+    static const std::vector<std::pair<std::regex, std::string>> kRadii = [] {
+      std::vector<std::pair<std::regex, std::string>> out;
+      const std::pair<const char*, const char*> words[] = {
+          {"one", "1"},      {"two", "2"},         {"three", "3"},    {"four", "4"},
+          {"five", "5"},     {"six", "6"},         {"seven", "7"},    {"eight", "8"},
+          {"nine", "9"},     {"ten", "10"},        {"eleven", "11"},  {"twelve", "12"},
+          {"fifteen", "15"}, {"twenty", "20"},     {"thirty", "30"},  {"forty", "40"},
+          {"fifty", "50"},   {"a hundred", "100"}, {"hundred", "100"}};
+      for (const auto& [word, digits] : words) {
+        out.emplace_back(std::regex(absl::StrCat("\\b(within|radius(?:\\s+of)?)\\s+", word,
+                                                 "\\s*(?=(?:m|metres?|meters?)\\b)")),
+                         absl::StrCat("$1 ", digits, " "));
+      }
+      return out;
+    }();
+    for (const auto& [re, with] : kRadii) s = std::regex_replace(s, re, with);
+  }
   {
     // "a bit of the right half", "some time in the top half": one token, the words kept
     // ("some_of"), that weights the region after it.
@@ -1660,8 +1753,13 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     if (step_word || step_number) {
       const int n = std::atoi((step_word ? next : w).c_str());
       if (n != last_step + 1 && refusal.empty()) {
-        refusal = absl::StrCat("step ", n, " comes after step ", last_step,
-                               "; number the steps 1, 2, 3, … in the order they are to be done");
+        refusal = last_step == 0
+                      ? absl::StrCat("the first step is numbered ", n,
+                                     "; number the steps 1, 2, 3, … in the order they are to be "
+                                     "done")
+                      : absl::StrCat("step ", n, " comes after step ", last_step,
+                                     "; number the steps 1, 2, 3, … in the order they are to be "
+                                     "done");
       }
       last_step = n;
       end_clause();
@@ -1845,6 +1943,22 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         (w == "not" && prev == "but" && last_clause_avoided && !avoiding)) {
       excepting = true;  // "avoid the left half except the top-left corner", "…, but not …"
       continue;
+    }
+    if (w == "away" && !leads_clause) {
+      // "stay away from", "keep away": an avoid; "the left half away from the fire", "the
+      // robot is far away": not one (it kept out of the left half).
+      static const std::set<std::string> kAwayVerbs = {
+          "stay",   "keep",    "go",      "get",    "move",  "steer",  "run",
+          "turn",   "staying", "keeping", "stays",  "keeps", "moving", "going",
+          "remain", "well",    "clear",   "always", "please"};
+      if (!kAwayVerbs.count(prev)) {
+        note_unused(w, i);
+        if (next == "from") {
+          note_unused(next, i + 1);
+          ++i;
+        }
+        continue;
+      }
     }
     if (w == "avoid" || w == "avoiding" || w == "avoids" || w == "avoided" || w == "skip" ||
         w == "ignore" || w == "except" || w == "excluding" || w == "exclude" || w == "away" ||
@@ -2597,8 +2711,29 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
             : absl::StrCat("; could not use: ", Utf8Prefix(absl::StrJoin(p.unused, ", "), 200),
                            absl::StrJoin(p.unused, ", ").size() > 200 ? "…" : "")));
   }
-  // What the words say must also make sense ("within 0 m of …", a box of no area): the same check
-  // as for a structured form from a model or a client.
+  // What the words say must also make sense ("within 0 m of …", a box of no area): said in words
+  // first, then the same check as for a structured form from a model or a client.
+  std::vector<const Region*> all_regions;
+  for (const PreferenceStage& st : p.stages) {
+    for (const Region& r : st.regions) all_regions.push_back(&r);
+  }
+  for (const Region& r : p.avoid) all_regions.push_back(&r);
+  for (const Region* r : all_regions) {
+    if (r->frame != Region::Frame::kWorld) continue;
+    if (r->shape == Region::Shape::kDisc && !(r->radius > 0)) {
+      return Refused(text, absl::StrCat("a radius of ", Fmt(r->radius),
+                                        " m holds nothing; give one above 0, e.g. \"within 10 m "
+                                        "of (",
+                                        Fmt(r->cx), ", ", Fmt(r->cy), ")\""));
+    }
+    if (r->shape == Region::Shape::kBox && (r->x0 == r->x1 || r->y0 == r->y1)) {
+      return Refused(text, absl::StrCat("the box from (", Fmt(r->x0), ", ", Fmt(r->y0), ") to (",
+                                        Fmt(r->x1), ", ", Fmt(r->y1),
+                                        ") has no area (its corners share an x or a y); give two "
+                                        "opposite corners, e.g. \"the box from (0, 0) to (20, "
+                                        "10)\""));
+    }
+  }
   if (absl::Status valid = ValidatePreference(p); !valid.ok()) {
     return Refused(text, absl::StrCat(valid.message()));
   }

@@ -489,8 +489,28 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"more of the left half than anywhere else",
              "stages: [left half + right half (weight 0.3)]", ""},
         Case{"mostly the left half, a bit of the rest, especially the top",
-             "stages: [top half of the left half] then [left half + right half (weight 0.3)]",
-             ""}));
+             "stages: [top half of the left half] then [left half + right half (weight 0.3)]", ""},
+        // A probe of 467 operators' phrasings: "right away" and "X away from the fire" kept the
+        // robot out of X, "last seen" and "that's right" reversed the order, "X, do it last" put X
+        // first; "or rather" was a choice, and radii in words, "the origin", "the point (…)" and
+        // possessives were refused or misread.
+        Case{"do the left half right away", "stages: [left half]", ""},
+        Case{"explore the left half away from the fire", "stages: [left half]", "away,from,fire"},
+        Case{"survivors were last seen in the bottom-left corner, go there first", kBL,
+             "survivors,were,seen"},
+        Case{"that's right, the left half", "stages: [left half]", ""},
+        Case{"explore the left half, or rather the right half", "stages: [right half]", ""},
+        Case{"don't go into the right half until the left half is done",
+             "stages: [left half] then [right half]", ""},
+        Case{"within fifteen metres of (20, -10)", "stages: [within 15 m of (20, -10)]", ""},
+        Case{"within 15 m of the origin", "stages: [within 15 m of (0, 0)]", ""},
+        Case{"near the point (10, -2)", "stages: [within 10 m of (10, -2)]", ""},
+        Case{"the right half's top half", "stages: [top half of the right half]", ""},
+        Case{"the left half, do it last", "stages: [right half] then [left half]", ""},
+        Case{"avoid the top right corner, but explore it last",
+             "stages: [left half + bottom-right corner] then [top-right corner]", ""},
+        Case{"(1) top half (2) bottom half", "stages: [top half] then [bottom half]", ""},
+        Case{"stay far away from the centre", "avoid: [centre]", ""}));
 
 TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   for (const char* text : {"", "   ", "explore the kitchen first", "hurry up please!!", "42"}) {
@@ -521,7 +541,7 @@ TEST(CompilerTest, WordsThatWouldTurnTheMeaningAroundAreRefusedNotIgnored) {
       {"mostly the centre, a bit of the rest",
        "\"a bit of the rest\": the rest of the map beside the centre"},
       {"leftmost quarter", "\"quarter\" is a number or measure"},
-      {"east of x=5", "is a number or measure"},
+      {"east of x=5", "bounds one coordinate only"},
       {"go to (20, -10)", "(20, -10) is a point, not a region"},
       {"botom left corner", "did you mean \"bottom\"?"},
       {"top-rigth corner", "did you mean \"right\"?"},
@@ -555,6 +575,12 @@ TEST(CompilerTest, WordsThatWouldTurnTheMeaningAroundAreRefusedNotIgnored) {
       {"the left half, especialy the top", "did you mean \"especially\"?"},
       {"spend les time in the right half", "did you mean \"less\"?"},
       {"the centre can wait", "the centre said to come last or later"},
+      {"the top floor", "is a storey of the building"},
+      {"between x=0 and x=10", "\"x=0\" bounds one coordinate only"},
+      {"the box from (0, 0) to (10, 0)", "has no area"},
+      {"within 0 m of (3, 4)", "a radius of 0 m holds nothing"},
+      {"2. the right half 1. the left half", "the first step is numbered 2"},
+      {"the entire building", "asks for no preference"},
       {"the right half, mosty the bottom", "did you mean \"mostly\"?"},
       {"three times more of the bottom half than of the top half",
        "a ratio (\"three times more\")"},

@@ -711,6 +711,9 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\bright\\s+(?:away|ahead|there|here|off)\\b", " "},
         {"\\bright\\s+(after|before|then)\\b", " $1 "},
         {"\\b(?:that's|thats|that\\s+is|yes|you're|you\\s+are|quite|exactly|all)\\s+right\\b", " "},
+        {"(^|[.!;:]\\s*)right\\s*[,!]", "$1 "},
+        {"\\b(?:do|get|doing|getting)\\s+(?:it|this|that)\\s+right\\b", " "},
+        {"\\blast\\s+(?:time|week|night|run|mission|attempt|round|try)\\b", " "},
         // "last seen in …" orders nothing.
         {"\\blast\\s+(?=(?:seen|known|spotted|heard|reported|located|position|location|sighting|"
          "signal|contact)\\b)",
@@ -1951,7 +1954,16 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
           "stay",   "keep",    "go",      "get",    "move",  "steer",  "run",
           "turn",   "staying", "keeping", "stays",  "keeps", "moving", "going",
           "remain", "well",    "clear",   "always", "please"};
-      if (!kAwayVerbs.count(prev)) {
+      // ("keep the robot away from", "keep it well away from": the verb a few words before.)
+      bool verb_before = false;
+      for (size_t k = 1; k <= 3 && k <= i; ++k) {
+        if (kAwayVerbs.count(t[i - k]) && t[i - k] != "well" && t[i - k] != "clear" &&
+            t[i - k] != "always" && t[i - k] != "please") {
+          verb_before = true;
+        }
+        if (t[i - k] == "," || IsClauseBreak(t[i - k])) break;
+      }
+      if (!verb_before) {
         note_unused(w, i);
         if (next == "from") {
           note_unused(next, i + 1);

@@ -510,7 +510,10 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"avoid the top right corner, but explore it last",
              "stages: [left half + bottom-right corner] then [top-right corner]", ""},
         Case{"(1) top half (2) bottom half", "stages: [top half] then [bottom half]", ""},
-        Case{"stay far away from the centre", "avoid: [centre]", ""}));
+        Case{"stay far away from the centre", "avoid: [centre]", ""},
+        Case{"keep the robot away from the top half", "avoid: [top half]", ""},
+        Case{"right, now the left half", "stages: [left half]", ""},
+        Case{"do it right: the left half first", "stages: [left half]", ""}));
 
 TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   for (const char* text : {"", "   ", "explore the kitchen first", "hurry up please!!", "42"}) {

@@ -704,6 +704,89 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         // A leading "no," answers something said before: not a negation.
         {"^\\s*no\\s*[,.!]{1,10}", " "},
         // Idioms with "no", "not", "step" that negate or order nothing.
+        {"\\bno\\s+(?:rush|hurry)\\s+(?:on|with|for)\\s+((?:the\\s+)?(?:(?:top|bottom|upper|lower|"
+         "left|right|"
+         "north|south|east|west|centre|center|middle)(?:[\\s-]{1,8}|\\b)){1,2}(?:(?:half|corner|"
+         "side|part|"
+         "quadrant)\\b)?)",
+         " $1 later "},
+        // Idioms with no direction in them: "no doubt", "no one", "if in doubt", "around the
+        // corner", "half an hour", "side by side", "first off", "at the end of the day".
+        {"\\bno\\s+(?:doubt|way|one|body|question|kidding)\\b|\\bnobody\\b|\\bif\\s+in\\s+doubt\\b|"
+         "\\baround\\s+the\\s+corner\\b|\\bhalf\\s+(?:an?\\s+(?:hour|minute|day|second|moment)|"
+         "the\\s+"
+         "(?:team|time|effort|battery|crew))\\b|\\bside\\s+by\\s+side\\b|\\bfirst\\s+off\\b|"
+         "\\bat\\s+the\\s+end\\s+of"
+         "\\s+the\\s+day\\b|\\bafter\\s+all\\b|\\bon\\s+top\\s+of\\s+(?:that|this|it|everything)"
+         "\\b|\\b"
+         "(?:the\\s+)?bottom\\s+line\\b|\\b(?:i|we)\\s+(?:don't|do\\s+not)\\s+mind\\b|\\bdon't\\s+"
+         "worry\\b(?!\\s+about)|"
+         "\\bfirst\\s+aid(?:\\s+kits?)?\\b|\\bfrom\\s+(?:the\\s+)?(?:bottom|top)\\s+(?:up|down)\\b|"
+         "\\bfrom\\s+"
+         "(?:top|bottom|corner|side)\\s+to\\s+(?:bottom|top|corner|side)\\b|\\brock\\s+bottom\\b|"
+         "\\btop\\s+"
+         "brass\\b|\\bcent(?:re|er)\\s+of\\s+(?:attention|it\\s+all|things)\\b|\\b(?:get|got|"
+         "getting)\\s+to"
+         "\\s+the\\s+bottom\\s+of\\s+(?:it|this|that|things)\\b|\\bunless\\s+told\\s+otherwise\\b|"
+         "\\boff\\s+the\\s+"
+         "top\\s+of\\s+my\\s+head\\b|\\bcut(?:ting)?\\s+corners\\b|\\bon\\s+the\\s+(?:plus|bright|"
+         "other|flip)\\s+"
+         "side\\s*,|\\bhalf\\s+of\\s+(?:the\\s+)?(?:survivors|people|victims|team|crew|time|"
+         "battery)\\b",
+         " "},
+        {"\\b(?:at\\s+)?the\\s+top\\s+of\\s+(?:the|my|our|your)\\s+list\\b", " first "},
+        {"\\b(?:there's|there\\s+is)?\\s*nothing\\s+(?:is\\s+)?left\\s+in\\b", " avoid "},
+        {"\\b(?:is|are)\\s+off\\s+the\\s+table\\b", " avoid_previous "},
+        // "the last survivor", "the last signal": no order.
+        {"\\bthe\\s+last\\s+(?=(?:survivors?|person|people|victims?|signals?|sightings?|reports?|"
+         "messages?|calls?|contacts?|robot|team|crew|time|known|seen)\\b)",
+         " the "},
+        {"\\blast\\s+of\\s+all\\b", " last "},
+        {"\\bin\\s+the\\s+end\\b", " finally "},
+        {"\\b(?:is|are)\\s+(?:further\\s+|way\\s+)?(?:down|low|at\\s+the\\s+bottom\\s+of|the\\s+"
+         "bottom\\s+of|"
+         "last\\s+on)\\s+(?:the|my|our|your)\\s+list\\b|\\bdown\\s+the\\s+line\\b",
+         " later "},
+        {"\\bhold\\s+(?:back|off)\\s+(?:on|with)\\s+((?:the\\s+)?(?:(?:top|bottom|upper|lower|left|"
+         "right|"
+         "north|south|east|west|centre|center|middle)(?:[\\s-]{1,8}|\\b)){1,2}(?:(?:half|corner|"
+         "side|part|"
+         "quadrant)\\b)?)",
+         " $1 later "},
+        {"\\bnot\\s+((?:the\\s+)?(?:(?:top|bottom|upper|lower|left|right|north|south|east|west|"
+         "centre|"
+         "center|middle)(?:[\\s-]{1,8}|\\b)){1,2}(?:(?:half|corner|side|part|quadrant)\\b)?)\\s*"
+         "first\\b",
+         " $1 later "},
+        // Moves that name no side: "skip ahead to", "off to", "start right at", "go right to".
+        {"\\bskip\\s+(?:ahead|straight|right)\\s+to\\b", " go to "},
+        {"\\boff\\s+to\\b", " to "},
+        {"\\b(start|go|head|move|drive|come|get|begin|stay)\\s+right\\s+(at|to|into|in|on|for|up|"
+         "down|"
+         "back|through|by)\\b",
+         " $1 $2 "},
+        {"\\btake\\s+(?:a|the)\\s+(?:first\\s+|second\\s+|next\\s+|third\\s+)?(?:left|right)\\b",
+         " take_a_turn "},
+        // Keep out, said other ways: "rule out", "keep off", "clear out of", "leave out", "in no
+        // case", "you don't need to search".
+        {"\\brule\\s+out\\b|\\bkeep\\s+off\\b|\\bclear\\s+out\\s+of\\b|\\bleave\\s+out\\b|\\bin\\s+"
+         "no\\s+"
+         "case\\b|\\b(?:you|we)\\s+(?:don't|do\\s+not|won't|will\\s+not)\\s+(?:need|have)\\s+to\\s+"
+         "(?:search|"
+         "explore|visit|cover|check|go\\s+(?:in)?to)\\b",
+         " avoid "},
+        {"\\b(?:is|are|was|were|has\\s+been|have\\s+been)\\s+(?:all\\s+clear|cleared|empty|"
+         "ruled\\s+out)\\b|"
+         "\\bcan\\s+be\\s+(?:ignored|skipped|left\\s+out|ruled\\s+out)\\b",
+         " avoid_previous "},
+        // A hazard somewhere: kept out of, as "… has a fire" is.
+        // (Not where the text says so itself: "the fire is on the east side, so avoid it".)
+        {"\\bthe\\s+(?:fire|gas\\s+leak|leak|flood|flooding|smoke|hazard|danger|collapse|debris)"
+         "\\s+(?:is|"
+         "are|was)\\s+(?:in|at|on)\\s+(?![^.;!?]{0,200}\\b(?:avoid|skip|stay\\s+(?:away|out|clear)|"
+         "keep\\s+"
+         "(?:away|out|clear)|don't\\s+go)\\b)",
+         " avoid "},
         {"\\bno\\s+(?:rush|hurry|problem|problems|worries|matter\\s+what|exceptions?|pressure)\\b",
          " "},
         {"\\b(?:i\\s+am\\s+|i'm\\s+)?not\\s+sure\\b", " "},
@@ -761,7 +844,8 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\b(left|right|top|bottom|upper|lower)\\s+(?:two|2)\\s+corners\\b", " $1 half "},
         {"\\b(left|right)[\\s-]?hand(?:ed)?\\b", " $1 "},
         // Avoid, said other ways.
-        {"\\b(?:there\\s+is\\s+)?no\\s+need\\s+to\\s+(?:explore|go\\s+to|go\\s+into|visit|cover)"
+        {"\\b(?:there\\s+is\\s+)?no\\s+need\\s+to\\s+(?:explore|go\\s+to|go\\s+into|visit|cover|"
+         "search|check)"
          "\\b",
          " avoid "},
         {"\\bneither\\b", " avoid "},
@@ -1032,15 +1116,19 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          ")",
          " $1 later "},
         {"\\b(?:avoid|skip)\\s+(?:going\\s+(?:in)?to\\s+|entering\\s+|visiting\\s+)?((?:(?!\\b(?:"
-         "explore|cover|visit|go|head|start|begin|then|and\\s+then)\\b)[^,.;!?]){1,80}?)\\s+"
+         "explore|cover|visit|go|head|start|begin|then|and|search|check|look|scan|sweep)\\b)[^,.;!?"
+         "]){1,80}?)\\s+"
          "(?:at\\s+first|initially|first|for\\s+now|for\\s+the\\s+moment)\\b",
          " $1 later "},
         // Order phrases.
         {"\\bto\\s+finish\\b", " finally "},
-        {"\\bis\\s+the\\s+last\\s+(?:thing|one|part|place|region|area)\\b(?:\\s+to\\s+\\w{1,20})?",
+        {"\\b(?:is|are|would\\s+be|will\\s+be|should\\s+be|be)\\s+the\\s+last\\s+(?:thing|one|part|"
+         "place|"
+         "region|area|resort|stop|priority)\\b(?:\\s+(?:to|i'd|i\\s+would|we'd|we\\s+would)\\s+\\w{"
+         "1,20})?",
          " last "},
         {"\\bafter\\s+(?:everything|all|anything)\\s+else\\b", " last "},
-        {"\\bcan\\s+wait\\b", " later "},
+        {"\\bcan\\s+wait(?:\\s+(?:until|till)\\s+(?:later|the\\s+end|last))?\\b", " later "},
         {"\\b(?:postpone|defer|delay)\\s+([^,.;!?]{1,80})", " $1 later "},
         {"\\beventually\\b", " later "},
         {",?\\s*but\\s+(?:only\\s+)?(?:at\\s+the\\s+(?:very\\s+)?end|last|later|afterwards|not\\s+"
@@ -1207,7 +1295,8 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     static const std::regex kCorrection(
         "(?:[.!;]\\s*(?:ok(?:ay)?\\s*,?\\s*)?now\\b|\\bnew\\s+plan\\b|\\b(?:cancel|disregard|belay)"
         "\\s+that\\b|(?:^|[.!;,]\\s*)(?:wait|sorry)(?=\\s*[,.;:!]))|"
-        "\\b(?:actually|or\\s+rather|i\\s+mean|scratch\\s+that|correction|never\\s+mind(?=\\s*[,.;:"
+        "[,;]\\s*no\\s*[,;!]|\\b(?:actually|or\\s+rather|i\\s+mean|scratch\\s+that|correction|"
+        "never\\s+mind(?=\\s*[,.;:"
         "!])|no\\s+"
         "wait|on\\s+"
         "second\\s+thoughts?|change\\s+of\\s+plans?|now\\s+switch\\s+to|forget\\s+(?:about\\s+)?(?:"
@@ -1335,6 +1424,54 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       return out;
     }();
     for (const auto& [re, with] : kRadii) s = std::regex_replace(s, re, with);
+  }
+  {
+    // Words that name a side inside something else: "the east exit", "North Street" (one token,
+    // reported unused), and "left" as the past of "leave" ("the survivors left the building").
+    static const std::regex kLandmark(
+        "\\b(?:(?:north|south|east|west|left|right|top|bottom|front|back|main|rear)(?:[\\s-](?:"
+        "east|"
+        "west))?)\\s(?:gates?|entrances?|exits?|doors?|stairs|stairwells?|staircases?|elevators?|"
+        "lifts?|street|road|avenue|station|lobby|windows?|parking|garage|tower|car\\s+park)\\b");
+    static const std::regex kLeftVerb(
+        "\\b([a-z']{1,20})\\s+left\\s+(?=(?:the|a|an|us|them|it|through|via|behind|early|already|"
+        "yesterday|earlier|before|after|when|from|with|for|by|this|that|here|there|our|their|his|"
+        "her|"
+        "its|my|your|some|everything|nothing)\\b)");
+    static const std::set<std::string> kBeforeSide = {
+        "the",   "to",     "on",      "at",         "in",       "upper",    "lower",
+        "top",   "bottom", "far",     "go",         "turn",     "head",     "and",
+        "or",    "then",   "first",   "explore",    "search",   "visit",    "cover",
+        "more",  "from",   "towards", "toward",     "of",       "near",     "bear",
+        "keep",  "stay",   "move",    "veer",       "northern", "southern", "north",
+        "south", "mostly", "only",    "especially", "avoid",    "skip",     "not",
+        "but",   "with",   "into",    "also",       "slightly", "a",        "upper"};
+    std::string out;
+    size_t last = 0;
+    for (auto it = std::sregex_iterator(s.begin(), s.end(), kLandmark);
+         it != std::sregex_iterator(); ++it) {
+      out.append(s, last, static_cast<size_t>(it->position()) - last);
+      std::string joined = it->str();
+      for (char& c : joined) {
+        if (c == ' ' || c == '-') c = '_';
+      }
+      absl::StrAppend(&out, " ", joined, " ");
+      last = static_cast<size_t>(it->position() + it->length());
+    }
+    out.append(s, last, std::string::npos);
+    s = std::move(out);
+    out.clear();
+    last = 0;
+    for (auto it = std::sregex_iterator(s.begin(), s.end(), kLeftVerb);
+         it != std::sregex_iterator(); ++it) {
+      if (kBeforeSide.count((*it)[1].str())) continue;
+      const size_t at = static_cast<size_t>(it->position(0) + (*it)[1].length());
+      out.append(s, last, at - last);
+      out += " departed ";
+      last = static_cast<size_t>(it->position() + it->length());
+    }
+    out.append(s, last, std::string::npos);
+    s = std::move(out);
   }
   {
     // "a bit of the right half", "some time in the top half": one token, the words kept
@@ -1609,6 +1746,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   };
   // "the left half last" (nothing before it): the rest of the map first — set below.
   std::string rest_first_word;
+  bool leading_later = false;  // "lastly …" led the text: its clause's regions wait
   // "the right half after the left half": the regions from after_split on come first; "after the
   // left half, the right half": the clause after "after" is the first stage (after_leads);
   // "before the left half, the right half": that clause's regions come second (before_leads).
@@ -1676,6 +1814,11 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   };
   auto end_clause = [&] {
     resolve_pending_avoid();
+    if (leading_later && !stages.back().regions.empty()) {
+      // "not yet the left half, start with the right half": what the first clause named waits.
+      for (const Region& r : stages.back().regions) later_names.push_back(r.name);
+      leading_later = false;
+    }
     if (clause_weight && !clause_weight_used) {
       const std::string shown = absl::StrReplaceAll(clause_weight_words, {{"_", " "}});
       if (std::find(unused.begin(), unused.end(), shown) == unused.end()) unused.push_back(shown);
@@ -1833,6 +1976,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
           stages.size() == 1 && stages.back().regions.empty() && p.avoid.empty() && !rest_stage;
       if (nothing_yet && (w == "finally" || w == "lastly" || w == "last" || w == "later")) {
         rest_first_word = w;  // "lastly the top half": what it names comes after the rest
+        leading_later = true;
       }
       end_clause();
       close_after();
@@ -1951,9 +2095,10 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       // "stay away from", "keep away": an avoid; "the left half away from the fire", "the
       // robot is far away": not one (it kept out of the left half).
       static const std::set<std::string> kAwayVerbs = {
-          "stay",   "keep",    "go",      "get",    "move",  "steer",  "run",
-          "turn",   "staying", "keeping", "stays",  "keeps", "moving", "going",
-          "remain", "well",    "clear",   "always", "please"};
+          "stay",   "keep",    "go",      "get",    "move",   "steer",     "run",
+          "turn",   "staying", "keeping", "stays",  "keeps",  "moving",    "going",
+          "remain", "well",    "clear",   "always", "please", "search",    "explore",
+          "look",   "head",    "drive",   "travel", "work",   "searching", "exploring"};
       // ("keep the robot away from", "keep it well away from": the verb a few words before.)
       bool verb_before = false;
       for (size_t k = 1; k <= 3 && k <= i; ++k) {

@@ -180,7 +180,7 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"right after the left half, explore the top half",
              "stages: [left half] then [top half]", ""},
         Case{"turn right and explore the top half", "stages: [top half]", "turn right"},
-        Case{"the bottom line: explore the top half", "stages: [top half]", "bottom line"},
+        Case{"the bottom line: explore the top half", "stages: [top half]", ""},
         Case{"I left the door open, explore the top half", "stages: [top half]",
              "i left,door,open"},
         Case{"explore the top-right corner, going from left to right", kTR, "from left to right"},
@@ -513,7 +513,38 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"stay far away from the centre", "avoid: [centre]", ""},
         Case{"keep the robot away from the top half", "avoid: [top half]", ""},
         Case{"right, now the left half", "stages: [left half]", ""},
-        Case{"do it right: the left half first", "stages: [left half]", ""}));
+        Case{"do it right: the left half first", "stages: [left half]", ""},
+        // A probe of 384 phrasings with such words in idioms and statements: 37 sent the robot
+        // the other way or kept it out of where it was sent.
+        Case{"the fire crew left the right half, explore it first", "stages: [right half]",
+             "fire,crew,departed"},
+        Case{"start right at the left half", "stages: [left half]", ""},
+        Case{"skip ahead to the right half", "stages: [right half]", ""},
+        Case{"the left half last of all", "stages: [right half] then [left half]", ""},
+        Case{"in the end, the right half", "stages: [left half] then [right half]", ""},
+        Case{"the right half would be the last place to look",
+             "stages: [left half] then [right half]", ""},
+        Case{"the top half can wait until later", "stages: [bottom half] then [top half]", ""},
+        Case{"no rush on the left half", "stages: [right half] then [left half]", ""},
+        Case{"not the left half first", "stages: [right half] then [left half]", ""},
+        Case{"not yet the left half, start with the right half",
+             "stages: [right half] then [left half]", ""},
+        Case{"the left half is all clear, now search the right half",
+             "stages: [right half]; avoid: [left half]", ""},
+        Case{"you don't need to search the left half", "avoid: [left half]", ""},
+        Case{"rule out the top half", "avoid: [top half]", ""},
+        Case{"search far away from the left half", "avoid: [left half]", ""},
+        Case{"enter from the east gate and search the left half first", "stages: [left half]",
+             "east gate"},
+        Case{"at the end of the day, search the left half first", "stages: [left half]", ""},
+        Case{"the left half, no, the right half first", "stages: [right half]", ""},
+        Case{"avoid the right half and search the left half first",
+             "stages: [left half]; avoid: [right half]", ""},
+        Case{"the fire is in the left half", "avoid: [left half]", ""},
+        Case{"the fire is on the east side so avoid it and explore the west side first",
+             "stages: [left half]; avoid: [right half]", "fire"},
+        Case{"explore the top half second and the bottom half first",
+             "stages: [bottom half] then [top half]", ""}));
 
 TEST(CompilerTest, NothingUsableIsInvalidArgumentWithAnExplanation) {
   for (const char* text : {"", "   ", "explore the kitchen first", "hurry up please!!", "42"}) {

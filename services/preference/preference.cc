@@ -712,12 +712,12 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          " $1 later "},
         // Idioms with no direction in them: "no doubt", "no one", "if in doubt", "around the
         // corner", "half an hour", "side by side", "first off", "at the end of the day".
-        {"\\bno\\s+(?:doubt|way|one|body|question|kidding)\\b|\\bnobody\\b|\\bif\\s+in\\s+doubt\\b|"
+        {"\\bno\\s+(?:doubt|question|kidding)\\b|\\bif\\s+in\\s+doubt\\b|"
          "\\baround\\s+the\\s+corner\\b|\\bhalf\\s+(?:an?\\s+(?:hour|minute|day|second|moment)|"
          "the\\s+"
          "(?:team|time|effort|battery|crew))\\b|\\bside\\s+by\\s+side\\b|\\bfirst\\s+off\\b|"
          "\\bat\\s+the\\s+end\\s+of"
-         "\\s+the\\s+day\\b|\\bafter\\s+all\\b|\\bon\\s+top\\s+of\\s+(?:that|this|it|everything)"
+         "\\s+the\\s+day\\b|\\bafter\\s+all\\s*,|\\bon\\s+top\\s+of\\s+(?:that|this|it|everything)"
          "\\b|\\b"
          "(?:the\\s+)?bottom\\s+line\\b|\\b(?:i|we)\\s+(?:don't|do\\s+not)\\s+mind\\b|\\bdon't\\s+"
          "worry\\b(?!\\s+about)|"
@@ -729,7 +729,8 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "getting)\\s+to"
          "\\s+the\\s+bottom\\s+of\\s+(?:it|this|that|things)\\b|\\bunless\\s+told\\s+otherwise\\b|"
          "\\boff\\s+the\\s+"
-         "top\\s+of\\s+my\\s+head\\b|\\bcut(?:ting)?\\s+corners\\b|\\bon\\s+the\\s+(?:plus|bright|"
+         "top\\s+of\\s+my\\s+head\\b|\\b(?:(?:don't|do\\s+not|never)\\s+)?cut(?:ting)?\\s+"
+         "corners\\b|\\bon\\s+the\\s+(?:plus|bright|"
          "other|flip)\\s+"
          "side\\s*,|\\bhalf\\s+of\\s+(?:the\\s+)?(?:survivors|people|victims|team|crew|time|"
          "battery)\\b",
@@ -742,7 +743,10 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "messages?|calls?|contacts?|robot|team|crew|time|known|seen)\\b)",
          " the "},
         {"\\blast\\s+of\\s+all\\b", " last "},
-        {"\\bin\\s+the\\s+end\\b", " finally "},
+        {"\\bin\\s+the\\s+end\\s*,?\\s*(?=(?:the\\s+)?(?:top|bottom|upper|lower|left|right|north|"
+         "south|"
+         "east|west|centre|center|middle)\\b(?![^.;!?]{0,80}\\b(?:is|are|matters?)\\b))",
+         " finally "},
         {"\\b(?:is|are)\\s+(?:further\\s+|way\\s+)?(?:down|low|at\\s+the\\s+bottom\\s+of|the\\s+"
          "bottom\\s+of|"
          "last\\s+on)\\s+(?:the|my|our|your)\\s+list\\b|\\bdown\\s+the\\s+line\\b",
@@ -769,24 +773,48 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          " take_a_turn "},
         // Keep out, said other ways: "rule out", "keep off", "clear out of", "leave out", "in no
         // case", "you don't need to search".
+        {"\\b(?:can't|cannot|can\\s+not|don't|do\\s+not|never|won't|shouldn't)\\s+(?:rule|leave)"
+         "\\s+out\\b",
+         " "},
+        // "no one should enter the left half", "there's no way through the left half".
+        {"\\b(?:no\\s+one|no-one|nobody)\\s+(?:(?:should|may|can|must|is\\s+(?:allowed|permitted)"
+         "\\s+to|"
+         "is\\s+to)\\s+)?(?:enter|enters|go|goes|get|gets|walk|walks)(?:\\s+(?:in(?:to)?|to|"
+         "through))?\\b|"
+         "\\b(?:there's\\s+|there\\s+is\\s+)?no\\s+way\\s+(?:through|into|in(?:\\s+to)?|across)\\b",
+         " avoid "},
         {"\\brule\\s+out\\b|\\bkeep\\s+off\\b|\\bclear\\s+out\\s+of\\b|\\bleave\\s+out\\b|\\bin\\s+"
          "no\\s+"
          "case\\b|\\b(?:you|we)\\s+(?:don't|do\\s+not|won't|will\\s+not)\\s+(?:need|have)\\s+to\\s+"
          "(?:search|"
-         "explore|visit|cover|check|go\\s+(?:in)?to)\\b",
+         "explore|visit|cover|check|go\\s+(?:in)?to)\\b(?![^,.;!?]{0,60}\\b(?:twice|again)\\b)",
          " avoid "},
-        {"\\b(?:is|are|was|were|has\\s+been|have\\s+been)\\s+(?:all\\s+clear|cleared|empty|"
-         "ruled\\s+out)\\b|"
-         "\\bcan\\s+be\\s+(?:ignored|skipped|left\\s+out|ruled\\s+out)\\b",
-         " avoid_previous "},
+        // (Not "cleared of rubble" or "cleared for entry", not before "explore it" or "go in", not
+        // in a condition: "once the left half is cleared, …" is an order, below.)
+        {"(^|[,.;!?]\\s*|\\b(?:and|so|but)\\s+)((?:(?!\\b(?:once|when|after|until|till|before|if)"
+         "\\b)"
+         "[^,.;!?]){1,80}?)\\s+(?:is|are|was|were|has\\s+been|have\\s+been)\\s+(?:all\\s+clear|"
+         "cleared|"
+         "empty|ruled\\s+out)\\b(?!\\s+(?:of|for)\\b)(?![^.;!?]{0,80}\\b(?:explore|search|enter|"
+         "go\\s+in(?:to)?|"
+         "check|visit|cover)\\s+(?:it|there|them|inside)\\b)(?!\\s*,?\\s*(?:go|head|move)\\s+"
+         "in\\b)",
+         "$1 $2 avoid_previous "},
+        {"\\bcan\\s+be\\s+(?:ignored|skipped|left\\s+out|ruled\\s+out)\\b", " avoid_previous "},
         // A hazard somewhere: kept out of, as "… has a fire" is.
         // (Not where the text says so itself: "the fire is on the east side, so avoid it".)
-        {"\\bthe\\s+(?:fire|gas\\s+leak|leak|flood|flooding|smoke|hazard|danger|collapse|debris)"
-         "\\s+(?:is|"
-         "are|was)\\s+(?:in|at|on)\\s+(?![^.;!?]{0,200}\\b(?:avoid|skip|stay\\s+(?:away|out|clear)|"
-         "keep\\s+"
-         "(?:away|out|clear)|don't\\s+go)\\b)",
-         " avoid "},
+        {"\\b(?:the|there\\s+is\\s+(?:a\\s+)?|there's\\s+(?:a\\s+)?)\\s*(?:fire|gas\\s+leak|leak|"
+         "flood|"
+         "flooding|smoke|hazard|danger|collapse|debris)\\s+(?:is\\s+|are\\s+)?(?:in|at|on)\\s+((?:"
+         "the\\s+)?"
+         "(?:(?:top|bottom|upper|lower|left|right|north|south|east|west|centre|center|middle)(?:["
+         "\\s-]"
+         "{1,8}|\\b)){1,2}(?:(?:half|corner|side|part|quadrant)\\b)?)(?![^.;!?]{0,200}\\b(?:(?:"
+         "avoid|"
+         "skip|explore|search|check|enter|visit|go\\s+in(?:to)?|go)\\s+(?:it|there|inside|them)|"
+         "stay\\s+(?:"
+         "away|out|clear)|keep\\s+(?:away|out|clear)|don't\\s+go|last|later|out\\s+now|too)\\b)",
+         " $1 avoid_previous , "},
         {"\\bno\\s+(?:rush|hurry|problem|problems|worries|matter\\s+what|exceptions?|pressure)\\b",
          " "},
         {"\\b(?:i\\s+am\\s+|i'm\\s+)?not\\s+sure\\b", " "},
@@ -797,6 +825,13 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"(^|[.!;:]\\s*)right\\s*[,!]", "$1 "},
         {"\\b(?:do|get|doing|getting)\\s+(?:it|this|that)\\s+right\\b", " "},
         {"\\blast\\s+(?:time|week|night|run|mission|attempt|round|try)\\b", " "},
+        {"\\b(?:we|i|they)\\s+(?:have\\s+|'ve\\s+)?(?:explored|searched|covered|mapped|cleared|"
+         "checked)\\b",
+         " avoid "},
+        {"\\b(?:was|were|has\\s+been|have\\s+been)\\s+(?:searched|explored|covered|mapped|checked)"
+         "\\b(?!\\s+"
+         "(?:for|by)\\b)",
+         " avoid_previous "},
         // "last seen in …" orders nothing.
         {"\\blast\\s+(?=(?:seen|known|spotted|heard|reported|located|position|location|sighting|"
          "signal|contact)\\b)",
@@ -814,6 +849,8 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "side|"
          "part|quadrant))?)",
          " $2 of $1 "},
+        {"\\b(?:is|are)\\s+(?:too|very|quite|so)\\s+far(?:\\s+away)?\\b", " avoid_previous "},
+        {"\\bfar\\s+away\\s+from\\b", " avoid "},
         {"\\b(?:far|well)\\s+away\\b", " away "},
         {"\\b(?:avoid|skip)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
          "then)"
@@ -822,7 +859,8 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "there)\\s+(?:last|later|at\\s+the\\s+end)\\b",
          " $1 later "},
         // "the left half, do it last": that region after the rest (it came first, without a word).
-        {"\\s*,?\\s*(?:but\\s+|and\\s+)?(?:do|explore|visit|cover|leave|save|keep|search|check)\\s+"
+        {"\\s*,?\\s*(?:but\\s+|and\\s+|so\\s+)?(?:do|explore|visit|cover|leave|save|keep|search|"
+         "check)\\s+"
          "(?:it|"
          "that|this|them|those|these)\\s+(?:for\\s+|until\\s+|till\\s+)?(?:the\\s+(?:very\\s+)?)?(?"
          ":last|"
@@ -1152,7 +1190,7 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         // "until the left half is done": the condition names the region; the status is not one.
         {"\\b(until|till|before|after|once|when)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|"
          "begin|then|and\\s+then)\\b)[^,.;!?]){1,80}?)\\s+(?:is|are|has\\s+been|have\\s+been)\\s+("
-         "?:done|finished|complete|completed|covered|explored)\\b",
+         "?:done|finished|complete|completed|covered|explored|cleared|searched|checked)\\b",
          " $1 $2 "},
         {"\\b(?:is|are)\\s+(?:done|finished|complete|completed)\\b", " avoid_previous "},
         {"\\b(?:avoid|skip)\\s+((?:(?!\\b(?:explore|cover|visit|go|head|start|begin|then|and\\s+"
@@ -1429,27 +1467,29 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     // Words that name a side inside something else: "the east exit", "North Street" (one token,
     // reported unused), and "left" as the past of "leave" ("the survivors left the building").
     static const std::regex kLandmark(
-        "\\b(?:(?:north|south|east|west|left|right|top|bottom|front|back|main|rear)(?:[\\s-](?:"
-        "east|"
-        "west))?)\\s(?:gates?|entrances?|exits?|doors?|stairs|stairwells?|staircases?|elevators?|"
-        "lifts?|street|road|avenue|station|lobby|windows?|parking|garage|tower|car\\s+park)\\b");
+        "\\b((?:top|bottom|upper|lower|north|south)[\\s-])?(?:(?:north|south|east|west|left|right|"
+        "top|"
+        "bottom|front|back|main|rear)(?:[\\s-](?:east|west))?)\\s(?:gates?|entrances?|exits?|doors?"
+        "|"
+        "stairs|stairwells?|staircases?|elevators?|lifts?|street|road|avenue|station|lobby|windows?"
+        "|"
+        "parking|garage|tower|car\\s+park)\\b");
+    // "left" after someone who can leave, before what was left or when: "the survivors left the
+    // building", "the team left an hour ago", "the intruder left, so …".
     static const std::regex kLeftVerb(
-        "\\b([a-z']{1,20})\\s+left\\s+(?=(?:the|a|an|us|them|it|through|via|behind|early|already|"
+        "\\b(i|we|you|they|he|she|someone|somebody|everyone|everybody|people|survivors?|team|crew|"
+        "guards?|intruders?|robots?|victims?|residents|workers|staff|firefighters|responders|"
+        "medics|"
+        "who|already|just|had|has|have|recently|finally|family|families|children|dog|men|women)"
+        "\\s+left(?=\\s*(?:[,.;!?]|$)|\\s+(?:the|a|an|us|them|it|through|via|behind|early|already|"
         "yesterday|earlier|before|after|when|from|with|for|by|this|that|here|there|our|their|his|"
         "her|"
-        "its|my|your|some|everything|nothing)\\b)");
-    static const std::set<std::string> kBeforeSide = {
-        "the",   "to",     "on",      "at",         "in",       "upper",    "lower",
-        "top",   "bottom", "far",     "go",         "turn",     "head",     "and",
-        "or",    "then",   "first",   "explore",    "search",   "visit",    "cover",
-        "more",  "from",   "towards", "toward",     "of",       "near",     "bear",
-        "keep",  "stay",   "move",    "veer",       "northern", "southern", "north",
-        "south", "mostly", "only",    "especially", "avoid",    "skip",     "not",
-        "but",   "with",   "into",    "also",       "slightly", "a",        "upper"};
+        "its|my|your|some|everything|nothing|so|and|but|ago|hours?|minutes?)\\b)");
     std::string out;
     size_t last = 0;
     for (auto it = std::sregex_iterator(s.begin(), s.end(), kLandmark);
          it != std::sregex_iterator(); ++it) {
+      if ((*it)[1].matched) continue;  // a corner's: "the top-left door" is the top-left corner
       out.append(s, last, static_cast<size_t>(it->position()) - last);
       std::string joined = it->str();
       for (char& c : joined) {
@@ -1464,7 +1504,6 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     last = 0;
     for (auto it = std::sregex_iterator(s.begin(), s.end(), kLeftVerb);
          it != std::sregex_iterator(); ++it) {
-      if (kBeforeSide.count((*it)[1].str())) continue;
       const size_t at = static_cast<size_t>(it->position(0) + (*it)[1].length());
       out.append(s, last, at - last);
       out += " departed ";

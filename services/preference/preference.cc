@@ -790,31 +790,34 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "explore|visit|cover|check|go\\s+(?:in)?to)\\b(?![^,.;!?]{0,60}\\b(?:twice|again)\\b)",
          " avoid "},
         // (Not "cleared of rubble" or "cleared for entry", not before "explore it" or "go in", not
-        // in a condition: "once the left half is cleared, …" is an order, below.)
+        // in a condition: "once the left half is cleared, …" is an order, below. A soft avoid: a
+        // region named to explore as well is explored.)
         {"(^|[,.;!?]\\s*|\\b(?:and|so|but)\\s+)((?:(?!\\b(?:once|when|after|until|till|before|if)"
          "\\b)"
          "[^,.;!?]){1,80}?)\\s+(?:is|are|was|were|has\\s+been|have\\s+been)\\s+(?:all\\s+clear|"
          "cleared|"
-         "empty|ruled\\s+out)\\b(?!\\s+(?:of|for)\\b)(?![^.;!?]{0,80}\\b(?:explore|search|enter|"
-         "go\\s+in(?:to)?|"
-         "check|visit|cover)\\s+(?:it|there|them|inside)\\b)(?!\\s*,?\\s*(?:go|head|move)\\s+"
-         "in\\b)",
-         "$1 $2 avoid_previous "},
+         "empty|ruled\\s+out)\\b(?!\\s+(?:of|for)\\b)(?![^.;!?]{0,80}\\b(?:explore|search|enter|go|"
+         "head|"
+         "move|check|visit|cover)\\s+(?:it|there|them|inside|in|back)\\b)",
+         "$1 $2 soft_avoid_previous "},
         {"\\bcan\\s+be\\s+(?:ignored|skipped|left\\s+out|ruled\\s+out)\\b", " avoid_previous "},
-        // A hazard somewhere: kept out of, as "… has a fire" is.
-        // (Not where the text says so itself: "the fire is on the east side, so avoid it".)
-        {"\\b(?:the|there\\s+is\\s+(?:a\\s+)?|there's\\s+(?:a\\s+)?)\\s*(?:fire|gas\\s+leak|leak|"
+        // A hazard somewhere: kept out of, as "… has a fire" is, unless the words say what to do
+        // there ("the fire is on the east side, so avoid it", "…, search it", "… is out now") or
+        // name the region to explore (below: a soft avoid gives way).
+        {"(?:\\bthe\\s+(?:fire|gas\\s+leak|leak|flood|flooding|smoke|hazard|danger|collapse|debris)"
+         "\\s+"
+         "(?:is|are)|\\b(?:there\\s+is|there's)\\s+(?:a\\s+|some\\s+)?(?:fire|gas\\s+leak|leak|"
          "flood|"
-         "flooding|smoke|hazard|danger|collapse|debris)\\s+(?:is\\s+|are\\s+)?(?:in|at|on)\\s+((?:"
-         "the\\s+)?"
-         "(?:(?:top|bottom|upper|lower|left|right|north|south|east|west|centre|center|middle)(?:["
-         "\\s-]"
-         "{1,8}|\\b)){1,2}(?:(?:half|corner|side|part|quadrant)\\b)?)(?![^.;!?]{0,200}\\b(?:(?:"
-         "avoid|"
-         "skip|explore|search|check|enter|visit|go\\s+in(?:to)?|go)\\s+(?:it|there|inside|them)|"
-         "stay\\s+(?:"
-         "away|out|clear)|keep\\s+(?:away|out|clear)|don't\\s+go|last|later|out\\s+now|too)\\b)",
-         " $1 avoid_previous , "},
+         "flooding|smoke|hazard|danger|collapse|debris))\\s+(?:in|at|on)\\s+("
+         "(?:the\\s+)?(?:(?:top|bottom|upper|lower|left|right|north|south|east|west|centre|center|"
+         "middle)(?:[\\s-]{1,8}|\\b)){1,2}(?:(?:half|corner|side|part|quadrant)\\b)?)(?![^.;!?]{0,"
+         "200}"
+         "\\b(?:(?:avoid|skip|explore|search|check|enter|visit|go\\s+in(?:to)?|go)\\s+(?:it|there|"
+         "inside|"
+         "them)|stay\\s+(?:away|out|clear)|keep\\s+(?:away|out|clear)|don't\\s+go|last|later|"
+         "out\\s+now|"
+         "too)\\b)",
+         " $1 soft_avoid_previous , "},
         {"\\bno\\s+(?:rush|hurry|problem|problems|worries|matter\\s+what|exceptions?|pressure)\\b",
          " "},
         {"\\b(?:i\\s+am\\s+|i'm\\s+)?not\\s+sure\\b", " "},
@@ -822,16 +825,19 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         {"\\bright\\s+(?:away|ahead|there|here|off)\\b", " "},
         {"\\bright\\s+(after|before|then)\\b", " $1 "},
         {"\\b(?:that's|thats|that\\s+is|yes|you're|you\\s+are|quite|exactly|all)\\s+right\\b", " "},
-        {"(^|[.!;:]\\s*)right\\s*[,!]", "$1 "},
+        // (A leading "right," before an instruction: "right, explore the left half"; "right, then
+        // left" and "right, top, left" are regions.)
+        {"(^|[.!;:]\\s*)right\\s*[,!](?=\\s*(?:now|so|let's|lets|please|ok|okay|explore|search|go|"
+         "head|start|begin|cover|visit|check|look|do|i|we|you|first|next\\s+explore)\\b)",
+         "$1 "},
         {"\\b(?:do|get|doing|getting)\\s+(?:it|this|that)\\s+right\\b", " "},
         {"\\blast\\s+(?:time|week|night|run|mission|attempt|round|try)\\b", " "},
         {"\\b(?:we|i|they)\\s+(?:have\\s+|'ve\\s+)?(?:explored|searched|covered|mapped|cleared|"
          "checked)\\b",
          " avoid "},
         {"\\b(?:was|were|has\\s+been|have\\s+been)\\s+(?:searched|explored|covered|mapped|checked)"
-         "\\b(?!\\s+"
-         "(?:for|by)\\b)",
-         " avoid_previous "},
+         "\\b(?!\\s+(?:for|by)\\b)(?![^.;!?]{0,80}\\bagain\\b)",
+         " soft_avoid_previous "},
         // "last seen in …" orders nothing.
         {"\\blast\\s+(?=(?:seen|known|spotted|heard|reported|located|position|location|sighting|"
          "signal|contact)\\b)",
@@ -1370,11 +1376,23 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   static const std::regex kFloor(
       "\\b(?:(?:top|upper|bottom|lower|ground|first|second|third|fourth|next|other|main)\\s+"
       "(?:floor|storey|story)|basement|upstairs|downstairs|attic|rooftop)\\b");
-  if (std::smatch m; std::regex_search(s, m, kFloor)) {
-    return Refused(text, absl::StrCat("\"", m.str(),
-                                      "\" is a storey of the building; the robot maps the floor it "
-                                      "is on, so name a part of that, e.g. \"the top half\" or "
-                                      "\"the bottom-left corner\""));
+  // A storey ("the top floor", "upstairs") is no part of the map the robot makes of the floor it
+  // is on: one word, listed unused ("the top floor" was the top half).
+  if (std::regex_search(s, kFloor)) {
+    std::string out;
+    size_t last = 0;
+    for (auto it = std::sregex_iterator(s.begin(), s.end(), kFloor); it != std::sregex_iterator();
+         ++it) {
+      out.append(s, last, static_cast<size_t>(it->position()) - last);
+      std::string joined = it->str();
+      for (char& c : joined) {
+        if (c == ' ') c = '_';
+      }
+      absl::StrAppend(&out, " ", joined, " ");
+      last = static_cast<size_t>(it->position() + it->length());
+    }
+    out.append(s, last, std::string::npos);
+    s = std::move(out);
   }
   static const std::regex kOtherUnit(
       "\\b(?:within|radius(?:\\s+of)?)\\s+[-+]?[\\d.]{1,40}\\s*(ft|feet|foot|km|kilometres?|"
@@ -1785,7 +1803,8 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   };
   // "the left half last" (nothing before it): the rest of the map first — set below.
   std::string rest_first_word;
-  bool leading_later = false;  // "lastly …" led the text: its clause's regions wait
+  std::vector<Region> soft_avoided;  // kept out of by a hazard or a done region: gives way
+  bool leading_later = false;        // "lastly …" led the text: its clause's regions wait
   // "the right half after the left half": the regions from after_split on come first; "after the
   // left half, the right half": the clause after "after" is the first stage (after_leads);
   // "before the left half, the right half": that clause's regions come second (before_leads).
@@ -2113,10 +2132,14 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       if (w == "everything") ++i;
       continue;
     }
-    if (w == "avoid_previous") {
-      // "the left half is off-limits": what this clause named is to be kept out of.
+    if (w == "soft_avoid_previous" && positive_verb) continue;  // "search X even though it was …"
+    if (w == "avoid_previous" || w == "soft_avoid_previous") {
+      // "the left half is off-limits": what this clause named is to be kept out of. (Soft: "the
+      // fire is in the left half", "the left half is all clear" — unless it is named to explore
+      // too, "…, explore the left half".)
       std::vector<Region>& cur = stages.back().regions;
       for (size_t k = clause_start; k < cur.size(); ++k) {
+        if (w == "soft_avoid_previous") soft_avoided.push_back(cur[k]);
         if (std::none_of(p.avoid.begin(), p.avoid.end(),
                          [&](const Region& r) { return r.name == cur[k].name; })) {
           p.avoid.push_back(cur[k]);
@@ -2865,6 +2888,25 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
               "\"the left half first, then the right half\""));
     }
   }
+  // A soft avoid gives way to a region named to explore that it holds or is in ("there is a fire
+  // in the east, search the east for survivors").
+  for (const Region& soft : soft_avoided) {
+    auto holds = [](const Region& outer, const Region& inner) {
+      return outer.name == inner.name ||
+             (outer.frame == inner.frame && outer.shape == Region::Shape::kBox &&
+              inner.shape == Region::Shape::kBox && inner.x0 >= outer.x0 && inner.x1 <= outer.x1 &&
+              inner.y0 >= outer.y0 && inner.y1 <= outer.y1);
+    };
+    const bool explored = std::any_of(p.stages.begin(), p.stages.end(), [&](const auto& st) {
+      return std::any_of(st.regions.begin(), st.regions.end(),
+                         [&](const Region& r) { return holds(soft, r) || holds(r, soft); });
+    });
+    if (explored) {
+      p.avoid.erase(std::remove_if(p.avoid.begin(), p.avoid.end(),
+                                   [&](const Region& a) { return a.name == soft.name; }),
+                    p.avoid.end());
+    }
+  }
   // A region named in two stages, or avoids that leave nothing: said, not acted on. (A bit of a
   // region early and all of it later is no contradiction: "mostly the bottom half, a bit of the
   // top half, then the top-left corner".)
@@ -2897,6 +2939,18 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
   }
   p.unused = std::move(unused);
   if (p.stages.empty() && p.avoid.empty() && !p.avoid_revisit && !p.prioritize_unknown) {
+    for (const std::string& u : p.unused) {
+      static const std::regex kStorey(
+          "^(?:(?:top|upper|bottom|lower|ground|first|second|third|fourth|next|other|main) "
+          "(?:floor|storey|story)|basement|upstairs|downstairs|attic|rooftop)$");
+      if (std::regex_match(u, kStorey)) {
+        return Refused(text,
+                       absl::StrCat("\"", u,
+                                    "\" is a storey of the building; the robot maps the floor "
+                                    "it is on, so name a part of that, e.g. \"the top half\" "
+                                    "or \"the bottom-left corner\""));
+      }
+    }
     return absl::InvalidArgumentError(absl::StrCat(
         "preference: nothing in ", QuotedPreference(text),
         " names a region (a half, a corner, the centre, \"within R m of (x, y)\"), an area to "

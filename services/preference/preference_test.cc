@@ -147,6 +147,18 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"drive left through the door", "stages: [left half]", "drive,through,door"},
         Case{"explore the left half, the right half is left for later",
              "stages: [left half] then [right half]", ""},
+        // A second regression probe (873 phrasings, 52 worse): hazards and done regions give way
+        // to the words that send the robot there; a leading "right," before a list is a region.
+        Case{"investigate the fire in the east", "stages: [right half]", "fire"},
+        Case{"there is a fire in the east, search the east for survivors", "stages: [right half]",
+             "survivors"},
+        Case{"the left half is all clear, go there", "stages: [left half]", ""},
+        Case{"the north was searched yesterday, search it again", "stages: [top half]",
+             "was,searched,yesterday,again"},
+        Case{"search the north again even though it was searched", "stages: [top half]",
+             "again,even,though"},
+        Case{"right, then left", "stages: [right half] then [left half]", ""},
+        Case{"explore the ground floor left half", "stages: [left half]", "ground floor"},
         Case{"explore the left half, but first the right half",
              "stages: [right half] then [left half]", ""},
         Case{"before the left half, explore the right half",

@@ -721,7 +721,9 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "\\b|\\b"
          "(?:the\\s+)?bottom\\s+line\\b|\\b(?:i|we)\\s+(?:don't|do\\s+not)\\s+mind\\b|\\bdon't\\s+"
          "worry\\b(?!\\s+about)|"
-         "\\bfirst\\s+aid(?:\\s+kits?)?\\b|\\bfrom\\s+(?:the\\s+)?(?:bottom|top)\\s+(?:up|down)\\b|"
+         "\\bfirst\\s+aid(?:\\s+kits?)?\\b|\\b(?:half|corner|side|quadrant)\\s+from\\s+(?:the\\s+)?"
+         "(?:bottom|"
+         "top)\\s+(?:up|down)\\b|"
          "\\bfrom\\s+"
          "(?:top|bottom|corner|side)\\s+to\\s+(?:bottom|top|corner|side)\\b|\\brock\\s+bottom\\b|"
          "\\btop\\s+"
@@ -736,6 +738,11 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "battery)\\b",
          " "},
         {"\\b(?:at\\s+)?the\\s+top\\s+of\\s+(?:the|my|our|your)\\s+list\\b", " first "},
+        // "work your way from the top down": the top half, then the bottom half.
+        {"\\bfrom\\s+(?:the\\s+)?top\\s+down(?:wards?)?\\b",
+         " the top half , then the bottom half "},
+        {"\\bfrom\\s+(?:the\\s+)?bottom\\s+up(?:wards?)?\\b",
+         " the bottom half , then the top half "},
         {"\\b(?:there's|there\\s+is)?\\s*nothing\\s+(?:is\\s+)?left\\s+in\\b", " avoid "},
         {"\\b(?:is|are)\\s+off\\s+the\\s+table\\b", " avoid_previous "},
         // "the last survivor", "the last signal": no order.
@@ -865,7 +872,7 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "there)\\s+(?:last|later|at\\s+the\\s+end)\\b",
          " $1 later "},
         // "the left half, do it last": that region after the rest (it came first, without a word).
-        {"\\s*,?\\s*(?:but\\s+|and\\s+|so\\s+)?(?:do|explore|visit|cover|leave|save|keep|search|"
+        {"\\s*,?\\s*(?:but\\s+|and\\s+|so\\s+)?\\b(?:do|explore|visit|cover|leave|save|keep|search|"
          "check)\\s+"
          "(?:it|"
          "that|this|them|those|these)\\s+(?:for\\s+|until\\s+|till\\s+)?(?:the\\s+(?:very\\s+)?)?(?"
@@ -1503,9 +1510,17 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         "yesterday|earlier|before|after|when|from|with|for|by|this|that|here|there|our|their|his|"
         "her|"
         "its|my|your|some|everything|nothing|so|and|but|ago|hours?|minutes?)\\b)");
+    // (Only where the rest of the text names a region: "check near the left exit" is the left
+    // half, as it was; "enter from the east gate and search the left half" the left half only.)
+    static const std::regex kRegionWord(
+        "\\b(?:left|right|top|bottom|upper|lower|north|south|east|west|northern|southern|eastern|"
+        "western|centre|center|middle|half|corner|quadrant)\\b|\\(|@r");
+    const std::string without = std::regex_replace(s, kLandmark, " ");
+    const bool named_elsewhere = std::regex_search(without, kRegionWord);
     std::string out;
     size_t last = 0;
-    for (auto it = std::sregex_iterator(s.begin(), s.end(), kLandmark);
+    for (auto it = named_elsewhere ? std::sregex_iterator(s.begin(), s.end(), kLandmark)
+                                   : std::sregex_iterator();
          it != std::sregex_iterator(); ++it) {
       if ((*it)[1].matched) continue;  // a corner's: "the top-left door" is the top-left corner
       out.append(s, last, static_cast<size_t>(it->position()) - last);

@@ -159,6 +159,13 @@ INSTANTIATE_TEST_SUITE_P(
              "again,even,though"},
         Case{"right, then left", "stages: [right half] then [left half]", ""},
         Case{"explore the ground floor left half", "stages: [left half]", "ground floor"},
+        // A third regression probe (445 phrasings, 5 worse).
+        Case{"search the left side first, don't revisit it later",
+             "stages: [left half]; avoid_revisit", ""},
+        Case{"go from the top down", "stages: [top half] then [bottom half]", ""},
+        Case{"check near the left exit", "stages: [left half]", "near,exit"},
+        Case{"the west stairwell is clear, the east stairwell is on fire",
+             "stages: [left half]; avoid: [right half]", "stairwell"},
         Case{"explore the left half, but first the right half",
              "stages: [right half] then [left half]", ""},
         Case{"before the left half, explore the right half",

@@ -629,6 +629,25 @@ std::vector<std::string> Tokenise(const std::string& s) {
   return split;
 }
 
+// `s` with each match of `re` made one word ("a bit of" → "a_bit_of", "east gate" → "east_gate"),
+// except where `keep` says to leave the match as it is.
+std::string OneWordEach(const std::string& s, const std::regex& re,
+                        bool (*keep)(const std::smatch&) = nullptr) {
+  std::string out;
+  size_t last = 0;
+  for (auto it = std::sregex_iterator(s.begin(), s.end(), re); it != std::sregex_iterator(); ++it) {
+    if (keep && keep(*it)) continue;
+    out.append(s, last, static_cast<size_t>(it->position()) - last);
+    absl::StrAppend(
+        &out, " ",
+        absl::StrJoin(absl::StrSplit(it->str(), absl::ByAnyChar(" -"), absl::SkipEmpty()), "_"),
+        " ");
+    last = static_cast<size_t>(it->position() + it->length());
+  }
+  out.append(s, last, std::string::npos);
+  return out;
+}
+
 // The quadrants of the map's extent that no region of `stage` covers, as one stage (two that
 // form a half named as the half): what "the rest of the map" is next to halves and corners.
 // INVALID_ARGUMENT where a region is not made of quadrants (the centre, a disc, a box) or nothing
@@ -1385,22 +1404,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
       "(?:floor|storey|story)|basement|upstairs|downstairs|attic|rooftop)\\b");
   // A storey ("the top floor", "upstairs") is no part of the map the robot makes of the floor it
   // is on: one word, listed unused ("the top floor" was the top half).
-  if (std::regex_search(s, kFloor)) {
-    std::string out;
-    size_t last = 0;
-    for (auto it = std::sregex_iterator(s.begin(), s.end(), kFloor); it != std::sregex_iterator();
-         ++it) {
-      out.append(s, last, static_cast<size_t>(it->position()) - last);
-      std::string joined = it->str();
-      for (char& c : joined) {
-        if (c == ' ') c = '_';
-      }
-      absl::StrAppend(&out, " ", joined, " ");
-      last = static_cast<size_t>(it->position() + it->length());
-    }
-    out.append(s, last, std::string::npos);
-    s = std::move(out);
-  }
+  s = OneWordEach(s, kFloor);
   static const std::regex kOtherUnit(
       "\\b(?:within|radius(?:\\s+of)?)\\s+[-+]?[\\d.]{1,40}\\s*(ft|feet|foot|km|kilometres?|"
       "kilometers?|cm|mm|"
@@ -1517,24 +1521,12 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         "western|centre|center|middle|half|corner|quadrant)\\b|\\(|@r");
     const std::string without = std::regex_replace(s, kLandmark, " ");
     const bool named_elsewhere = std::regex_search(without, kRegionWord);
+    if (named_elsewhere) {
+      // (A corner's is the corner: "the top-left door" is the top-left corner, "door" unused.)
+      s = OneWordEach(s, kLandmark, [](const std::smatch& m) { return m[1].matched; });
+    }
     std::string out;
     size_t last = 0;
-    for (auto it = named_elsewhere ? std::sregex_iterator(s.begin(), s.end(), kLandmark)
-                                   : std::sregex_iterator();
-         it != std::sregex_iterator(); ++it) {
-      if ((*it)[1].matched) continue;  // a corner's: "the top-left door" is the top-left corner
-      out.append(s, last, static_cast<size_t>(it->position()) - last);
-      std::string joined = it->str();
-      for (char& c : joined) {
-        if (c == ' ' || c == '-') c = '_';
-      }
-      absl::StrAppend(&out, " ", joined, " ");
-      last = static_cast<size_t>(it->position() + it->length());
-    }
-    out.append(s, last, std::string::npos);
-    s = std::move(out);
-    out.clear();
-    last = 0;
     for (auto it = std::sregex_iterator(s.begin(), s.end(), kLeftVerb);
          it != std::sregex_iterator(); ++it) {
       const size_t at = static_cast<size_t>(it->position(0) + (*it)[1].length());
@@ -1552,17 +1544,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
         "\\b(?:a\\s+(?:little\\s+)?bit(?:\\s+of)?|(?:a\\s+little|some)(?:\\s+(?:time|while))?\\s+"
         "(?:of|in|on|at))\\s+(?=(?:the\\s+)?(?:left|right|top|bottom|upper|lower|north|south|east|"
         "west|centre|center|middle|rest|remainder|remaining|everything\\s+else)\\b)");
-    std::string out;
-    size_t last = 0;
-    for (auto it = std::sregex_iterator(s.begin(), s.end(), kLess); it != std::sregex_iterator();
-         ++it) {
-      out.append(s, last, static_cast<size_t>(it->position()) - last);
-      absl::StrAppend(&out, " ",
-                      absl::StrJoin(absl::StrSplit(it->str(), ' ', absl::SkipEmpty()), "_"), " ");
-      last = static_cast<size_t>(it->position() + it->length());
-    }
-    out.append(s, last, std::string::npos);
-    s = std::move(out);
+    s = OneWordEach(s, kLess);
   }
 
   // 1. Regions given with coordinates become placeholder tokens "@r<k>".

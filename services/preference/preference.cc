@@ -723,12 +723,7 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         // A leading "no," answers something said before: not a negation.
         {"^\\s*no\\s*[,.!]{1,10}", " "},
         // Idioms with "no", "not", "step" that negate or order nothing.
-        {"\\bno\\s+(?:rush|hurry)\\s+(?:on|with|for)\\s+((?:the\\s+)?(?:(?:top|bottom|upper|lower|"
-         "left|right|"
-         "north|south|east|west|centre|center|middle)(?:[\\s-]{1,8}|\\b)){1,2}(?:(?:half|corner|"
-         "side|part|"
-         "quadrant)\\b)?)",
-         " $1 later "},
+        {"\\bno\\s+(?:rush|hurry)\\s+(?:on|with|for)\\s+(" + rp + ")", " $1 later "},
         // Idioms with no direction in them: "no doubt", "no one", "if in doubt", "around the
         // corner", "half an hour", "side by side", "first off", "at the end of the day".
         {"\\bno\\s+(?:doubt|question|kidding)\\b|\\bif\\s+in\\s+doubt\\b|"
@@ -777,17 +772,8 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
          "bottom\\s+of|"
          "last\\s+on)\\s+(?:the|my|our|your)\\s+list\\b|\\bdown\\s+the\\s+line\\b",
          " later "},
-        {"\\bhold\\s+(?:back|off)\\s+(?:on|with)\\s+((?:the\\s+)?(?:(?:top|bottom|upper|lower|left|"
-         "right|"
-         "north|south|east|west|centre|center|middle)(?:[\\s-]{1,8}|\\b)){1,2}(?:(?:half|corner|"
-         "side|part|"
-         "quadrant)\\b)?)",
-         " $1 later "},
-        {"\\bnot\\s+((?:the\\s+)?(?:(?:top|bottom|upper|lower|left|right|north|south|east|west|"
-         "centre|"
-         "center|middle)(?:[\\s-]{1,8}|\\b)){1,2}(?:(?:half|corner|side|part|quadrant)\\b)?)\\s*"
-         "first\\b",
-         " $1 later "},
+        {"\\bhold\\s+(?:back|off)\\s+(?:on|with)\\s+(" + rp + ")", " $1 later "},
+        {"\\bnot\\s+(" + rp + ")\\s*first\\b", " $1 later "},
         // Moves that name no side: "skip ahead to", "off to", "start right at", "go right to".
         {"\\bskip\\s+(?:ahead|straight|right)\\s+to\\b", " go to "},
         {"\\boff\\s+to\\b", " to "},
@@ -831,18 +817,14 @@ const std::vector<std::pair<std::regex, std::string>>& Rewrites() {
         // there ("the fire is on the east side, so avoid it", "…, search it", "… is out now") or
         // name the region to explore (below: a soft avoid gives way).
         {"(?:\\bthe\\s+(?:fire|gas\\s+leak|leak|flood|flooding|smoke|hazard|danger|collapse|debris)"
-         "\\s+"
-         "(?:is|are)|\\b(?:there\\s+is|there's)\\s+(?:a\\s+|some\\s+)?(?:fire|gas\\s+leak|leak|"
-         "flood|"
-         "flooding|smoke|hazard|danger|collapse|debris))\\s+(?:in|at|on)\\s+("
-         "(?:the\\s+)?(?:(?:top|bottom|upper|lower|left|right|north|south|east|west|centre|center|"
-         "middle)(?:[\\s-]{1,8}|\\b)){1,2}(?:(?:half|corner|side|part|quadrant)\\b)?)(?![^.;!?]{0,"
-         "200}"
-         "\\b(?:(?:avoid|skip|explore|search|check|enter|visit|go\\s+in(?:to)?|go)\\s+(?:it|there|"
-         "inside|"
-         "them)|stay\\s+(?:away|out|clear)|keep\\s+(?:away|out|clear)|don't\\s+go|last|later|"
-         "out\\s+now|"
-         "too)\\b)",
+         "\\s+(?:is|are)|\\b(?:there\\s+is|there's)\\s+(?:a\\s+|some\\s+)?(?:fire|gas\\s+leak|leak|"
+         "flood|flooding|smoke|hazard|danger|collapse|debris))\\s+(?:in|at|on)\\s+(" +
+             rp +
+             ")(?![^.;!?]{0,200}\\b(?:(?:avoid|skip|explore|search|check|enter|visit|go\\s+in(?:to)"
+             "?|"
+             "go)\\s+(?:it|there|inside|them)|stay\\s+(?:away|out|clear)|keep\\s+(?:away|out|clear)"
+             "|"
+             "don't\\s+go|last|later|out\\s+now|too)\\b)",
          " $1 soft_avoid_previous , "},
         {"\\bno\\s+(?:rush|hurry|problem|problems|worries|matter\\s+what|exceptions?|pressure)\\b",
          " "},
@@ -2790,7 +2772,7 @@ absl::StatusOr<StructuredPreference> CompilePreference(const std::string& text) 
     }
     const bool any_mostly = std::any_of(st.regions.begin(), st.regions.end(), [&](const Region& r) {
       const std::string m = marker_of(r.name);
-      return !m.empty() && !IsLessMarker(m) && m != "slightly" && m != "less";
+      return !m.empty() && !IsLessMarker(m) && m != "less";
     });
     if (any_mostly) {
       for (Region& r : st.regions) {
